@@ -1,0 +1,1 @@
+"""Command line, scenario suites, simulated bench, comparisons, benchmarks and figures."""

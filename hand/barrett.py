@@ -1,0 +1,292 @@
+"""Geometry of the Barrett BH8-262 hand seen normal to the palm (paper III-A1, III-E).
+
+F3 is fixed and closes along a straight path of direction ``theta_c`` (the polar angle,
+about the palm centre, of the side it comes from). F1 and F2 rotate about pivots placed
+``pivot_offset`` = 25 mm on either side of the palm centre, on the line through the
+centre perpendicular to F3's path. With the spread angle ``phi`` between F3 and each of
+F1, F2 measured at the convergence point, the three paths meet on F3's path at
+``y(phi) = 25 mm tan(phi - 90 deg)`` from the palm centre (eq. (2)). Seen from the
+convergence point, F1 lies at the polar angle ``theta_c - phi``, F2 at ``theta_c + phi``
+and F3 at ``theta_c``; each finger pushes toward the convergence point.
+
+Angles are radians, lengths millimetres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+HALF_PI = 0.5 * np.pi
+
+
+@dataclass(frozen=True)
+class FingerPaths:
+    """Straight finger paths of a Barrett grasp (broadcast over leading dimensions).
+
+    Attributes
+    ----------
+    convergence : ndarray, shape (..., 2)
+        Convergence point of the three paths, mm.
+    directions : ndarray, shape (..., 3, 2)
+        Unit vectors from the convergence point toward F1, F2, F3 (polar angles
+        ``theta_c - phi``, ``theta_c + phi``, ``theta_c``).
+    """
+
+    convergence: np.ndarray
+    directions: np.ndarray
+
+    @property
+    def push(self) -> np.ndarray:
+        """Unit push directions (..., 3, 2): from each finger toward the convergence point."""
+        return -self.directions
+
+
+@dataclass(frozen=True)
+class BarrettHand:
+    """The BH8-262 Barrett hand, immutable.
+
+    Parameters
+    ----------
+    pivot_offset : float
+        Distance from the palm centre to the pivots of F1 and F2, mm (25 mm, paper III-A1).
+    finger_width : float
+        Width of a fingertip (distal link), mm; sets the size of grasp sub-regions.
+    spread_min, spread_max : float
+        Range of the spread angle ``phi`` in radians (0 to pi).
+    friction_angle : float
+        Half-angle ``alpha`` of the friction cone in radians (45 deg, paper III-E).
+    stroke : float
+        Largest push of a finger past its contact during shape control, mm.
+    """
+
+    pivot_offset: float = 25.0
+    finger_width: float = 23.0
+    spread_min: float = 0.0
+    spread_max: float = np.pi
+    friction_angle: float = np.pi / 4.0
+    stroke: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.pivot_offset) and self.pivot_offset >= 0.0):
+            raise ValueError(f"pivot_offset must be >= 0 mm, received {self.pivot_offset}")
+        if not (np.isfinite(self.finger_width) and self.finger_width > 0.0):
+            raise ValueError(f"finger_width must be > 0 mm, received {self.finger_width}")
+        if not (0.0 <= self.spread_min < self.spread_max <= np.pi):
+            raise ValueError(
+                "spread range must satisfy 0 <= spread_min < spread_max <= pi rad, received "
+                f"[{self.spread_min}, {self.spread_max}]"
+            )
+        if not (0.0 < self.friction_angle < HALF_PI):
+            raise ValueError(
+                f"friction_angle must be in (0, pi/2) rad, received {self.friction_angle}"
+            )
+        if not (np.isfinite(self.stroke) and self.stroke > 0.0):
+            raise ValueError(f"stroke must be > 0 mm, received {self.stroke}")
+
+    @property
+    def mu(self) -> float:
+        """Friction coefficient ``tan(alpha)`` (1 for alpha = 45 deg)."""
+        return float(np.tan(self.friction_angle))
+
+    def convergence_offset(self, phi: float | np.ndarray) -> float | np.ndarray:
+        """Offset ``y(phi) = pivot_offset tan(phi - pi/2)`` of the convergence point, eq. (2).
+
+        Parameters
+        ----------
+        phi : float or ndarray
+            Spread angle in radians.
+
+        Returns
+        -------
+        float or ndarray
+            Signed distance in mm from the palm centre to the convergence point along
+            F3's direction: 0 at 90 deg, positive (toward F3) above, negative below.
+        """
+        out = self.pivot_offset * np.tan(np.asarray(phi, dtype=np.float64) - HALF_PI)
+        return float(out) if np.ndim(out) == 0 else out
+
+    def pivots(self, theta_c: float | np.ndarray, centre=(0.0, 0.0)) -> np.ndarray:
+        """Pivot points of F1 and F2.
+
+        Parameters
+        ----------
+        theta_c : float or ndarray, shape (...)
+            Direction of F3 in radians.
+        centre : array_like, shape (2,)
+            Palm centre, mm.
+
+        Returns
+        -------
+        ndarray, shape (..., 2, 2)
+            Rows F1 (at ``theta_c - pi/2`` from the centre) and F2 (``theta_c + pi/2``).
+        """
+        th = np.asarray(theta_c, dtype=np.float64)[..., None] + np.array([-HALF_PI, HALF_PI])
+        c = np.asarray(centre, dtype=np.float64)
+        return c + self.pivot_offset * np.stack([np.cos(th), np.sin(th)], axis=-1)
+
+    def solve_spread(
+        self, theta_c: float | np.ndarray, point: np.ndarray, centre=(0.0, 0.0)
+    ) -> tuple[np.ndarray | float, np.ndarray | float]:
+        """Spread angle and convergence offset from F3's direction and a target point, eq. (4)-(8).
+
+        With the point at polar ``(r1, theta_1)`` about the palm centre and
+        ``phi' = |theta_c - theta_1|``, eq. (7)-(8) give its distance ``d`` from F3's path
+        and ``v1`` behind the pivot line; eq. (6) gives
+        ``phi = 90 deg + arctan(v1 / (d - pivot_offset))`` and eq. (2) ``y(phi)``. The
+        point may lie on F1's side (clockwise of ``theta_c``) or on F2's side.
+
+        Parameters
+        ----------
+        theta_c : float or ndarray, shape (...)
+            F3 contact direction, rad (polar angle about the palm centre).
+        point : ndarray, shape (..., 2)
+            Target contact point of F1 or F2, mm (broadcast against ``theta_c``).
+        centre : array_like, shape (2,)
+            Palm centre, mm.
+
+        Returns
+        -------
+        phi : float or ndarray
+            Spread angle at the convergence point, rad.
+        y : float or ndarray
+            Convergence offset ``y(phi)``, mm; the convergence point is
+            ``centre + y (cos theta_c, sin theta_c)``.
+
+        Notes
+        -----
+        Both outputs are NaN where no valid spread exists:
+
+        * ``d <= pivot_offset``: the point lies between F3's path and the line parallel
+          to it through the pivot; no line through the pivot reaches it at an angle in
+          (0, 180) deg with the pivot between the point and F3's path (this includes
+          points on F3's path itself);
+        * ``phi`` outside ``[spread_min, spread_max]``.
+        """
+        th = np.asarray(theta_c, dtype=np.float64)
+        p = np.asarray(point, dtype=np.float64) - np.asarray(centre, dtype=np.float64)
+        if p.shape[-1:] != (2,):
+            raise ValueError(f"point must have shape (..., 2), received {p.shape}")
+        ec = np.stack([np.cos(th), np.sin(th)], axis=-1)
+        axial = np.sum(p * ec, axis=-1)
+        d = np.abs(ec[..., 0] * p[..., 1] - ec[..., 1] * p[..., 0])
+        v1 = -axial
+        lever = d - self.pivot_offset
+        with np.errstate(divide="ignore", invalid="ignore"):
+            phi = HALF_PI + np.arctan2(v1, lever)
+            y = self.pivot_offset * v1 / lever
+        bad = (lever <= 0.0) | (phi < self.spread_min) | (phi > self.spread_max)
+        bad |= ~np.isfinite(phi)
+        phi = np.where(bad, np.nan, phi)
+        y = np.where(bad, np.nan, y)
+        if phi.ndim == 0:
+            return float(phi), float(y)
+        return phi, y
+
+    def solve_spread_numeric(
+        self,
+        theta_c: float | np.ndarray,
+        point: np.ndarray,
+        centre=(0.0, 0.0),
+        *,
+        pivot: tuple[float, float] | None = None,
+        grid: int = 721,
+        xtol: float = 1e-14,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Spread angle by root finding on the geometry of Fig. 11, for any pivot position.
+
+        Independent of the closed form of eq. (6): in F3's frame (axis ``e_c`` along
+        ``theta_c``, ``e_s`` toward the point's side) the finger path is the line through
+        the pivot ``a e_s + b e_c`` whose direction makes the angle ``phi`` with ``e_c``.
+        The root of ``cross(u(phi), point - pivot)`` with the point beyond the pivot
+        (``u . (point - pivot) > 0``) is bracketed on a grid over the spread range and
+        refined with Brent's method; the convergence offset is where that line meets
+        F3's path, ``y = b - a cot(phi)`` (eq. (2) when ``b = 0``).
+
+        Parameters
+        ----------
+        theta_c : float or ndarray, shape (K,)
+            F3 direction, rad.
+        point : ndarray, shape (K, 2) or (2,)
+            Target contact point of F1 or F2, mm.
+        centre : array_like, shape (2,)
+            Palm centre, mm.
+        pivot : tuple of float, optional
+            ``(a, b)``: the pivot's distance from F3's path and its offset along
+            ``theta_c``, mm; ``(pivot_offset, 0)``, the BH8-262, if None.
+        grid : int
+            Number of bracketing samples over the spread range.
+        xtol : float
+            Absolute tolerance of Brent's method, rad.
+
+        Returns
+        -------
+        phi, y : ndarray, shape (K,)
+            Spread angle (rad) and convergence offset (mm); NaN where no root exists.
+        """
+        a, b = (self.pivot_offset, 0.0) if pivot is None else (float(pivot[0]), float(pivot[1]))
+        th = np.atleast_1d(np.asarray(theta_c, dtype=np.float64))
+        pts = np.asarray(point, dtype=np.float64).reshape(-1, 2) - np.asarray(centre, float)
+        th, px = np.broadcast_arrays(th, pts[:, 0])
+        _, py = np.broadcast_arrays(th, pts[:, 1])
+        samples = np.linspace(max(self.spread_min, 1e-9), min(self.spread_max, np.pi - 1e-9), grid)
+        phis = np.full(th.shape, np.nan)
+        ys = np.full(th.shape, np.nan)
+        for k in range(th.size):
+            c, s = np.cos(th[k]), np.sin(th[k])
+            axial = c * px[k] + s * py[k]
+            lateral = abs(c * py[k] - s * px[k])
+            qa, qs = axial - b, lateral - a  # point minus pivot, in (e_c, e_s)
+
+            def cross(phi, qa=qa, qs=qs):
+                return np.cos(phi) * qs - np.sin(phi) * qa
+
+            vals = cross(samples)
+            sign = np.sign(vals)
+            for i in np.flatnonzero(sign[:-1] * sign[1:] <= 0):
+                lo, hi = samples[i], samples[i + 1]
+                root = (
+                    lo
+                    if vals[i] == 0
+                    else hi
+                    if vals[i + 1] == 0
+                    else brentq(cross, lo, hi, xtol=xtol)
+                )
+                if np.cos(root) * qa + np.sin(root) * qs > 0.0:
+                    phis[k] = root
+                    ys[k] = b - a / np.tan(root)
+                    break
+        return phis, ys
+
+    def finger_paths(
+        self, theta_c: float | np.ndarray, phi: float | np.ndarray, centre=(0.0, 0.0)
+    ) -> FingerPaths:
+        """Convergence point and the three finger directions of a grasp.
+
+        Parameters
+        ----------
+        theta_c : float or ndarray, shape (...)
+            F3 direction, rad.
+        phi : float or ndarray, shape (...)
+            Spread angle, rad.
+        centre : array_like, shape (2,)
+            Palm centre, mm.
+
+        Returns
+        -------
+        FingerPaths
+            ``convergence`` (..., 2) and ``directions`` (..., 3, 2): unit vectors from the
+            convergence point toward F1 (``theta_c - phi``), F2 (``theta_c + phi``) and
+            F3 (``theta_c``); ``push`` gives the opposite vectors.
+        """
+        th, ph = np.broadcast_arrays(
+            np.asarray(theta_c, dtype=np.float64), np.asarray(phi, dtype=np.float64)
+        )
+        y = np.asarray(self.convergence_offset(ph))
+        c = np.asarray(centre, dtype=np.float64)
+        conv = c + y[..., None] * np.stack([np.cos(th), np.sin(th)], axis=-1)
+        ang = np.stack([th - ph, th + ph, th], axis=-1)
+        dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+        return FingerPaths(convergence=conv, directions=dirs)

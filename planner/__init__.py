@@ -1,0 +1,8 @@
+"""Grasp selection for in-hand shape control (paper III-D to III-F) and its convex counterparts.
+
+Free of cv2 and matplotlib: every function takes plain numpy arrays in millimetres.
+"""
+
+from planner.task import Grasp, PlanResult, Task
+
+__all__ = ["Grasp", "PlanResult", "Task"]

@@ -1,0 +1,625 @@
+"""Contour geometry shared by every planner.
+
+A contour is a float64 array of shape (N, 2) whose rows are (x, y) points of a closed,
+simple, counter-clockwise polygon; the first point is not repeated at the end. Units are
+whatever the caller uses (mm in the palm frame for the planners). Polar angles are in
+radians, measured from +x, counter-clockwise, about a given centre.
+
+The functions here are pure and vectorised with numpy; none imports cv2 or matplotlib.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+TWO_PI = 2.0 * np.pi
+_CHUNK = 1 << 21  # pairs per block in the pairwise (points x segments) kernels
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def signed_area(contour: np.ndarray) -> float:
+    """Signed area of a closed polygon by the shoelace formula.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Polygon vertices.
+
+    Returns
+    -------
+    float
+        Positive for counter-clockwise vertices, negative for clockwise (units squared).
+    """
+    x, y = contour[:, 0], contour[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
+    """Validate a closed contour and return a clean counter-clockwise copy.
+
+    Accepts (N, 2) arrays and OpenCV's (N, 1, 2) layout. A repeated closing point and
+    consecutive duplicate points are dropped.
+
+    Parameters
+    ----------
+    contour : array_like, shape (N, 2) or (N, 1, 2)
+        Closed polygon, rows (x, y).
+    name : str
+        Name used in error messages.
+
+    Returns
+    -------
+    ndarray, shape (M, 2), float64
+        The contour, counter-clockwise, without duplicate points, ``M >= 3``.
+
+    Raises
+    ------
+    ValueError
+        When the input is not numeric, has the wrong shape, holds NaN or infinite
+        values, has fewer than 3 distinct points, zero area, or intersects itself.
+    """
+    try:
+        arr = np.array(contour, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a numeric (N, 2) array: {exc}") from None
+    if arr.ndim == 3 and arr.shape[1] == 1 and arr.shape[2] == 2:
+        arr = arr[:, 0, :]
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (N, 2), received {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} holds NaN or infinite coordinates")
+    if arr.shape[0] > 1:
+        step = np.diff(np.vstack([arr, arr[:1]]), axis=0)
+        keep = np.any(np.abs(step) > 1e-12 * max(1.0, float(np.abs(arr).max())), axis=1)
+        arr = arr[keep]
+    if arr.shape[0] < 3:
+        raise ValueError(f"{name} needs at least 3 distinct points, received {arr.shape[0]}")
+    area = signed_area(arr)
+    extent = float(np.ptp(arr, axis=0).max())
+    if abs(area) <= 1e-9 * extent * extent:
+        raise ValueError(f"{name} has zero area (its points are collinear)")
+    if area < 0.0:
+        arr = arr[::-1].copy()
+    pair = first_self_intersection(arr)
+    if pair is not None:
+        raise ValueError(f"{name} intersects itself: segments {pair[0]} and {pair[1]} cross")
+    return np.ascontiguousarray(arr)
+
+
+def first_self_intersection(contour: np.ndarray) -> tuple[int, int] | None:
+    """Find two non-adjacent edges of a closed polygon that touch or cross.
+
+    Sweep over edges sorted by their smallest x, so that only edges whose x-ranges
+    overlap are tested (near-linear for ordinary contours).
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Polygon vertices; edge ``i`` joins vertex ``i`` to ``i + 1`` (mod N).
+
+    Returns
+    -------
+    tuple of int or None
+        Indices ``(i, j)`` of two crossing edges, or None when the polygon is simple.
+    """
+    n = contour.shape[0]
+    a = contour
+    b = np.roll(contour, -1, axis=0)
+    xmin = np.minimum(a[:, 0], b[:, 0])
+    xmax = np.maximum(a[:, 0], b[:, 0])
+    order = np.argsort(xmin, kind="stable")
+    xs = xmin[order]
+    stop = np.searchsorted(xs, xmax[order], side="right")
+    counts = stop - np.arange(n) - 1
+    counts = np.maximum(counts, 0)
+    total = int(counts.sum())
+    if total == 0:
+        return None
+    first = np.repeat(np.arange(n), counts)
+    offsets = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+    second = first + 1 + offsets
+    i = order[first]
+    j = order[second]
+    gap = np.abs(i - j)
+    keep = (gap != 1) & (gap != n - 1)
+    i, j = i[keep], j[keep]
+    if i.size == 0:
+        return None
+    ymin_i = np.minimum(a[i, 1], b[i, 1])
+    ymax_i = np.maximum(a[i, 1], b[i, 1])
+    ymin_j = np.minimum(a[j, 1], b[j, 1])
+    ymax_j = np.maximum(a[j, 1], b[j, 1])
+    keep = (ymin_i <= ymax_j) & (ymin_j <= ymax_i)
+    i, j = i[keep], j[keep]
+    if i.size == 0:
+        return None
+    hit = _segments_intersect(a[i], b[i], a[j], b[j])
+    if not np.any(hit):
+        return None
+    k = int(np.argmax(hit))
+    return (int(min(i[k], j[k])), int(max(i[k], j[k])))
+
+
+def _segments_intersect(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.ndarray):
+    """Closed-segment intersection test for arrays of segment pairs (K, 2)."""
+
+    def orient(a, b, c):
+        return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+
+    scale = max(1.0, float(np.abs(p1).max()))
+    eps = 1e-12 * scale * scale
+    d1 = orient(q1, q2, p1)
+    d2 = orient(q1, q2, p2)
+    d3 = orient(p1, p2, q1)
+    d4 = orient(p1, p2, q2)
+    proper = ((d1 > eps) & (d2 < -eps) | (d1 < -eps) & (d2 > eps)) & (
+        (d3 > eps) & (d4 < -eps) | (d3 < -eps) & (d4 > eps)
+    )
+
+    def on_segment(a, b, c, d):
+        return (
+            (np.abs(d) <= eps)
+            & (np.minimum(a[:, 0], b[:, 0]) <= c[:, 0])
+            & (c[:, 0] <= np.maximum(a[:, 0], b[:, 0]))
+            & (np.minimum(a[:, 1], b[:, 1]) <= c[:, 1])
+            & (c[:, 1] <= np.maximum(a[:, 1], b[:, 1]))
+        )
+
+    touch = (
+        on_segment(q1, q2, p1, d1)
+        | on_segment(q1, q2, p2, d2)
+        | on_segment(p1, p2, q1, d3)
+        | on_segment(p1, p2, q2, d4)
+    )
+    return proper | touch
+
+
+# --------------------------------------------------------------------------- arc length
+
+
+def arc_lengths(contour: np.ndarray) -> np.ndarray:
+    """Cumulative arc length at each vertex, starting at 0.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Arc length from vertex 0 to vertex i along the contour.
+    """
+    seg = np.linalg.norm(np.diff(contour, axis=0), axis=1)
+    return np.concatenate([[0.0], np.cumsum(seg)])
+
+
+def perimeter(contour: np.ndarray) -> float:
+    """Total arc length of a closed contour (closing edge included).
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+
+    Returns
+    -------
+    float
+        Perimeter in the contour's units.
+    """
+    closed = np.vstack([contour, contour[:1]])
+    return float(np.linalg.norm(np.diff(closed, axis=0), axis=1).sum())
+
+
+def resample(
+    contour: np.ndarray, n: int | None = None, *, spacing: float | None = None
+) -> np.ndarray:
+    """Resample a closed contour to points equally spaced by arc length.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+    n : int, optional
+        Number of output points (at least 3).
+    spacing : float, optional
+        Target arc length between output points; used when ``n`` is None.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        Points at arc lengths ``0, L/n, 2L/n, ...`` starting from vertex 0.
+    """
+    closed = np.vstack([contour, contour[:1]])
+    s = arc_lengths(closed)
+    total = s[-1]
+    if n is None:
+        if spacing is None or not spacing > 0:
+            raise ValueError(f"give n or a positive spacing, received spacing={spacing!r}")
+        n = max(3, int(round(total / spacing)))
+    if int(n) < 3:
+        raise ValueError(f"n must be at least 3, received {n}")
+    t = np.arange(int(n)) * (total / int(n))
+    x = np.interp(t, s, closed[:, 0])
+    y = np.interp(t, s, closed[:, 1])
+    return np.column_stack([x, y])
+
+
+def arc_distance(s_a: np.ndarray, s_b: np.ndarray, total: float) -> np.ndarray:
+    """Shortest distance along a closed contour between arc-length positions.
+
+    Parameters
+    ----------
+    s_a, s_b : ndarray
+        Arc-length positions (broadcastable).
+    total : float
+        Perimeter of the contour.
+
+    Returns
+    -------
+    ndarray
+        ``min(|s_a - s_b| mod total, total - that)``.
+    """
+    d = np.mod(np.abs(np.asarray(s_a) - np.asarray(s_b)), total)
+    return np.minimum(d, total - d)
+
+
+# --------------------------------------------------------------------------- polar
+
+
+def polar_from_cartesian(
+    points: np.ndarray, centre: Any = (0.0, 0.0)
+) -> tuple[np.ndarray, np.ndarray]:
+    """Polar coordinates of points about a centre.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 2)
+        Points (x, y).
+    centre : array_like, shape (2,)
+        Pole.
+
+    Returns
+    -------
+    r : ndarray, shape (N,)
+        Distance to the centre.
+    theta : ndarray, shape (N,)
+        Polar angle in [0, 2 pi), from +x, counter-clockwise.
+    """
+    d = np.asarray(points, dtype=np.float64) - np.asarray(centre, dtype=np.float64)
+    r = np.hypot(d[..., 0], d[..., 1])
+    theta = np.mod(np.arctan2(d[..., 1], d[..., 0]), TWO_PI)
+    return r, theta
+
+
+def cartesian_from_polar(r: np.ndarray, theta: np.ndarray, centre: Any = (0.0, 0.0)):
+    """Points from polar coordinates about a centre (inverse of polar_from_cartesian).
+
+    Parameters
+    ----------
+    r, theta : ndarray, shape (N,)
+        Radius and polar angle (rad).
+    centre : array_like, shape (2,)
+        Pole.
+
+    Returns
+    -------
+    ndarray, shape (N, 2)
+        Points (x, y).
+    """
+    c = np.asarray(centre, dtype=np.float64)
+    r = np.asarray(r, dtype=np.float64)
+    theta = np.asarray(theta, dtype=np.float64)
+    return np.stack([c[0] + r * np.cos(theta), c[1] + r * np.sin(theta)], axis=-1)
+
+
+def wrap_angle(angle: np.ndarray) -> np.ndarray:
+    """Wrap angles to (-pi, pi].
+
+    Parameters
+    ----------
+    angle : ndarray
+        Angles in radians.
+
+    Returns
+    -------
+    ndarray
+        Equivalent angles in (-pi, pi].
+    """
+    a = np.mod(np.asarray(angle, dtype=np.float64) + np.pi, TWO_PI) - np.pi
+    return np.where(a == -np.pi, np.pi, a)
+
+
+def angle_in_interval(theta: np.ndarray, start: Any, width: Any) -> np.ndarray:
+    """Whether angles lie in the counter-clockwise interval [start, start + width].
+
+    Parameters
+    ----------
+    theta : ndarray
+        Angles in radians.
+    start, width : float or ndarray
+        Interval start and non-negative width in radians (broadcastable).
+
+    Returns
+    -------
+    ndarray of bool
+    """
+    return np.mod(np.asarray(theta) - np.asarray(start), TWO_PI) <= np.asarray(width)
+
+
+def select_angle_interval(
+    contour: np.ndarray, centre: Any, start: float, width: float
+) -> np.ndarray:
+    """Indices of contour points whose polar angle lies in [start, start + width].
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Contour points.
+    centre : array_like, shape (2,)
+        Pole of the polar coordinates.
+    start, width : float
+        Counter-clockwise interval in radians.
+
+    Returns
+    -------
+    ndarray of int
+        Indices in contour order.
+    """
+    _, theta = polar_from_cartesian(contour, centre)
+    return np.flatnonzero(angle_in_interval(theta, start, width))
+
+
+# --------------------------------------------------------------------------- normals, lines
+
+
+def tangents(contour: np.ndarray) -> np.ndarray:
+    """Unit tangents by central differences of the neighbours (counter-clockwise).
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed counter-clockwise contour.
+
+    Returns
+    -------
+    ndarray, shape (N, 2)
+        Unit tangent at each point.
+    """
+    t = np.roll(contour, -1, axis=0) - np.roll(contour, 1, axis=0)
+    return t / np.linalg.norm(t, axis=1, keepdims=True)
+
+
+def inward_normals(contour: np.ndarray) -> np.ndarray:
+    """Unit normals pointing into a counter-clockwise contour.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed counter-clockwise contour.
+
+    Returns
+    -------
+    ndarray, shape (N, 2)
+        The tangent rotated by +90 degrees (the interior is on the left).
+    """
+    t = tangents(contour)
+    return np.column_stack([-t[:, 1], t[:, 0]])
+
+
+def fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Total-least-squares straight line through each set of points.
+
+    Parameters
+    ----------
+    points : ndarray, shape (..., K, 2)
+        One or more point sets (K >= 2).
+
+    Returns
+    -------
+    centroid : ndarray, shape (..., 2)
+        Mean point, on the line.
+    direction : ndarray, shape (..., 2)
+        Unit direction of the line (principal axis of the scatter).
+    mean_distance : ndarray, shape (...)
+        Mean distance of the points to the line (the curvature of Fig. 9).
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    centroid = pts.mean(axis=-2)
+    d = pts - centroid[..., None, :]
+    sxx = (d[..., 0] ** 2).mean(axis=-1)
+    syy = (d[..., 1] ** 2).mean(axis=-1)
+    sxy = (d[..., 0] * d[..., 1]).mean(axis=-1)
+    angle = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)
+    direction = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+    normal = np.stack([-direction[..., 1], direction[..., 0]], axis=-1)
+    dist = np.abs(np.einsum("...kd,...d->...k", d, normal))
+    return centroid, direction, dist.mean(axis=-1)
+
+
+def best_fit_curvature(contour: np.ndarray, half_window: int) -> np.ndarray:
+    """Curvature by best-fit straight line at every point (paper Fig. 9).
+
+    The curvature at ``P_i`` is the mean distance of ``P_{i-k} .. P_{i+k}`` to their
+    total-least-squares line.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed contour, preferably equally spaced.
+    half_window : int
+        ``k``, at least 1 and less than N / 2.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Mean point-to-line distance, in the contour's units (0 on a straight edge).
+    """
+    n = contour.shape[0]
+    k = int(half_window)
+    if k < 1 or 2 * k + 1 > n:
+        raise ValueError(f"half_window must be in [1, {(n - 1) // 2}], received {half_window}")
+    idx = (np.arange(n)[:, None] + np.arange(-k, k + 1)[None, :]) % n
+    return fit_line(contour[idx])[2]
+
+
+# --------------------------------------------------------------------------- distances
+
+
+def _point_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """Squared distance and parameter of points (M, 1, 2) to segments (1, N, 2)."""
+    ab = b - a
+    ap = points - a
+    denom = np.einsum("...d,...d->...", ab, ab)
+    t = np.clip(np.einsum("...d,...d->...", ap, ab) / np.where(denom > 0, denom, 1.0), 0, 1)
+    diff = ap - t[..., None] * ab
+    return np.einsum("...d,...d->...", diff, diff), t
+
+
+def nearest_on_contour(points: np.ndarray, contour: np.ndarray):
+    """Nearest point of a closed contour (as a polygon) to each query point.
+
+    Parameters
+    ----------
+    points : ndarray, shape (M, 2)
+        Query points.
+    contour : ndarray, shape (N, 2)
+        Closed contour; its edges are the segments between consecutive vertices.
+
+    Returns
+    -------
+    distance : ndarray, shape (M,)
+        Euclidean distance to the contour.
+    closest : ndarray, shape (M, 2)
+        Closest point on the contour.
+    edge : ndarray of int, shape (M,)
+        Index of the edge holding the closest point (edge i runs from vertex i to i+1).
+    t : ndarray, shape (M,)
+        Position of the closest point on its edge, in [0, 1].
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    a = contour
+    b = np.roll(contour, -1, axis=0)
+    m, n = pts.shape[0], a.shape[0]
+    dist2 = np.empty(m)
+    edge = np.empty(m, dtype=np.int64)
+    tpar = np.empty(m)
+    rows = max(1, _CHUNK // max(n, 1))
+    for lo in range(0, m, rows):
+        hi = min(m, lo + rows)
+        d2, t = _point_segment(pts[lo:hi, None, :], a[None], b[None])
+        j = np.argmin(d2, axis=1)
+        r = np.arange(hi - lo)
+        dist2[lo:hi] = d2[r, j]
+        edge[lo:hi] = j
+        tpar[lo:hi] = t[r, j]
+    closest = a[edge] + tpar[:, None] * (b[edge] - a[edge])
+    return np.sqrt(dist2), closest, edge, tpar
+
+
+def contains(contour: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Whether points lie strictly inside a closed polygon (crossing-number rule).
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed polygon.
+    points : ndarray, shape (M, 2)
+        Query points.
+
+    Returns
+    -------
+    ndarray of bool, shape (M,)
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    a = contour
+    b = np.roll(contour, -1, axis=0)
+    out = np.zeros(pts.shape[0], dtype=bool)
+    rows = max(1, _CHUNK // max(a.shape[0], 1))
+    for lo in range(0, pts.shape[0], rows):
+        p = pts[lo : lo + rows, None, :]
+        ay, by = a[None, :, 1], b[None, :, 1]
+        straddle = (ay > p[..., 1]) != (by > p[..., 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cross = a[None, :, 0] + (p[..., 1] - ay) * (b[None, :, 0] - a[None, :, 0]) / (by - ay)
+        crossings = straddle & (p[..., 0] < x_cross)
+        out[lo : lo + rows] = (np.count_nonzero(crossings, axis=1) % 2) == 1
+    return out
+
+
+def signed_distance(points: np.ndarray, contour: np.ndarray) -> np.ndarray:
+    """Signed distance from points to a closed contour: negative inside, positive outside.
+
+    Parameters
+    ----------
+    points : ndarray, shape (M, 2)
+        Query points.
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        Distance to the nearest contour point, with the sign of the side.
+    """
+    dist = nearest_on_contour(points, contour)[0]
+    return np.where(contains(contour, points), -dist, dist)
+
+
+def cast_rays(
+    origins: np.ndarray, directions: np.ndarray, contour: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Outermost intersection of rays with a closed contour.
+
+    A finger closing along a ray toward its origin meets the contour first at the
+    intersection farthest from the origin; that point is returned.
+
+    Parameters
+    ----------
+    origins : ndarray, shape (K, 2)
+        Ray origins (the convergence point).
+    directions : ndarray, shape (K, 2)
+        Ray directions (need not be unit).
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+
+    Returns
+    -------
+    points : ndarray, shape (K, 2)
+        Intersection points, NaN where a ray misses the contour.
+    t : ndarray, shape (K,)
+        Ray parameter of the hit (distance when ``directions`` are unit), NaN on a miss.
+    edge : ndarray of int, shape (K,)
+        Index of the edge hit, -1 on a miss.
+    """
+    o = np.asarray(origins, dtype=np.float64).reshape(-1, 2)
+    u = np.asarray(directions, dtype=np.float64).reshape(-1, 2)
+    a = contour
+    e = np.roll(contour, -1, axis=0) - a
+    k, n = o.shape[0], a.shape[0]
+    best_t = np.full(k, -np.inf)
+    best_edge = np.full(k, -1, dtype=np.int64)
+    rows = max(1, _CHUNK // max(n, 1))
+    for lo in range(0, k, rows):
+        hi = min(k, lo + rows)
+        oo = o[lo:hi, None, :]
+        uu = u[lo:hi, None, :]
+        denom = uu[..., 0] * e[None, :, 1] - uu[..., 1] * e[None, :, 0]
+        w = a[None] - oo
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / denom
+            s = (w[..., 0] * uu[..., 1] - w[..., 1] * uu[..., 0]) / denom
+        valid = (denom != 0) & (s >= 0) & (s < 1) & (t >= 0)
+        t = np.where(valid, t, -np.inf)
+        j = np.argmax(t, axis=1)
+        best_t[lo:hi] = t[np.arange(hi - lo), j]
+        best_edge[lo:hi] = np.where(np.isfinite(best_t[lo:hi]), j, -1)
+    hit = np.isfinite(best_t)
+    t_out = np.where(hit, best_t, np.nan)
+    points = o + t_out[:, None] * u
+    best_edge[~hit] = -1
+    return points, t_out, best_edge

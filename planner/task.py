@@ -1,0 +1,174 @@
+"""Types shared by every planner: the reshaping task, a grasp, and a planning result.
+
+A :class:`Task` holds the initial object contour and the aligned, scaled target
+contour in millimetres in the palm frame (paper III-C, Fig. 5b). :func:`planner.plan`
+turns it into a :class:`PlanResult` of ranked :class:`Grasp` objects.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from planner.contour import check_contour
+
+
+def _check_centre(centre: Any) -> np.ndarray:
+    arr = np.asarray(centre, dtype=np.float64)
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"centre must be a finite (x, y) pair in mm, received {centre!r}")
+    return arr
+
+
+@dataclass(frozen=True)
+class Task:
+    """A 2D reshaping task (paper III-C).
+
+    Parameters
+    ----------
+    initial : array_like, shape (N, 2)
+        Initial object contour in mm, palm frame.
+    target : array_like, shape (M, 2)
+        Target contour in mm, palm frame, already aligned over the object and scaled.
+    centre : array_like, shape (2,)
+        Centre of the palm in mm (the origin of the polar coordinates of III-D).
+
+    Both contours are validated by :func:`planner.contour.check_contour` and stored as
+    clean counter-clockwise float64 copies.
+    """
+
+    initial: np.ndarray
+    target: np.ndarray
+    centre: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "initial", check_contour(self.initial, name="initial"))
+        object.__setattr__(self, "target", check_contour(self.target, name="target"))
+        object.__setattr__(self, "centre", _check_centre(self.centre))
+
+    def transformed(self, rotation: float = 0.0, translation: Any = (0.0, 0.0)) -> Task:
+        """The same task rotated by ``rotation`` rad about the origin, then translated.
+
+        Parameters
+        ----------
+        rotation : float
+            Counter-clockwise rotation in radians.
+        translation : array_like, shape (2,)
+            Translation in mm.
+
+        Returns
+        -------
+        Task
+            Contours and centre moved by the same rigid motion.
+        """
+        c, s = np.cos(rotation), np.sin(rotation)
+        rot = np.array([[c, -s], [s, c]])
+        t = _check_centre(translation)
+        return Task(
+            initial=self.initial @ rot.T + t,
+            target=self.target @ rot.T + t,
+            centre=rot @ self.centre + t,
+        )
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A Barrett grasp: three contacts, the finger paths and their quality measures.
+
+    Rows of the (3, 2) arrays are the fingers F1, F2, F3. F1 sits at polar angle
+    ``theta_c - phi`` and F2 at ``theta_c + phi`` seen from the convergence point; F3 at
+    ``theta_c``.
+
+    Attributes
+    ----------
+    contacts : ndarray, shape (3, 2)
+        Contact points on the initial contour, mm.
+    target_contacts : ndarray, shape (3, 2)
+        Where the finger paths meet the target contour, mm (NaN where a path misses it).
+    normals : ndarray, shape (3, 2)
+        Inward unit normals at the initial contacts (perpendicular to the best-fit line
+        of each region, paper III-E).
+    theta_c : float
+        Direction of F3, rad, polar angle about the palm centre.
+    phi : float
+        Spread angle between F3 and each of F1, F2, measured at the convergence point, rad.
+    convergence : ndarray, shape (2,)
+        Convergence point of the finger paths, mm; ``centre + y(phi) (cos, sin)(theta_c)``.
+    beta : ndarray, shape (3,)
+        Angle between the applied force and the inward normal at each contact, rad.
+    distance : float
+        Total initial-to-target distance over the three contacts' regions, mm (ranking key).
+    curvature : float
+        Sum of the three regions' best-fit-line curvatures, mm.
+    beta_target : ndarray, shape (3,)
+        The same angles as ``beta`` on the target contour (NaN where undefined).
+    centre_offset : float
+        Mean distance between each contact and the centre of its region, mm.
+    regions : tuple of int
+        Indices of the regions holding F1, F2, F3 (-1 where the method has no regions).
+    score : float
+        The method's own score (higher is better); ``distance`` for the heuristic.
+    extras : dict
+        Method-specific values (force-closure margins, achievable fraction, ...).
+    """
+
+    contacts: np.ndarray
+    target_contacts: np.ndarray
+    normals: np.ndarray
+    theta_c: float
+    phi: float
+    convergence: np.ndarray
+    beta: np.ndarray
+    distance: float = 0.0
+    curvature: float = 0.0
+    beta_target: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    centre_offset: float = 0.0
+    regions: tuple[int, int, int] = (-1, -1, -1)
+    score: float = 0.0
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def push_directions(self) -> np.ndarray:
+        """Unit vectors (3, 2) from each contact toward the convergence point."""
+        v = self.convergence[None, :] - self.contacts
+        return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+@dataclass
+class PlanResult:
+    """Outcome of :func:`planner.plan`.
+
+    Attributes
+    ----------
+    grasps : list of Grasp
+        Surviving grasps, best first.
+    funnel : dict of str to int
+        Candidates left after each stage, in stage order.
+    timings : dict of str to float
+        Seconds spent in each stage.
+    reason : str or None
+        Why no grasp exists (None when ``grasps`` is not empty).
+    method : str
+        The planner that produced the result.
+    details : dict
+        Intermediate products (regions, distance map, ...) for figures and reports.
+    """
+
+    grasps: list[Grasp]
+    funnel: dict[str, int]
+    timings: dict[str, float]
+    reason: str | None = None
+    method: str = "heuristic"
+    details: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def best(self) -> Grasp | None:
+        """The top-ranked grasp, or None when no grasp survived (see ``reason``)."""
+        return self.grasps[0] if self.grasps else None
+
+    @property
+    def total_time(self) -> float:
+        """Sum of the stage timings in seconds."""
+        return float(sum(self.timings.values()))

@@ -1,0 +1,186 @@
+"""Kinect v1 pinhole camera model (paper III-A2, eq. (3)).
+
+The non-inverting pinhole model of Fig. 3: a point ``(x, y, z)`` in millimetres in the
+camera frame projects to pixel ``(u, v) = (cx + f x / z, cy + f y / z)``. The focal length
+in pixels follows from the image size and field of view, ``f = h / (2 tan(FOV / 2))``,
+which is about 532 px for the Kinect (480 px, 48.6 deg vertically; 640 px, 62 deg
+horizontally). ``gamma(z) = z / f`` converts pixels to millimetres at depth ``z``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class KinectCamera:
+    """Pinhole model of the Kinect v1 RGB-D camera.
+
+    Parameters
+    ----------
+    width, height : int
+        Image size in pixels (640 x 480).
+    fov_horizontal, fov_vertical : float
+        Fields of view in degrees (62 and 48.6, the Kinect's datasheet values).
+    principal_point : tuple of float or None
+        ``(cx, cy)`` in pixels; the image centre ``((w - 1) / 2, (h - 1) / 2)`` when None.
+    """
+
+    width: int = 640
+    height: int = 480
+    fov_horizontal: float = 62.0
+    fov_vertical: float = 48.6
+    principal_point: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        if int(self.width) < 1 or int(self.height) < 1:
+            raise ValueError(f"image size must be positive, received {self.width} x {self.height}")
+        for name in ("fov_horizontal", "fov_vertical"):
+            value = getattr(self, name)
+            if not (0.0 < value < 180.0):
+                raise ValueError(f"{name} must be in (0, 180) degrees, received {value}")
+
+    @property
+    def focal_x(self) -> float:
+        """Horizontal focal length in pixels, ``w / (2 tan(FOV_h / 2))``."""
+        return self.width / (2.0 * math.tan(math.radians(self.fov_horizontal) / 2.0))
+
+    @property
+    def focal_y(self) -> float:
+        """Vertical focal length in pixels, ``h / (2 tan(FOV_v / 2))``; eq. (3)."""
+        return self.height / (2.0 * math.tan(math.radians(self.fov_vertical) / 2.0))
+
+    @property
+    def focal_px(self) -> float:
+        """Focal length of eq. (3) in pixels, from the vertical FOV (about 532 px)."""
+        return self.focal_y
+
+    @property
+    def centre(self) -> tuple[float, float]:
+        """Principal point ``(cx, cy)`` in pixels."""
+        if self.principal_point is not None:
+            return (float(self.principal_point[0]), float(self.principal_point[1]))
+        return ((self.width - 1) / 2.0, (self.height - 1) / 2.0)
+
+    def mm_per_px(self, z_mm: float | np.ndarray) -> float | np.ndarray:
+        """Conversion factor ``gamma(z) = z / f`` of eq. (3), in mm per pixel.
+
+        Parameters
+        ----------
+        z_mm : float or ndarray
+            Depth in millimetres, positive and finite.
+
+        Returns
+        -------
+        float or ndarray
+            Millimetres per pixel at that depth, same shape as ``z_mm``.
+        """
+        z = _check_depth(z_mm)
+        out = z / self.focal_px
+        return float(out) if np.ndim(out) == 0 else out
+
+    def scale_factor(self, z_object: float, z_target: float) -> float:
+        """Target scale factor ``gamma_object / gamma_target`` of paper III-C.
+
+        A length of ``L`` px on the target imaged at ``z_target`` has the length
+        ``L / scale_factor`` px when seen at the object's depth ``z_object``; in
+        millimetres both are ``L * mm_per_px(z_target)``.
+
+        Parameters
+        ----------
+        z_object, z_target : float
+            Depths of the object and of the target in millimetres.
+
+        Returns
+        -------
+        float
+            ``gamma(z_object) / gamma(z_target) = z_object / z_target``.
+        """
+        return float(self.mm_per_px(z_object)) / float(self.mm_per_px(z_target))
+
+    def deproject(self, pixels: np.ndarray, z_mm: float | np.ndarray) -> np.ndarray:
+        """Pixels with depth to camera-frame points in millimetres.
+
+        Parameters
+        ----------
+        pixels : ndarray, shape (N, 2)
+            Image points ``(x, y) = (column, row)`` in pixels.
+        z_mm : float or ndarray, shape (N,)
+            Depth of each point in millimetres.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            ``(x, y, z)`` in millimetres, camera frame (x right, y down, z forward).
+        """
+        px = _check_points(pixels, 2, "pixels")
+        z = np.broadcast_to(_check_depth(z_mm), (px.shape[0],)).astype(np.float64)
+        cx, cy = self.centre
+        x = (px[:, 0] - cx) * z / self.focal_x
+        y = (px[:, 1] - cy) * z / self.focal_y
+        return np.column_stack([x, y, z])
+
+    def project(self, points_mm: np.ndarray) -> np.ndarray:
+        """Camera-frame points in millimetres to pixels (inverse of :meth:`deproject`).
+
+        Parameters
+        ----------
+        points_mm : ndarray, shape (N, 3)
+            ``(x, y, z)`` in millimetres with ``z > 0``.
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            ``(x, y) = (column, row)`` in pixels.
+        """
+        pts = _check_points(points_mm, 3, "points_mm")
+        z = _check_depth(pts[:, 2])
+        cx, cy = self.centre
+        return np.column_stack(
+            [cx + self.focal_x * pts[:, 0] / z, cy + self.focal_y * pts[:, 1] / z]
+        )
+
+    def pixels_to_palm(
+        self, pixels: np.ndarray, z_mm: float, palm_centre_px: tuple[float, float]
+    ) -> np.ndarray:
+        """Pixels on a plane at depth ``z_mm`` to the palm frame in millimetres.
+
+        The palm frame keeps the image orientation (x right, y down) with its origin
+        at ``palm_centre_px`` deprojected to the same depth.
+
+        Parameters
+        ----------
+        pixels : ndarray, shape (N, 2)
+            Image points in pixels.
+        z_mm : float
+            Depth of the plane in millimetres.
+        palm_centre_px : tuple of float
+            Pixel of the palm centre.
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            Points in millimetres in the palm frame.
+        """
+        pts = self.deproject(pixels, z_mm)[:, :2]
+        origin = self.deproject(np.asarray([palm_centre_px], dtype=np.float64), z_mm)[0, :2]
+        return pts - origin
+
+
+def _check_depth(z: float | np.ndarray) -> np.ndarray:
+    arr = np.asarray(z, dtype=np.float64)
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
+        raise ValueError(f"depth must be finite and positive (mm), received {z!r}")
+    return arr
+
+
+def _check_points(points: np.ndarray, dim: int, name: str) -> np.ndarray:
+    arr = np.asarray(points, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != dim:
+        raise ValueError(f"{name} must have shape (N, {dim}), received {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
