@@ -3,6 +3,7 @@
 Free of cv2 and matplotlib: every function takes plain numpy arrays in millimetres.
 """
 
+from planner.planning import plan
 from planner.task import Grasp, PlanResult, Task
 
-__all__ = ["Grasp", "PlanResult", "Task"]
+__all__ = ["Grasp", "PlanResult", "Task", "plan"]

@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 TWO_PI = 2.0 * np.pi
 _CHUNK = 1 << 21  # pairs per block in the pairwise (points x segments) kernels
@@ -470,18 +471,66 @@ def best_fit_curvature(contour: np.ndarray, half_window: int) -> np.ndarray:
 # --------------------------------------------------------------------------- distances
 
 
-def _point_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray):
-    """Squared distance and parameter of points (M, 1, 2) to segments (1, N, 2)."""
-    ab = b - a
-    ap = points - a
-    denom = np.einsum("...d,...d->...", ab, ab)
-    t = np.clip(np.einsum("...d,...d->...", ap, ab) / np.where(denom > 0, denom, 1.0), 0, 1)
-    diff = ap - t[..., None] * ab
-    return np.einsum("...d,...d->...", diff, diff), t
+def _nearest_brute(pts: np.ndarray, contour: np.ndarray):
+    """Exact nearest edge of ``contour`` for each point: all pairs, in blocks."""
+    ax, ay = contour[:, 0], contour[:, 1]
+    ex = np.roll(ax, -1) - ax
+    ey = np.roll(ay, -1) - ay
+    ee = ex * ex + ey * ey
+    inv = 1.0 / np.where(ee > 0, ee, 1.0)
+    m, n = pts.shape[0], ax.size
+    dist2 = np.empty(m)
+    edge = np.empty(m, dtype=np.int64)
+    tpar = np.empty(m)
+    rows = max(1, _CHUNK // max(n, 1))
+    for lo in range(0, m, rows):
+        hi = min(m, lo + rows)
+        px = pts[lo:hi, 0, None] - ax
+        py = pts[lo:hi, 1, None] - ay
+        t = np.clip((px * ex + py * ey) * inv, 0.0, 1.0)
+        dx = px - t * ex
+        dy = py - t * ey
+        d2 = dx * dx + dy * dy
+        j = np.argmin(d2, axis=1)
+        r = np.arange(hi - lo)
+        dist2[lo:hi] = d2[r, j]
+        edge[lo:hi] = j
+        tpar[lo:hi] = t[r, j]
+    return dist2, edge, tpar
+
+
+def _nearest_candidates(pts: np.ndarray, contour: np.ndarray, k: int):
+    """Nearest edge among the edges next to the k nearest vertices, and an exactness flag.
+
+    The result is exact for a point when its k-th nearest vertex is farther than the
+    found distance plus half the longest edge: any closer edge would then have an
+    endpoint among the k nearest vertices.
+    """
+    n = contour.shape[0]
+    vd, vi = cKDTree(contour).query(pts, k=k)
+    cand = np.concatenate([vi, (vi - 1) % n], axis=1)
+    nxt = (cand + 1) % n
+    ax, ay = contour[cand, 0], contour[cand, 1]
+    ex, ey = contour[nxt, 0] - ax, contour[nxt, 1] - ay
+    px, py = pts[:, 0, None] - ax, pts[:, 1, None] - ay
+    ee = ex * ex + ey * ey
+    t = np.clip((px * ex + py * ey) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
+    dx, dy = px - t * ex, py - t * ey
+    d2 = dx * dx + dy * dy
+    j = np.argmin(d2, axis=1)
+    r = np.arange(pts.shape[0])
+    edges = np.roll(contour, -1, axis=0) - contour
+    half_edge = 0.5 * float(np.sqrt(np.max(np.einsum("nd,nd->n", edges, edges))))
+    exact = vd[:, -1] > np.sqrt(d2[r, j]) + half_edge
+    return d2[r, j], cand[r, j], t[r, j], exact
 
 
 def nearest_on_contour(points: np.ndarray, contour: np.ndarray):
     """Nearest point of a closed contour (as a polygon) to each query point.
+
+    Exact: candidate edges come from a k-d tree of the vertices, and points for which
+    the candidates cannot be proven to hold the nearest edge are solved by testing
+    every edge.
 
     Parameters
     ----------
@@ -501,24 +550,62 @@ def nearest_on_contour(points: np.ndarray, contour: np.ndarray):
     t : ndarray, shape (M,)
         Position of the closest point on its edge, in [0, 1].
     """
-    pts = np.asarray(points, dtype=np.float64)
-    a = contour
-    b = np.roll(contour, -1, axis=0)
-    m, n = pts.shape[0], a.shape[0]
-    dist2 = np.empty(m)
-    edge = np.empty(m, dtype=np.int64)
-    tpar = np.empty(m)
-    rows = max(1, _CHUNK // max(n, 1))
-    for lo in range(0, m, rows):
-        hi = min(m, lo + rows)
-        d2, t = _point_segment(pts[lo:hi, None, :], a[None], b[None])
-        j = np.argmin(d2, axis=1)
-        r = np.arange(hi - lo)
-        dist2[lo:hi] = d2[r, j]
-        edge[lo:hi] = j
-        tpar[lo:hi] = t[r, j]
-    closest = a[edge] + tpar[:, None] * (b[edge] - a[edge])
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    n = contour.shape[0]
+    k = min(16, n)
+    if pts.shape[0] * n <= 4096 or k == n:
+        dist2, edge, tpar = _nearest_brute(pts, contour)
+    else:
+        dist2, edge, tpar, exact = _nearest_candidates(pts, contour, k)
+        if not exact.all():
+            rest = np.flatnonzero(~exact)
+            dist2[rest], edge[rest], tpar[rest] = _nearest_brute(pts[rest], contour)
+    e = np.roll(contour, -1, axis=0) - contour
+    closest = contour[edge] + tpar[:, None] * e[edge]
     return np.sqrt(dist2), closest, edge, tpar
+
+
+def radial_hits(contour: np.ndarray, centre: Any, theta: np.ndarray) -> np.ndarray:
+    """Distance from a centre to the outermost crossing of the contour along each angle.
+
+    Fast path for contours that are star-shaped about the centre (polar angle strictly
+    increasing along the contour, the case the paper's polar association assumes): the
+    edge spanning each angle is found by binary search. Other contours fall back to
+    :func:`cast_rays`. Both are exact for the polygon.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed counter-clockwise contour.
+    centre : array_like, shape (2,)
+        Origin of the rays.
+    theta : ndarray, shape (M,)
+        Ray directions, rad.
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        Radius of the outermost crossing, NaN where a ray misses the contour.
+    """
+    c = np.asarray(centre, dtype=np.float64)
+    th = np.mod(np.asarray(theta, dtype=np.float64).reshape(-1), TWO_PI)
+    d = contour - c
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    step = wrap_angle(np.diff(np.concatenate([ang, ang[:1]])))
+    u = np.column_stack([np.cos(th), np.sin(th)])
+    if np.all(step > 0) and abs(step.sum() - TWO_PI) < 1e-9:
+        start = int(np.argmin(np.mod(ang, TWO_PI)))
+        order = (np.arange(contour.shape[0]) + start) % contour.shape[0]
+        a_sorted = np.mod(ang[order], TWO_PI)
+        pos = np.searchsorted(a_sorted, th, side="right") - 1
+        i = order[pos % order.size]
+        p = contour[i] - c
+        e = contour[(i + 1) % contour.shape[0]] - contour[i]
+        denom = u[:, 0] * e[:, 1] - u[:, 1] * e[:, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = (p[:, 0] * e[:, 1] - p[:, 1] * e[:, 0]) / denom
+        return np.where(np.isfinite(r) & (r >= 0), r, np.nan)
+    return cast_rays(np.broadcast_to(c, u.shape), u, contour)[1]
 
 
 def contains(contour: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -598,26 +685,28 @@ def cast_rays(
     """
     o = np.asarray(origins, dtype=np.float64).reshape(-1, 2)
     u = np.asarray(directions, dtype=np.float64).reshape(-1, 2)
-    a = contour
-    e = np.roll(contour, -1, axis=0) - a
-    k, n = o.shape[0], a.shape[0]
+    ax, ay = contour[:, 0], contour[:, 1]
+    ex = np.roll(ax, -1) - ax
+    ey = np.roll(ay, -1) - ay
+    k, n = o.shape[0], ax.size
     best_t = np.full(k, -np.inf)
     best_edge = np.full(k, -1, dtype=np.int64)
     rows = max(1, _CHUNK // max(n, 1))
     for lo in range(0, k, rows):
         hi = min(k, lo + rows)
-        oo = o[lo:hi, None, :]
-        uu = u[lo:hi, None, :]
-        denom = uu[..., 0] * e[None, :, 1] - uu[..., 1] * e[None, :, 0]
-        w = a[None] - oo
+        ux, uy = u[lo:hi, 0, None], u[lo:hi, 1, None]
+        wx = ax - o[lo:hi, 0, None]
+        wy = ay - o[lo:hi, 1, None]
+        denom = ux * ey - uy * ex
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / denom
-            s = (w[..., 0] * uu[..., 1] - w[..., 1] * uu[..., 0]) / denom
-        valid = (denom != 0) & (s >= 0) & (s < 1) & (t >= 0)
+            inv = 1.0 / denom
+            t = (wx * ey - wy * ex) * inv
+            s = (wx * uy - wy * ux) * inv
+        valid = (s >= 0) & (s < 1) & (t >= 0)
         t = np.where(valid, t, -np.inf)
         j = np.argmax(t, axis=1)
         best_t[lo:hi] = t[np.arange(hi - lo), j]
-        best_edge[lo:hi] = np.where(np.isfinite(best_t[lo:hi]), j, -1)
+        best_edge[lo:hi] = j
     hit = np.isfinite(best_t)
     t_out = np.where(hit, best_t, np.nan)
     points = o + t_out[:, None] * u

@@ -1,0 +1,404 @@
+"""The heuristic grasp-selection cascade of the paper (III-D to III-F).
+
+Stages, from the cheapest to the dearest, each removing candidates:
+
+0. grasp regions on the target contour and their initial counterparts (III-D);
+1. Algorithm 1 on every triple of regions (Barrett equal-angle constraint);
+2. vector closure: ``phi >= 90 deg`` (III-E);
+3. curvature: every initial region flatter than a threshold (Fig. 9);
+4. accurate grasps: for every F3 direction in F3's region and every point of F1's
+   region, ``phi`` and ``y(phi)`` from eq. (4)-(8); F2's path, seen from the convergence
+   point, must fall inside F2's region, where it gives F2's contact;
+5. friction cones: ``beta < alpha`` at the three contacts, with the normal of the
+   region's best-fit line and the force toward the convergence point (Fig. 10);
+6. ranking (III-F, :mod:`planner.selection`).
+
+Two variants: ``"literal"`` is the paper as written (disjoint finger-width sub-regions,
+Algorithm 1 on their central angles with ``tau`` = half the largest range);
+``"robust"`` (default) uses finger-width windows every half finger width and accepts a
+triple when fingers placed anywhere inside the regions' angular intervals satisfy the
+equal-angle constraint. The literal variant finds nothing on many tasks where grasps
+exist, because region centres rarely satisfy the equal-angle test; the benchmark
+``shapegrasp bench planner`` reports how often each variant finds a grasp and how close
+it comes to the exhaustive baseline.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from hand import BarrettHand
+from planner.candidates import Triples, interval_triples, literal_triples
+from planner.contour import fit_line
+from planner.prepared import PreparedTask, prepare_task
+from planner.regions import Regions, find_regions
+from planner.selection import GraspArrays, friction_angles, interpolate_on_contour, rank_and_build
+from planner.task import PlanResult, Task
+
+VARIANTS = ("robust", "literal")
+HALF_PI = 0.5 * np.pi
+
+
+@cache
+def corner_curvature_ratio(turn_deg: float) -> float:
+    """Best-fit-line curvature of a corner, per unit window length.
+
+    A window of length ``L`` made of two straight legs of ``L / 2`` meeting at a corner
+    that turns the contour by ``turn_deg`` degrees has the curvature of Fig. 9 equal to
+    ``ratio * L``.
+
+    Parameters
+    ----------
+    turn_deg : float
+        Turning angle of the corner, degrees.
+
+    Returns
+    -------
+    float
+        Curvature divided by the window length (0.063 for 60 deg, 0.089 for 90 deg).
+    """
+    t = np.linspace(0.0, 0.5, 501)
+    a = np.radians(turn_deg)
+    pts = np.vstack(
+        [
+            np.column_stack([-t[::-1], 0 * t]),
+            np.column_stack([t[1:] * np.cos(a), t[1:] * np.sin(a)]),
+        ]
+    )
+    return float(fit_line(pts)[2])
+
+
+@dataclass(frozen=True)
+class HeuristicOptions:
+    """Settings of the heuristic cascade (defaults from the paper where it fixes them).
+
+    Attributes
+    ----------
+    variant : {"robust", "literal"}
+        See the module docstring.
+    points : int
+        Points on each resampled contour.
+    samples_per_region : int
+        F3 directions and F1 points sampled in each region in the accurate stage.
+    curvature_turn_deg : float
+        Curvature threshold, expressed as the turning angle of a corner: a region is
+        rejected when its best-fit-line curvature exceeds that of a corner turning by
+        this many degrees at the middle of a window of the same arc length
+        (:func:`corner_curvature_ratio`). 60 deg rejects the corners of a rectangular
+        sponge (90 deg) and arcs tighter than about half a finger width in radius,
+        and keeps gently curved sides; the paper's threshold was set empirically.
+    threshold : float or None
+        Region distance threshold in mm; the mean distance (paper III-D) if None.
+    max_grasps : int
+        Grasps returned at most.
+    """
+
+    variant: str = "robust"
+    points: int = 360
+    samples_per_region: int = 8
+    curvature_turn_deg: float = 60.0
+    threshold: float | None = None
+    max_grasps: int = 10
+
+    def __post_init__(self) -> None:
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, received {self.variant!r}")
+        if int(self.samples_per_region) < 1:
+            raise ValueError(f"samples_per_region must be >= 1, received {self.samples_per_region}")
+        if not (0.0 < self.curvature_turn_deg < 180.0):
+            raise ValueError(
+                f"curvature_turn_deg must be in (0, 180), received {self.curvature_turn_deg}"
+            )
+
+
+def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
+    """Arc length of each initial region, mm, shape (R,)."""
+    return np.array([max(1, idx.size - 1) * prep.spacing_initial for idx in regions.initial_idx])
+
+
+def _padded(index_lists: list[np.ndarray], width: int | None = None) -> np.ndarray:
+    """Index lists as one (R, L) array padded with -1 (each list sampled to ``width``)."""
+    rows = []
+    for idx in index_lists:
+        if width is not None and idx.size > width:
+            idx = idx[np.unique(np.linspace(0, idx.size - 1, width).round().astype(int))]
+        rows.append(idx)
+    size = max((r.size for r in rows), default=0)
+    out = np.full((len(rows), size), -1, dtype=np.int64)
+    for i, r in enumerate(rows):
+        out[i, : r.size] = r
+    return out
+
+
+def accurate_grasps(
+    prep: PreparedTask,
+    regions: Regions,
+    triples: Triples,
+    hand: BarrettHand,
+    samples: int,
+) -> GraspArrays:
+    """Stage 4: exact spread, convergence point and contacts inside each triple's regions.
+
+    For each triple, every sampled initial point of F3's region gives ``theta_c`` (its
+    polar angle about the palm centre; F3's contact is that point) and every sampled
+    point of F1's region lying clockwise of F3 gives ``phi`` and ``y(phi)`` by
+    :meth:`hand.BarrettHand.solve_spread`. F2's direction ``theta_c + phi`` from the
+    convergence point must lie inside the polar interval, about the convergence point,
+    of F2's region; F2's contact is the outermost intersection of its path with that
+    region. Grasps with ``phi < 90 deg`` fail vector closure and are dropped.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    regions : Regions
+    triples : Triples
+    hand : BarrettHand
+    samples : int
+        Points sampled in F3's and F1's regions.
+
+    Returns
+    -------
+    GraspArrays
+        With ``beta``, ``normals`` and ``curvature`` from the regions' best-fit lines.
+    """
+    sampled = _padded(regions.initial_idx, samples)
+    full = _padded(regions.initial_idx)
+    pts = prep.initial
+    centre = prep.centre
+    k = len(triples)
+    s = sampled.shape[1]
+    i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s, s)).reshape(-1)
+    i1 = np.broadcast_to(sampled[triples.f1][:, None, :], (k, s, s)).reshape(-1)
+    tri = np.repeat(np.arange(k), s * s)
+    ok = (i3 >= 0) & (i1 >= 0)
+    i3, i1, tri = i3[ok], i1[ok], tri[ok]
+    p3, p1 = pts[i3], pts[i1]
+    theta_c = prep.theta_initial[i3]
+    ec = np.column_stack([np.cos(theta_c), np.sin(theta_c)])
+    rel1 = p1 - centre
+    clockwise = ec[:, 0] * rel1[:, 1] - ec[:, 1] * rel1[:, 0] < 0.0
+    phi, y = hand.solve_spread(theta_c, p1, centre)
+    ok = clockwise & np.isfinite(phi) & (phi >= HALF_PI)
+    tri, i3, i1, theta_c, phi, y, ec, p3, p1 = (
+        a[ok] for a in (tri, i3, i1, theta_c, phi, y, ec, p3, p1)
+    )
+    conv = centre + y[:, None] * ec
+    # F2: its direction from the convergence point must fall inside F2's region.
+    reg2 = triples.f2[tri]
+    rows = full[reg2]
+    count = (rows >= 0).sum(axis=1)
+    first = pts[rows[:, 0]]
+    last = pts[rows[np.arange(rows.shape[0]), count - 1]]
+    a_first = np.arctan2(first[:, 1] - conv[:, 1], first[:, 0] - conv[:, 0])
+    a_last = np.arctan2(last[:, 1] - conv[:, 1], last[:, 0] - conv[:, 0])
+    ang2 = theta_c + phi
+    span = np.mod(a_last - a_first, 2.0 * np.pi)
+    inside = (np.mod(ang2 - a_first, 2.0 * np.pi) <= span) & (span < np.pi)
+    sel = np.flatnonzero(inside)
+    u2 = np.column_stack([np.cos(ang2[sel]), np.sin(ang2[sel])])
+    p2, edge2, t2 = _ray_polyline(conv[sel], u2, pts, rows[sel])
+    hit = np.isfinite(p2[:, 0])
+    sel, p2, edge2, t2 = sel[hit], p2[hit], edge2[hit], t2[hit]
+    tri, i3, i1, theta_c, phi, conv, p3, p1 = (
+        a[sel] for a in (tri, i3, i1, theta_c, phi, conv, p3, p1)
+    )
+    f1, f2, f3 = triples.f1[tri], triples.f2[tri], triples.f3[tri]
+    contacts = np.stack([p1, p2, p3], axis=1)
+    normals = np.stack([regions.normals[f1], regions.normals[f2], regions.normals[f3]], axis=1)
+    curvature = regions.curvature[f1] + regions.curvature[f2] + regions.curvature[f3]
+    dist = prep.distance_initial
+    distance = dist[i1] + interpolate_on_contour(dist, edge2, t2) + dist[i3]
+    centres = np.stack(
+        [regions.centre_points[f1], regions.centre_points[f2], regions.centre_points[f3]], axis=1
+    )
+    return GraspArrays(
+        theta_c=np.mod(theta_c, 2.0 * np.pi),
+        phi=phi,
+        convergence=conv,
+        contacts=contacts,
+        normals=normals,
+        beta=friction_angles(contacts, normals, conv),
+        distance=distance,
+        curvature=curvature,
+        centre_offset=np.linalg.norm(contacts - centres, axis=-1).mean(axis=1),
+        regions=np.column_stack([f1, f2, f3]),
+    )
+
+
+def _ray_polyline(
+    origins: np.ndarray, directions: np.ndarray, pts: np.ndarray, rows: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """First crossing of each ray with its own open polyline ``pts[rows[k]]`` (-1 padded).
+
+    The polyline runs counter-clockwise as seen from the ray's origin, so the ray
+    crosses the segment where ``cross(u, p - origin)`` turns from <= 0 to > 0; the
+    crossing must lie in front of the origin.
+
+    Returns the points (K, 2) (NaN on a miss), the contour edge index (K,) of the hit
+    (edge i joins contour vertices i and i + 1) and the position on that edge (K,).
+    """
+    k = origins.shape[0]
+    if k == 0 or rows.shape[1] < 2:
+        return np.full((k, 2), np.nan), np.zeros(k, dtype=np.int64), np.zeros(k)
+    valid = rows >= 0
+    safe = np.where(valid, rows, 0)
+    qx = pts[safe, 0] - origins[:, 0, None]
+    qy = pts[safe, 1] - origins[:, 1, None]
+    cross = directions[:, 0, None] * qy - directions[:, 1, None] * qx
+    cross = np.where(valid, cross, np.nan)
+    step = (cross[:, :-1] <= 0.0) & (cross[:, 1:] > 0.0)
+    j = np.argmax(step, axis=1)
+    r = np.arange(k)
+    found = step[r, j]
+    c0, c1 = cross[r, j], cross[r, j + 1]
+    s = np.where(found, c0 / np.where(found, c0 - c1, 1.0), 0.0)
+    px = qx[r, j] + s * (qx[r, j + 1] - qx[r, j])
+    py = qy[r, j] + s * (qy[r, j + 1] - qy[r, j])
+    ahead = px * directions[:, 0] + py * directions[:, 1] > 0.0
+    hit = found & ahead
+    points = np.where(hit[:, None], origins + np.column_stack([px, py]), np.nan)
+    n = pts.shape[0]
+    # Consecutive region points are consecutive contour vertices.
+    return points, np.where(hit, rows[r, j] % n, 0), np.where(hit, s, 0.0)
+
+
+def plan_heuristic(
+    task: Task,
+    hand: BarrettHand | None = None,
+    options: HeuristicOptions | None = None,
+    *,
+    prepared: PreparedTask | None = None,
+) -> PlanResult:
+    """Select grasps with the heuristic cascade of the paper.
+
+    In the robust variant, when nothing survives with the paper's threshold (the mean
+    distance), the cascade is run again with the threshold lowered to ``mean - sigma/2``
+    and then ``mean - sigma`` (sigma the standard deviation of the distance map, Fig. 6b):
+    a task whose far-apart stretches cannot all be reached by the Barrett geometry still
+    gets the best grasp among the next-farthest ones. ``details["threshold"]`` tells which
+    threshold gave the result.
+
+    Parameters
+    ----------
+    task : Task
+        Initial and target contours (mm) and the palm centre.
+    hand : BarrettHand, optional
+        The hand (BH8-262 defaults if None).
+    options : HeuristicOptions, optional
+        Cascade settings.
+    prepared : PreparedTask, optional
+        Geometry already computed by :func:`planner.prepared.prepare_task` for this task.
+
+    Returns
+    -------
+    PlanResult
+        Ranked grasps, the funnel of candidates after each stage, stage timings, and the
+        reason when no grasp survives. ``details`` holds the prepared task and regions.
+    """
+    hand = hand or BarrettHand()
+    opt = options or HeuristicOptions()
+    start = time.perf_counter()
+    prep = prepared if prepared is not None else prepare_task(task, hand, points=opt.points)
+    prepare_time = time.perf_counter() - start
+    dist = prep.distance_target
+    if opt.threshold is not None:
+        thresholds = [float(opt.threshold)]
+    elif opt.variant == "robust":
+        thresholds = [dist.mean(), dist.mean() - 0.5 * dist.std(), dist.mean() - dist.std()]
+    else:
+        thresholds = [dist.mean()]
+    first_reason = None
+    for attempt, threshold in enumerate(thresholds):
+        result = _cascade(prep, hand, opt, float(threshold))
+        result.timings = {"prepare": prepare_time, **result.timings}
+        result.details["threshold"] = float(threshold)
+        result.details["attempt"] = attempt
+        if result.best is not None:
+            return result
+        first_reason = first_reason or result.reason
+    if len(thresholds) > 1:
+        result.reason = f"{first_reason} (also with lowered thresholds: {result.reason})"
+    return result
+
+
+def _cascade(
+    prep: PreparedTask, hand: BarrettHand, opt: HeuristicOptions, threshold: float
+) -> PlanResult:
+    """Stages 0-6 of the cascade with one region threshold (mm)."""
+    timings: dict[str, float] = {}
+    funnel: dict[str, int] = {}
+    clock = time.perf_counter()
+
+    def lap(name: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        timings[name] = timings.get(name, 0.0) + now - clock
+        clock = now
+
+    subdivision = "overlapping" if opt.variant == "robust" else "disjoint"
+    regions = find_regions(prep, hand.finger_width, subdivision=subdivision, threshold=threshold)
+    funnel["regions"] = len(regions)
+    lap("regions")
+    details = {"prepared": prep, "regions": regions, "variant": opt.variant}
+
+    def finish(reason: str | None, grasps=()) -> PlanResult:
+        return PlanResult(
+            grasps=list(grasps),
+            funnel=funnel,
+            timings=timings,
+            reason=reason,
+            method="heuristic",
+            details=details,
+        )
+
+    if len(regions) < 3:
+        why = (
+            "the target lies outside the object (pulling needed) wherever the contours are "
+            "far apart"
+            if regions.pull_runs
+            else "too few points of the target are far from the object"
+        )
+        return finish(f"regions: {len(regions)} push region(s) above the threshold; {why}")
+    if opt.variant == "robust":
+        triples = interval_triples(regions.mid, regions.width)
+    else:
+        triples = literal_triples(regions.mid, regions.width)
+    funnel["triples"] = triples.tested
+    funnel["algorithm 1"] = len(triples)
+    lap("algorithm 1")
+    if len(triples) == 0:
+        return finish("algorithm 1: no triple of regions satisfies the Barrett equal-angle test")
+    triples = triples.subset(triples.phi_max >= HALF_PI)
+    funnel["vector closure"] = len(triples)
+    lap("vector closure")
+    if len(triples) == 0:
+        return finish("vector closure: every candidate has phi < 90 deg")
+    limit = corner_curvature_ratio(opt.curvature_turn_deg) * region_arc_length(prep, regions)
+    flat = regions.curvature <= limit
+    triples = triples.subset(flat[triples.f1] & flat[triples.f2] & flat[triples.f3])
+    funnel["curvature"] = len(triples)
+    lap("curvature")
+    if len(triples) == 0:
+        return finish("curvature: every candidate has a region more curved than the threshold")
+    arrays = accurate_grasps(prep, regions, triples, hand, opt.samples_per_region)
+    funnel["accurate grasps"] = len(arrays)
+    lap("accurate grasps")
+    if len(arrays) == 0:
+        return finish(
+            "accurate grasps: no F3 direction and F1 point puts F2's path inside F2's region"
+        )
+    arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
+    funnel["friction cones"] = len(arrays)
+    lap("friction cones")
+    if len(arrays) == 0:
+        return finish("friction cones: every grasp has a contact with beta >= alpha")
+    grasps, _ = rank_and_build(prep, arrays, hand, max_grasps=opt.max_grasps)
+    funnel["ranking"] = len(grasps)
+    lap("ranking")
+    if not grasps:
+        return finish("ranking: every finger path meets the contour before its contact")
+    return finish(None, grasps)

@@ -1,0 +1,204 @@
+"""The exhaustive-sampling baseline: the "simple approach" of the paper's introduction.
+
+Every F3 direction ``theta_c`` (1 deg steps) and every spread ``phi`` from 90 to 180 deg
+(1 deg steps) is a candidate grasp. Its three finger paths are cast from the convergence
+point ``centre + y(phi) (cos, sin)(theta_c)`` onto the initial contour; each finger's
+contact is the first point its path meets. Each sampled grasp is then evaluated with the
+criteria of the heuristic cascade: curvature of the finger-width stretch around each
+contact (same threshold), friction angle against the normal of that stretch's best-fit
+line (``beta < alpha``), no contact where the target lies farther from the palm centre
+than the object (the fingers can only push, as the cascade's region elimination), and
+the same distance-first ranking (:mod:`planner.selection`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from hand import BarrettHand
+from planner.cascade import corner_curvature_ratio
+from planner.contour import cast_rays
+from planner.prepared import PreparedTask, prepare_task
+from planner.selection import GraspArrays, friction_angles, interpolate_on_contour, rank_and_build
+from planner.task import PlanResult, Task
+
+
+@dataclass(frozen=True)
+class ExhaustiveOptions:
+    """Settings of the exhaustive baseline.
+
+    Attributes
+    ----------
+    theta_step_deg, phi_step_deg : float
+        Sampling steps of F3's direction and of the spread, degrees.
+    phi_min_deg, phi_max_deg : float
+        Spread range sampled, degrees (vector closure needs phi >= 90).
+    points : int
+        Points on each resampled contour.
+    curvature_turn_deg : float
+        Curvature threshold as a corner turning angle (as the cascade).
+    max_grasps : int
+        Grasps returned at most.
+    """
+
+    theta_step_deg: float = 1.0
+    phi_step_deg: float = 1.0
+    phi_min_deg: float = 90.0
+    phi_max_deg: float = 180.0
+    points: int = 360
+    curvature_turn_deg: float = 60.0
+    max_grasps: int = 10
+
+    def __post_init__(self) -> None:
+        if not (self.theta_step_deg > 0 and self.phi_step_deg > 0):
+            raise ValueError(
+                f"sampling steps must be positive, received {self.theta_step_deg}, "
+                f"{self.phi_step_deg}"
+            )
+        if not (0.0 <= self.phi_min_deg <= self.phi_max_deg <= 180.0):
+            raise ValueError(
+                f"need 0 <= phi_min_deg <= phi_max_deg <= 180, received "
+                f"[{self.phi_min_deg}, {self.phi_max_deg}]"
+            )
+
+
+def sample_grasps(
+    prep: PreparedTask, hand: BarrettHand, options: ExhaustiveOptions
+) -> tuple[GraspArrays, np.ndarray]:
+    """Cast the finger paths of every sampled (theta_c, phi) onto the initial contour.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    hand : BarrettHand
+    options : ExhaustiveOptions
+
+    Returns
+    -------
+    arrays : GraspArrays
+        Grasps whose three paths all meet the initial contour.
+    curvature_ok : ndarray of bool, shape (K,)
+        Whether every contact's finger-width stretch is flatter than the threshold.
+    push_ok : ndarray of bool, shape (K,)
+        Whether no contact lies where the target is farther from the palm centre than
+        the object (the fingers can only push).
+    """
+    theta = np.radians(np.arange(0.0, 360.0, options.theta_step_deg))
+    phis = np.radians(
+        np.arange(options.phi_min_deg, options.phi_max_deg + 1e-9, options.phi_step_deg)
+    )
+    th, ph = (a.ravel() for a in np.meshgrid(theta, phis, indexing="ij"))
+    ph = np.clip(ph, hand.spread_min, hand.spread_max)
+    y = np.asarray(hand.convergence_offset(ph))
+    finite = np.isfinite(y) & (np.abs(y) < 1e6)
+    th, ph = th[finite], ph[finite]
+    paths = hand.finger_paths(th, ph, prep.centre)
+    k = th.size
+    origins = np.repeat(paths.convergence, 3, axis=0)
+    pts, _, edge = cast_rays(origins, paths.directions.reshape(-1, 2), prep.initial)
+    pts = pts.reshape(k, 3, 2)
+    edge = edge.reshape(k, 3)
+    hit = np.all(edge >= 0, axis=1)
+    th, ph, pts, edge = th[hit], ph[hit], pts[hit], edge[hit]
+    conv = paths.convergence[hit]
+    n = prep.initial.shape[0]
+    a = prep.initial[edge]
+    b = prep.initial[(edge + 1) % n]
+    seg = b - a
+    t = np.clip(
+        np.einsum("kfd,kfd->kf", pts - a, seg) / np.einsum("kfd,kfd->kf", seg, seg), 0.0, 1.0
+    )
+    vertex = np.where(t < 0.5, edge, (edge + 1) % n)
+    lines = prep.lines_initial
+    normals = lines.normals[vertex]
+    curvature = lines.curvature[vertex]
+    window = 2 * lines.half_window * prep.spacing_initial
+    limit = corner_curvature_ratio(options.curvature_turn_deg) * window
+    distance = interpolate_on_contour(prep.distance_initial, edge, t).sum(axis=1)
+    arrays = GraspArrays(
+        theta_c=th,
+        phi=ph,
+        convergence=conv,
+        contacts=pts,
+        normals=normals,
+        beta=friction_angles(pts, normals, conv),
+        distance=distance,
+        curvature=curvature.sum(axis=1),
+        centre_offset=np.zeros(th.size),
+        regions=np.full((th.size, 3), -1, dtype=np.int64),
+    )
+    push = np.all(~prep.pull_initial[vertex], axis=1)
+    return arrays, np.all(curvature <= limit, axis=1), push
+
+
+def plan_exhaustive(
+    task: Task,
+    hand: BarrettHand | None = None,
+    options: ExhaustiveOptions | None = None,
+    *,
+    prepared: PreparedTask | None = None,
+) -> PlanResult:
+    """Select grasps by sampling every F3 direction and spread and evaluating each.
+
+    Parameters
+    ----------
+    task : Task
+    hand : BarrettHand, optional
+    options : ExhaustiveOptions, optional
+    prepared : PreparedTask, optional
+        Geometry already computed for this task.
+
+    Returns
+    -------
+    PlanResult
+        Same types, funnel and timings as the heuristic cascade.
+    """
+    hand = hand or BarrettHand()
+    opt = options or ExhaustiveOptions()
+    timings: dict[str, float] = {}
+    funnel: dict[str, int] = {}
+    clock = time.perf_counter()
+
+    def lap(name: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        timings[name] = now - clock
+        clock = now
+
+    prep = prepared if prepared is not None else prepare_task(task, hand, points=opt.points)
+    lap("prepare")
+    arrays, flat, push = sample_grasps(prep, hand, opt)
+    funnel["sampled grasps"] = len(arrays)
+    lap("sampling")
+    arrays, flat = arrays.subset(push), flat[push]
+    funnel["push only"] = len(arrays)
+    reason = None
+    grasps = []
+    closure = arrays.phi >= 0.5 * np.pi
+    arrays, flat = arrays.subset(closure), flat[closure]
+    funnel["vector closure"] = len(arrays)
+    arrays = arrays.subset(flat)
+    funnel["curvature"] = len(arrays)
+    lap("curvature")
+    arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
+    funnel["friction cones"] = len(arrays)
+    lap("friction cones")
+    if len(arrays) == 0:
+        reason = "friction cones: no sampled grasp has every beta < alpha"
+    else:
+        grasps, _ = rank_and_build(prep, arrays, hand, max_grasps=opt.max_grasps)
+        funnel["ranking"] = len(grasps)
+        if not grasps:
+            reason = "ranking: no sampled grasp survived"
+    lap("ranking")
+    return PlanResult(
+        grasps=grasps,
+        funnel=funnel,
+        timings=timings,
+        reason=reason,
+        method="exhaustive",
+        details={"prepared": prep},
+    )

@@ -1,0 +1,185 @@
+"""Per-task geometry computed once and shared by every planner.
+
+Both contours of a :class:`~planner.task.Task` are resampled to points equally spaced by
+arc length, and the maps that the heuristic cascade, the exhaustive baseline and the
+convex planner all read are computed once: the initial-to-target distance projected on
+the target contour (paper III-D, Fig. 6), the same distance on the initial contour, the
+push/pull side of every point in polar coordinates about the palm centre, and the
+finger-width best-fit lines (normals and curvature, Fig. 9) around every point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hand import BarrettHand
+from planner.contour import (
+    arc_lengths,
+    fit_line,
+    nearest_on_contour,
+    perimeter,
+    polar_from_cartesian,
+    radial_hits,
+    resample,
+)
+from planner.task import Task
+
+
+@dataclass(frozen=True)
+class LineFits:
+    """Best-fit straight lines of finger-width windows centred on every contour point.
+
+    Attributes
+    ----------
+    normals : ndarray, shape (N, 2)
+        Inward unit normals of the lines (perpendicular to the line, on the side of the
+        contour's own inward normal).
+    curvature : ndarray, shape (N,)
+        Mean point-to-line distance of each window, mm (Fig. 9).
+    half_window : int
+        Points on each side of the centre point in a window.
+    """
+
+    normals: np.ndarray
+    curvature: np.ndarray
+    half_window: int
+
+
+@dataclass(frozen=True)
+class PreparedTask:
+    """Resampled contours and the maps derived from them (see module docstring).
+
+    Attributes
+    ----------
+    task : Task
+        The task as given.
+    initial, target : ndarray, shape (N, 2), (M, 2)
+        Resampled contours, mm, counter-clockwise.
+    spacing_initial, spacing_target : float
+        Arc length between consecutive points, mm.
+    s_initial : ndarray, shape (N,)
+        Arc-length position of each initial point, mm.
+    perimeter_initial : float
+        Perimeter of the initial contour, mm.
+    distance_target : ndarray, shape (M,)
+        Distance from each target point to the initial contour, mm (Fig. 6).
+    distance_initial : ndarray, shape (N,)
+        Distance from each initial point to the target contour, mm.
+    pull_target : ndarray of bool, shape (M,)
+        Target points farther from the palm centre than the initial contour at the same
+        polar angle (pulling would be needed there).
+    pull_initial : ndarray of bool, shape (N,)
+        Initial points nearer to the palm centre than the target contour at their angle.
+    theta_initial, theta_target : ndarray
+        Polar angles about the palm centre, rad in [0, 2 pi).
+    lines_initial, lines_target : LineFits
+        Finger-width best-fit lines around every point.
+    """
+
+    task: Task
+    initial: np.ndarray
+    target: np.ndarray
+    spacing_initial: float
+    spacing_target: float
+    s_initial: np.ndarray
+    perimeter_initial: float
+    distance_target: np.ndarray
+    distance_initial: np.ndarray
+    pull_target: np.ndarray
+    pull_initial: np.ndarray
+    theta_initial: np.ndarray
+    theta_target: np.ndarray
+    lines_initial: LineFits
+    lines_target: LineFits
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Palm centre, mm."""
+        return self.task.centre
+
+
+def window_line_fits(contour: np.ndarray, spacing: float, width: float) -> LineFits:
+    """Best-fit lines of windows of arc length ``width`` centred on every point.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed counter-clockwise contour with equally spaced points.
+    spacing : float
+        Arc length between points, mm.
+    width : float
+        Window arc length (the finger width), mm.
+
+    Returns
+    -------
+    LineFits
+        Inward normals, curvature (mean distance to the line) and the half window.
+    """
+    n = contour.shape[0]
+    k = int(np.clip(round(0.5 * width / spacing), 1, (n - 1) // 2))
+    idx = (np.arange(n)[:, None] + np.arange(-k, k + 1)[None, :]) % n
+    _, direction, curvature = fit_line(contour[idx])
+    normals = np.column_stack([-direction[:, 1], direction[:, 0]])
+    chord = contour[idx[:, -1]] - contour[idx[:, 0]]
+    inward = np.column_stack([-chord[:, 1], chord[:, 0]])
+    flip = np.einsum("ij,ij->i", normals, inward) < 0.0
+    normals[flip] *= -1.0
+    return LineFits(normals=normals, curvature=curvature, half_window=k)
+
+
+def _pull_flags(
+    points: np.ndarray, other: np.ndarray, centre: np.ndarray, points_outside: bool
+) -> np.ndarray:
+    """Compare each point's radius with ``other``'s outermost radius at the same angle."""
+    r, theta = polar_from_cartesian(points, centre)
+    r_other = np.nan_to_num(radial_hits(other, centre, theta), nan=0.0)
+    return r > r_other if points_outside else r < r_other
+
+
+def prepare_task(task: Task, hand: BarrettHand | None = None, *, points: int = 360) -> PreparedTask:
+    """Resample a task and compute the maps shared by the planners.
+
+    Parameters
+    ----------
+    task : Task
+        Initial and target contours in mm and the palm centre.
+    hand : BarrettHand, optional
+        Supplies the finger width of the line-fit windows (default hand if None).
+    points : int
+        Number of equally spaced points on each resampled contour (>= 24).
+
+    Returns
+    -------
+    PreparedTask
+    """
+    hand = hand or BarrettHand()
+    if int(points) < 24:
+        raise ValueError(f"points must be at least 24, received {points}")
+    initial = resample(task.initial, int(points))
+    target = resample(task.target, int(points))
+    per_i = perimeter(initial)
+    per_t = perimeter(target)
+    sp_i = per_i / initial.shape[0]
+    sp_t = per_t / target.shape[0]
+    centre = task.centre
+    dist_t = nearest_on_contour(target, initial)[0]
+    dist_i = nearest_on_contour(initial, target)[0]
+    return PreparedTask(
+        task=task,
+        initial=initial,
+        target=target,
+        spacing_initial=sp_i,
+        spacing_target=sp_t,
+        s_initial=arc_lengths(initial),
+        perimeter_initial=per_i,
+        distance_target=dist_t,
+        distance_initial=dist_i,
+        pull_target=_pull_flags(target, initial, centre, points_outside=True),
+        pull_initial=_pull_flags(initial, target, centre, points_outside=False),
+        theta_initial=polar_from_cartesian(initial, centre)[1],
+        theta_target=polar_from_cartesian(target, centre)[1],
+        lines_initial=window_line_fits(initial, sp_i, hand.finger_width),
+        lines_target=window_line_fits(target, sp_t, hand.finger_width),
+    )

@@ -1,0 +1,241 @@
+"""Grasp regions (paper III-D, Fig. 6 and Fig. 7).
+
+On the target contour, the points whose distance to the initial contour exceeds the
+mean of that distance form contiguous regions. Regions (or their parts) where the target
+lies farther from the palm centre than the initial contour would need pulling and are
+eliminated. What is left is split into sub-regions matching the finger width, and each
+sub-region is associated with the initial contour by the same interval of polar angles
+about the palm centre (Fig. 7c).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.contour import angle_in_interval, fit_line, wrap_angle
+from planner.prepared import PreparedTask
+
+SUBDIVISIONS = ("disjoint", "overlapping")
+
+
+@dataclass(frozen=True)
+class Regions:
+    """Sub-regions of the target contour and their associated initial regions.
+
+    Attributes
+    ----------
+    threshold : float
+        Distance threshold, mm (the mean of the target distance map by default).
+    runs : list of ndarray
+        Target-point indices of each contiguous above-threshold region (before the
+        push test), in contour order.
+    pull_runs : list of ndarray
+        Target-point indices of the parts eliminated because pulling would be needed.
+    target_idx : list of ndarray
+        Target-point indices of each sub-region.
+    initial_idx : list of ndarray
+        Initial-point indices of each associated initial region.
+    start, width : ndarray, shape (R,)
+        Counter-clockwise polar-angle interval of each sub-region about the palm centre,
+        rad.
+    mid : ndarray, shape (R,)
+        Central angle of each sub-region, rad (the theta_i of Algorithm 1).
+    normals : ndarray, shape (R, 2)
+        Inward unit normal of the best-fit line through each initial region (III-E).
+    curvature : ndarray, shape (R,)
+        Best-fit-line curvature of each initial region, mm (Fig. 9).
+    centre_points : ndarray, shape (R, 2)
+        Central point of each initial region, mm.
+    distance : ndarray, shape (R,)
+        Mean target distance over each sub-region, mm.
+    """
+
+    threshold: float
+    runs: list[np.ndarray]
+    pull_runs: list[np.ndarray]
+    target_idx: list[np.ndarray]
+    initial_idx: list[np.ndarray]
+    start: np.ndarray
+    width: np.ndarray
+    mid: np.ndarray
+    normals: np.ndarray
+    curvature: np.ndarray
+    centre_points: np.ndarray
+    distance: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.target_idx)
+
+
+def circular_runs(mask: np.ndarray) -> list[np.ndarray]:
+    """Maximal runs of True in a circular boolean array.
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (N,)
+        Flags along a closed contour.
+
+    Returns
+    -------
+    list of ndarray of int
+        Indices of each run in contour order; a run crossing index 0 is kept whole.
+    """
+    n = mask.size
+    if n == 0 or not mask.any():
+        return []
+    if mask.all():
+        return [np.arange(n)]
+    shift = int(np.argmin(mask))  # a False position: start the scan right after it
+    rolled = np.roll(mask, -shift)
+    edges = np.diff(np.concatenate([[0], rolled.astype(np.int8), [0]]))
+    starts = np.flatnonzero(edges == 1)
+    stops = np.flatnonzero(edges == -1)
+    return [(np.arange(a, b) + shift) % n for a, b in zip(starts, stops, strict=True)]
+
+
+def subdivide(run: np.ndarray, points_per_finger: int, mode: str) -> list[np.ndarray]:
+    """Split a run of contour indices into finger-width sub-regions.
+
+    Parameters
+    ----------
+    run : ndarray of int
+        Contiguous indices.
+    points_per_finger : int
+        Number of points covering one finger width.
+    mode : {"disjoint", "overlapping"}
+        ``"disjoint"``: consecutive pieces of about one finger width, the paper's
+        literal reading. ``"overlapping"``: finger-width windows every half finger width,
+        so that a finger may sit anywhere along the run.
+
+    Returns
+    -------
+    list of ndarray of int
+    """
+    n = run.size
+    w = max(1, int(points_per_finger))
+    if n <= w:
+        return [run]
+    if mode == "disjoint":
+        pieces = max(1, int(round(n / w)))
+        bounds = np.linspace(0, n, pieces + 1).round().astype(int)
+        return [run[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
+    if mode == "overlapping":
+        stride = max(1, w // 2)
+        starts = list(range(0, n - w + 1, stride))
+        if starts[-1] != n - w:
+            starts.append(n - w)
+        return [run[a : a + w] for a in starts]
+    raise ValueError(f"mode must be one of {SUBDIVISIONS}, received {mode!r}")
+
+
+def angular_interval(theta: np.ndarray) -> tuple[float, float]:
+    """Smallest counter-clockwise interval holding angles ordered along a contour.
+
+    Parameters
+    ----------
+    theta : ndarray, shape (K,)
+        Polar angles, rad, in contour order.
+
+    Returns
+    -------
+    start, width : float
+        Interval start in [0, 2 pi) and its width, rad.
+    """
+    rel = np.cumsum(np.concatenate([[0.0], wrap_angle(np.diff(theta))]))
+    lo, hi = float(rel.min()), float(rel.max())
+    return float(np.mod(theta[0] + lo, 2.0 * np.pi)), hi - lo
+
+
+def _associate(prep: PreparedTask, start: float, width: float, mid: float) -> np.ndarray:
+    """Initial-contour points in the same polar interval: the outermost contiguous run."""
+    inside = angle_in_interval(prep.theta_initial, start, width)
+    runs = circular_runs(inside)
+    if not runs:
+        gap = np.abs(wrap_angle(prep.theta_initial - mid))
+        return np.array([int(np.argmin(gap))])
+    if len(runs) == 1:
+        return runs[0]
+    d = prep.initial - prep.centre
+    radius = [float(np.hypot(d[r, 0], d[r, 1]).mean()) for r in runs]
+    return runs[int(np.argmax(radius))]
+
+
+def find_regions(
+    prep: PreparedTask,
+    finger_width: float,
+    *,
+    subdivision: str = "overlapping",
+    threshold: float | None = None,
+) -> Regions:
+    """Grasp regions on the target contour and their initial counterparts (III-D).
+
+    Parameters
+    ----------
+    prep : PreparedTask
+        Resampled task with its distance maps.
+    finger_width : float
+        Arc length of a sub-region, mm.
+    subdivision : {"overlapping", "disjoint"}
+        How runs are split into finger-width sub-regions (see :func:`subdivide`).
+    threshold : float, optional
+        Distance threshold in mm; the mean of the target distance map if None.
+
+    Returns
+    -------
+    Regions
+        Possibly empty (``len == 0``) when no target point is both above the threshold
+        and reachable by pushing.
+    """
+    if subdivision not in SUBDIVISIONS:
+        raise ValueError(f"subdivision must be one of {SUBDIVISIONS}, received {subdivision!r}")
+    dist = prep.distance_target
+    thr = float(dist.mean()) if threshold is None else float(threshold)
+    above = dist > thr
+    runs = circular_runs(above)
+    pull_runs = circular_runs(above & prep.pull_target)
+    push_runs = circular_runs(above & ~prep.pull_target)
+    per_finger = max(1, int(round(finger_width / prep.spacing_target)))
+    target_idx: list[np.ndarray] = []
+    for run in push_runs:
+        target_idx.extend(subdivide(run, per_finger, subdivision))
+    r = len(target_idx)
+    start = np.empty(r)
+    width = np.empty(r)
+    initial_idx: list[np.ndarray] = []
+    normals = np.empty((r, 2))
+    curvature = np.empty(r)
+    centre_points = np.empty((r, 2))
+    distance = np.empty(r)
+    for i, idx in enumerate(target_idx):
+        start[i], width[i] = angular_interval(prep.theta_target[idx])
+        mid = start[i] + 0.5 * width[i]
+        ini = _associate(prep, start[i], width[i], mid)
+        initial_idx.append(ini)
+        pts = prep.initial[ini]
+        if ini.size >= 2:
+            _, direction, curvature[i] = fit_line(pts)
+            normal = np.array([-direction[1], direction[0]])
+            if normal @ prep.lines_initial.normals[ini[ini.size // 2]] < 0.0:
+                normal = -normal
+        else:
+            normal = prep.lines_initial.normals[ini[0]]
+            curvature[i] = prep.lines_initial.curvature[ini[0]]
+        normals[i] = normal
+        centre_points[i] = pts[pts.shape[0] // 2]
+        distance[i] = float(dist[idx].mean())
+    return Regions(
+        threshold=thr,
+        runs=runs,
+        pull_runs=pull_runs,
+        target_idx=target_idx,
+        initial_idx=initial_idx,
+        start=np.mod(start, 2.0 * np.pi),
+        width=width,
+        mid=np.mod(start + 0.5 * width, 2.0 * np.pi),
+        normals=normals,
+        curvature=curvature,
+        centre_points=centre_points,
+        distance=distance,
+    )

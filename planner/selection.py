@@ -1,0 +1,221 @@
+"""Ranking of stable grasps and assembly of the returned :class:`Grasp` objects (III-F).
+
+Shared by the heuristic cascade and the exhaustive baseline so that both rank by the
+same rule:
+
+1. largest total initial-to-target distance at the three contacts, compared in steps of
+   ``resolution`` mm (the contour sampling step by default), so that grasps whose totals
+   differ by less than the sampling accuracy tie;
+2. then the smallest mean friction angle ``beta`` over the initial and target contacts;
+3. then the smallest total curvature;
+4. then the smallest mean distance between each contact and its region's centre.
+
+Before a grasp is returned its three finger paths are cast from the convergence point:
+a finger closing along its path must meet the initial contour first at its contact
+(within ``contact_tolerance``), or the grasp is dropped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from hand import BarrettHand
+from planner.contour import cast_rays
+from planner.prepared import PreparedTask
+from planner.task import Grasp
+
+
+@dataclass(frozen=True)
+class GraspArrays:
+    """K candidate grasps as arrays (rows F1, F2, F3 in the (K, 3, ...) arrays).
+
+    Attributes
+    ----------
+    theta_c, phi : ndarray, shape (K,)
+        F3 direction and spread angle, rad.
+    convergence : ndarray, shape (K, 2)
+        Convergence points, mm.
+    contacts : ndarray, shape (K, 3, 2)
+        Contacts on the initial contour, mm.
+    normals : ndarray, shape (K, 3, 2)
+        Inward unit normals used for the friction test.
+    beta : ndarray, shape (K, 3)
+        Angle between applied force and normal, rad.
+    distance : ndarray, shape (K,)
+        Total initial-to-target distance at the contacts, mm.
+    curvature : ndarray, shape (K,)
+        Total best-fit-line curvature, mm.
+    centre_offset : ndarray, shape (K,)
+        Mean distance of the contacts to their regions' centres, mm.
+    regions : ndarray of int, shape (K, 3)
+        Region of F1, F2, F3 (-1 without regions).
+    """
+
+    theta_c: np.ndarray
+    phi: np.ndarray
+    convergence: np.ndarray
+    contacts: np.ndarray
+    normals: np.ndarray
+    beta: np.ndarray
+    distance: np.ndarray
+    curvature: np.ndarray
+    centre_offset: np.ndarray
+    regions: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.theta_c.size)
+
+    def subset(self, keep: np.ndarray) -> GraspArrays:
+        """The candidates selected by a boolean mask or an index array."""
+        return GraspArrays(**{f.name: getattr(self, f.name)[keep] for f in fields(self)})
+
+
+def friction_angles(
+    contacts: np.ndarray, normals: np.ndarray, convergence: np.ndarray
+) -> np.ndarray:
+    """Angle between the applied force and the inward normal at each contact (Fig. 10).
+
+    Parameters
+    ----------
+    contacts, normals : ndarray, shape (K, 3, 2)
+        Contacts (mm) and inward unit normals.
+    convergence : ndarray, shape (K, 2)
+        Convergence points; each force points from its contact toward it.
+
+    Returns
+    -------
+    ndarray, shape (K, 3)
+        ``beta`` in [0, pi] rad.
+    """
+    force = convergence[:, None, :] - contacts
+    norm = np.linalg.norm(force, axis=-1)
+    cos = np.einsum("kfd,kfd->kf", force, normals) / np.where(norm > 0, norm, 1.0)
+    return np.where(norm > 0, np.arccos(np.clip(cos, -1.0, 1.0)), np.pi)
+
+
+def interpolate_on_contour(values: np.ndarray, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Linear interpolation of per-vertex values at points on contour edges."""
+    n = values.shape[0]
+    return (1.0 - t) * values[edge % n] + t * values[(edge + 1) % n]
+
+
+def target_contacts(
+    prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where the finger paths meet the target contour, and the friction angles there.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    arrays : GraspArrays
+    hand : BarrettHand
+
+    Returns
+    -------
+    points : ndarray, shape (K, 3, 2)
+        Outermost intersection of each path with the target contour, NaN on a miss.
+    beta : ndarray, shape (K, 3)
+        Angle between the applied force and the target's finger-width best-fit normal.
+    """
+    k = len(arrays)
+    paths = hand.finger_paths(arrays.theta_c, arrays.phi, prep.centre)
+    origins = np.repeat(arrays.convergence, 3, axis=0)
+    pts, _, edge = cast_rays(origins, paths.directions.reshape(-1, 2), prep.target)
+    pts = pts.reshape(k, 3, 2)
+    edge = edge.reshape(k, 3)
+    hit = edge >= 0
+    normals = prep.lines_target.normals[np.where(hit, edge, 0)]
+    beta = friction_angles(np.where(hit[..., None], pts, 0.0), normals, arrays.convergence)
+    return pts, np.where(hit, beta, np.nan)
+
+
+def rank_and_build(
+    prep: PreparedTask,
+    arrays: GraspArrays,
+    hand: BarrettHand,
+    *,
+    max_grasps: int = 10,
+    resolution: float | None = None,
+    tier: int = 16,
+    contact_tolerance: float = 0.25,
+) -> tuple[list[Grasp], int]:
+    """Rank candidates by the rule of the module docstring and build the best grasps.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    arrays : GraspArrays
+        Stable candidates.
+    hand : BarrettHand
+    max_grasps : int
+        Number of grasps to return at most.
+    resolution : float, optional
+        Step in mm in which total distances are compared (contour spacing if None).
+    tier : int
+        Candidates ranked in full at a time (all ties of the last one included).
+    contact_tolerance : float
+        Largest gap, mm, between a contact and the first hit of its finger path.
+
+    Returns
+    -------
+    grasps : list of Grasp
+        Best first.
+    rejected : int
+        Candidates dropped because a finger path meets the contour before its contact.
+    """
+    if len(arrays) == 0 or max_grasps < 1:
+        return [], 0
+    res = prep.spacing_initial if resolution is None else float(resolution)
+    level = np.floor(arrays.distance / res)
+    by_distance = np.argsort(-level, kind="stable")
+    grasps: list[Grasp] = []
+    rejected = 0
+    pos = 0
+    while pos < by_distance.size and len(grasps) < max_grasps:
+        end = min(by_distance.size, pos + tier)
+        last = level[by_distance[end - 1]]
+        while end < by_distance.size and level[by_distance[end]] == last:
+            end += 1
+        chunk = by_distance[pos:end]
+        pos = end
+        sub = arrays.subset(chunk)
+        tpts, tbeta = target_contacts(prep, sub, hand)
+        mean_beta = np.nanmean(np.concatenate([sub.beta, tbeta], axis=1), axis=1)
+        order = np.lexsort((sub.centre_offset, sub.curvature, mean_beta, -level[chunk]))
+        ok = _paths_meet_contacts(prep, sub.subset(order), hand, contact_tolerance)
+        rejected += int((~ok).sum())
+        for i in order[ok]:
+            grasps.append(_grasp(sub, int(i), tpts[i], tbeta[i]))
+            if len(grasps) == max_grasps:
+                break
+    return grasps, rejected
+
+
+def _paths_meet_contacts(
+    prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand, tol: float
+) -> np.ndarray:
+    paths = hand.finger_paths(arrays.theta_c, arrays.phi, prep.centre)
+    origins = np.repeat(arrays.convergence, 3, axis=0)
+    hits = cast_rays(origins, paths.directions.reshape(-1, 2), prep.initial)[0]
+    gap = np.linalg.norm(hits.reshape(-1, 3, 2) - arrays.contacts, axis=-1)
+    return np.all(gap <= tol, axis=1)
+
+
+def _grasp(arrays: GraspArrays, i: int, tpts: np.ndarray, tbeta: np.ndarray) -> Grasp:
+    return Grasp(
+        contacts=arrays.contacts[i].copy(),
+        target_contacts=tpts.copy(),
+        normals=arrays.normals[i].copy(),
+        theta_c=float(arrays.theta_c[i]),
+        phi=float(arrays.phi[i]),
+        convergence=arrays.convergence[i].copy(),
+        beta=arrays.beta[i].copy(),
+        distance=float(arrays.distance[i]),
+        curvature=float(arrays.curvature[i]),
+        beta_target=tbeta.copy(),
+        centre_offset=float(arrays.centre_offset[i]),
+        regions=tuple(int(r) for r in arrays.regions[i]),
+        score=float(arrays.distance[i]),
+    )
