@@ -75,7 +75,7 @@ def canonical_tasks() -> dict[str, Task]:
     return {
         "sponge-heart": Task(rounded_rectangle(100.0, 70.0, 5.0), heart(88.0)),
         "round-heart": Task(ellipse(44.0, 40.0), heart(80.0)),
-        "cross-ellipse": Task(ellipse(45.0, 30.0), ellipse(30.0, 40.0)),
+        "cross-ellipse": Task(ellipse(44.0, 40.0), ellipse(30.0, 48.0)),
         "square-squeeze": Task(
             rounded_rectangle(80.0, 80.0, 4.0), rounded_rectangle(56.0, 80.0, 4.0)
         ),

@@ -13,12 +13,23 @@ Stages, from the cheapest to the dearest, each removing candidates:
    region's best-fit line and the force toward the convergence point (Fig. 10);
 6. ranking (III-F, :mod:`planner.selection`).
 
-Two variants: ``"literal"`` is the paper as written (disjoint finger-width sub-regions,
-Algorithm 1 on their central angles with ``tau`` = half the largest range);
-``"robust"`` (default) uses finger-width windows every half finger width and accepts a
-triple when fingers placed anywhere inside the regions' angular intervals satisfy the
-equal-angle constraint. The literal variant finds nothing on many tasks where grasps
-exist, because region centres rarely satisfy the equal-angle test; the benchmark
+Two variants. ``"literal"`` is the paper as written: disjoint finger-width sub-regions,
+Algorithm 1 on their central angles with ``tau`` = half the largest range, curvature and
+normals of each region's best-fit line. It finds nothing on many tasks where grasps
+exist, because region centres rarely satisfy the equal-angle test. ``"robust"``
+(default) differs where the literal reading is too coarse:
+
+* sub-regions are finger-width windows every half finger width (a finger may sit
+  anywhere along a region);
+* Algorithm 1 accepts a triple when fingers placed anywhere inside the regions' angular
+  intervals satisfy the equal-angle constraint (:func:`planner.candidates.interval_triples`);
+* the curvature stage keeps regions that hold a flat finger-width stretch, and after the
+  accurate stage each contact's own finger-width stretch (centred on the contact) must
+  be flatter than the threshold; its best-fit line gives the normal for the friction
+  test, as in the exhaustive baseline;
+* when nothing survives with the paper's threshold, the threshold is lowered
+  (see :func:`plan_heuristic`).
+
 ``shapegrasp bench planner`` reports how often each variant finds a grasp and how close
 it comes to the exhaustive baseline.
 """
@@ -83,7 +94,9 @@ class HeuristicOptions:
     points : int
         Points on each resampled contour.
     samples_per_region : int
-        F3 directions and F1 points sampled in each region in the accurate stage.
+        F3 directions sampled in F3's region in the accurate stage: evenly spaced
+        points of the region plus its point farthest from the target (every point of
+        F1's region is tried).
     curvature_turn_deg : float
         Curvature threshold, expressed as the turning angle of a corner: a region is
         rejected when its best-fit-line curvature exceeds that of a corner turning by
@@ -99,7 +112,7 @@ class HeuristicOptions:
 
     variant: str = "robust"
     points: int = 360
-    samples_per_region: int = 8
+    samples_per_region: int = 6
     curvature_turn_deg: float = 60.0
     threshold: float | None = None
     max_grasps: int = 10
@@ -120,12 +133,21 @@ def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
     return np.array([max(1, idx.size - 1) * prep.spacing_initial for idx in regions.initial_idx])
 
 
-def _padded(index_lists: list[np.ndarray], width: int | None = None) -> np.ndarray:
-    """Index lists as one (R, L) array padded with -1 (each list sampled to ``width``)."""
+def _padded(
+    index_lists: list[np.ndarray], width: int | None = None, peak: np.ndarray | None = None
+) -> np.ndarray:
+    """Index lists as one (R, L) array padded with -1.
+
+    With ``width``, each list is sampled to ``width`` evenly spaced entries plus the
+    entry where ``peak`` (a per-point score) is largest.
+    """
     rows = []
     for idx in index_lists:
         if width is not None and idx.size > width:
-            idx = idx[np.unique(np.linspace(0, idx.size - 1, width).round().astype(int))]
+            keep = np.linspace(0, idx.size - 1, width).round().astype(int)
+            if peak is not None:
+                keep = np.append(keep, int(np.argmax(peak[idx])))
+            idx = idx[np.unique(keep)]
         rows.append(idx)
     size = max((r.size for r in rows), default=0)
     out = np.full((len(rows), size), -1, dtype=np.int64)
@@ -140,12 +162,14 @@ def accurate_grasps(
     triples: Triples,
     hand: BarrettHand,
     samples: int,
-) -> GraspArrays:
+    *,
+    contact_lines: bool = False,
+) -> tuple[GraspArrays, np.ndarray]:
     """Stage 4: exact spread, convergence point and contacts inside each triple's regions.
 
     For each triple, every sampled initial point of F3's region gives ``theta_c`` (its
-    polar angle about the palm centre; F3's contact is that point) and every sampled
-    point of F1's region lying clockwise of F3 gives ``phi`` and ``y(phi)`` by
+    polar angle about the palm centre; F3's contact is that point) and every point of
+    F1's region lying clockwise of F3 gives ``phi`` and ``y(phi)`` by
     :meth:`hand.BarrettHand.solve_spread`. F2's direction ``theta_c + phi`` from the
     convergence point must lie inside the polar interval, about the convergence point,
     of F2's region; F2's contact is the outermost intersection of its path with that
@@ -158,22 +182,29 @@ def accurate_grasps(
     triples : Triples
     hand : BarrettHand
     samples : int
-        Points sampled in F3's and F1's regions.
+        F3 directions sampled evenly in F3's region, plus the region's point farthest
+        from the target (every point of F1's region is used).
+    contact_lines : bool
+        False (the paper): normals and curvature from the best-fit line of each region.
+        True: from the finger-width stretch centred on each contact, as the exhaustive
+        baseline evaluates them.
 
     Returns
     -------
-    GraspArrays
-        With ``beta``, ``normals`` and ``curvature`` from the regions' best-fit lines.
+    arrays : GraspArrays
+        With ``beta``, ``normals`` and total ``curvature`` from the chosen lines.
+    curvature : ndarray, shape (K, 3)
+        Curvature of each finger's line, mm.
     """
-    sampled = _padded(regions.initial_idx, samples)
+    sampled = _padded(regions.initial_idx, samples, prep.distance_initial)
     full = _padded(regions.initial_idx)
     pts = prep.initial
     centre = prep.centre
     k = len(triples)
-    s = sampled.shape[1]
-    i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s, s)).reshape(-1)
-    i1 = np.broadcast_to(sampled[triples.f1][:, None, :], (k, s, s)).reshape(-1)
-    tri = np.repeat(np.arange(k), s * s)
+    s3, s1 = sampled.shape[1], full.shape[1]
+    i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s3, s1)).reshape(-1)
+    i1 = np.broadcast_to(full[triples.f1][:, None, :], (k, s3, s1)).reshape(-1)
+    tri = np.repeat(np.arange(k), s3 * s1)
     ok = (i3 >= 0) & (i1 >= 0)
     i3, i1, tri = i3[ok], i1[ok], tri[ok]
     p3, p1 = pts[i3], pts[i1]
@@ -189,10 +220,9 @@ def accurate_grasps(
     conv = centre + y[:, None] * ec
     # F2: its direction from the convergence point must fall inside F2's region.
     reg2 = triples.f2[tri]
-    rows = full[reg2]
-    count = (rows >= 0).sum(axis=1)
-    first = pts[rows[:, 0]]
-    last = pts[rows[np.arange(rows.shape[0]), count - 1]]
+    ends = np.array([[idx[0], idx[-1]] for idx in regions.initial_idx])
+    first = pts[ends[reg2, 0]]
+    last = pts[ends[reg2, 1]]
     a_first = np.arctan2(first[:, 1] - conv[:, 1], first[:, 0] - conv[:, 0])
     a_last = np.arctan2(last[:, 1] - conv[:, 1], last[:, 0] - conv[:, 0])
     ang2 = theta_c + phi
@@ -200,7 +230,7 @@ def accurate_grasps(
     inside = (np.mod(ang2 - a_first, 2.0 * np.pi) <= span) & (span < np.pi)
     sel = np.flatnonzero(inside)
     u2 = np.column_stack([np.cos(ang2[sel]), np.sin(ang2[sel])])
-    p2, edge2, t2 = _ray_polyline(conv[sel], u2, pts, rows[sel])
+    p2, edge2, t2 = _ray_polyline(conv[sel], u2, pts, full[reg2[sel]])
     hit = np.isfinite(p2[:, 0])
     sel, p2, edge2, t2 = sel[hit], p2[hit], edge2[hit], t2[hit]
     tri, i3, i1, theta_c, phi, conv, p3, p1 = (
@@ -208,14 +238,21 @@ def accurate_grasps(
     )
     f1, f2, f3 = triples.f1[tri], triples.f2[tri], triples.f3[tri]
     contacts = np.stack([p1, p2, p3], axis=1)
-    normals = np.stack([regions.normals[f1], regions.normals[f2], regions.normals[f3]], axis=1)
-    curvature = regions.curvature[f1] + regions.curvature[f2] + regions.curvature[f3]
+    if contact_lines:
+        n = pts.shape[0]
+        vertex = np.column_stack([i1, np.where(t2 < 0.5, edge2, (edge2 + 1) % n), i3])
+        normals = prep.lines_initial.normals[vertex]
+        curvature = prep.lines_initial.curvature[vertex]
+    else:
+        regs = np.column_stack([f1, f2, f3])
+        normals = regions.normals[regs]
+        curvature = regions.curvature[regs]
     dist = prep.distance_initial
     distance = dist[i1] + interpolate_on_contour(dist, edge2, t2) + dist[i3]
     centres = np.stack(
         [regions.centre_points[f1], regions.centre_points[f2], regions.centre_points[f3]], axis=1
     )
-    return GraspArrays(
+    arrays = GraspArrays(
         theta_c=np.mod(theta_c, 2.0 * np.pi),
         phi=phi,
         convergence=conv,
@@ -223,10 +260,11 @@ def accurate_grasps(
         normals=normals,
         beta=friction_angles(contacts, normals, conv),
         distance=distance,
-        curvature=curvature,
+        curvature=curvature.sum(axis=1),
         centre_offset=np.linalg.norm(contacts - centres, axis=-1).mean(axis=1),
         regions=np.column_stack([f1, f2, f3]),
     )
+    return arrays, curvature
 
 
 def _ray_polyline(
@@ -377,14 +415,26 @@ def _cascade(
     lap("vector closure")
     if len(triples) == 0:
         return finish("vector closure: every candidate has phi < 90 deg")
-    limit = corner_curvature_ratio(opt.curvature_turn_deg) * region_arc_length(prep, regions)
-    flat = regions.curvature <= limit
+    ratio = corner_curvature_ratio(opt.curvature_turn_deg)
+    lines = prep.lines_initial
+    window_limit = ratio * 2 * lines.half_window * prep.spacing_initial
+    robust = opt.variant == "robust"
+    if robust:
+        # A finger may sit anywhere in its region: keep regions with a flat stretch;
+        # each contact's own finger-width stretch is tested after the accurate stage.
+        flat = np.array([lines.curvature[i].min() <= window_limit for i in regions.initial_idx])
+    else:
+        flat = regions.curvature <= ratio * region_arc_length(prep, regions)
     triples = triples.subset(flat[triples.f1] & flat[triples.f2] & flat[triples.f3])
     funnel["curvature"] = len(triples)
     lap("curvature")
     if len(triples) == 0:
         return finish("curvature: every candidate has a region more curved than the threshold")
-    arrays = accurate_grasps(prep, regions, triples, hand, opt.samples_per_region)
+    arrays, curvature = accurate_grasps(
+        prep, regions, triples, hand, opt.samples_per_region, contact_lines=robust
+    )
+    if robust:
+        arrays = arrays.subset(np.all(curvature <= window_limit, axis=1))
     funnel["accurate grasps"] = len(arrays)
     lap("accurate grasps")
     if len(arrays) == 0:

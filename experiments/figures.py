@@ -1,0 +1,194 @@
+"""Figures of the paper for a planning result: Fig. 6, Fig. 7 and a Fig. 12-style grasp.
+
+Matplotlib is imported here only (Agg backend, files written as PNG).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from planner import PlanResult
+from planner.prepared import PreparedTask
+from planner.regions import Regions
+
+INITIAL = "#1f5fbf"  # blue
+TARGET = "#d4a017"  # gold
+FINGERS = ("#1f5fbf", "#d62728", "#2ca02c")  # F1 blue, F2 red, F3 green
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _closed(c: np.ndarray) -> np.ndarray:
+    return np.vstack([c, c[:1]])
+
+
+def _frame(ax, title: str) -> None:
+    ax.set_aspect("equal")
+    ax.invert_yaxis()  # palm frame keeps the image orientation (y down)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_title(title, fontsize=10)
+
+
+def plot_distance_map(result: PlanResult, path: str | Path) -> Path:
+    """Fig. 6: distance map projected on the target contour and the distance graph.
+
+    Parameters
+    ----------
+    result : PlanResult
+        A heuristic planning result (``details["prepared"]`` is used).
+    path : str or Path
+        Output PNG file.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    plt = _pyplot()
+    prep: PreparedTask = result.details["prepared"]
+    dist = prep.distance_target
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
+    a.plot(*_closed(prep.initial).T, color=INITIAL, lw=1.5, label="initial")
+    sc = a.scatter(prep.target[:, 0], prep.target[:, 1], c=dist, cmap="viridis", s=10)
+    fig.colorbar(sc, ax=a, label="distance to initial contour [mm]")
+    _frame(a, "(a) distance map on the target contour")
+    a.legend(loc="upper right", fontsize=8)
+    s = np.arange(dist.size) * prep.spacing_target
+    mu, sigma = dist.mean(), dist.std()
+    b.plot(s, dist, color=TARGET, lw=1.5, label="distance")
+    b.axhline(mu, color="k", lw=1.0, label=f"mean {mu:.1f} mm")
+    b.axhspan(mu - sigma, mu + sigma, color="0.85", label=f"std {sigma:.1f} mm")
+    b.set_xlabel("arc length along the target contour [mm]")
+    b.set_ylabel("distance [mm]")
+    b.set_title("(b) distance graph", fontsize=10)
+    b.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def plot_regions(result: PlanResult, path: str | Path) -> Path:
+    """Fig. 7: grasp regions, their polar association and the eliminated pull regions.
+
+    Parameters
+    ----------
+    result : PlanResult
+        A heuristic planning result (``details["regions"]`` is used).
+    path : str or Path
+        Output PNG file.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    plt = _pyplot()
+    prep: PreparedTask = result.details["prepared"]
+    regions: Regions = result.details["regions"]
+    cmap = plt.get_cmap("tab20")
+    fig = plt.figure(figsize=(11, 4.8))
+    a = fig.add_subplot(1, 2, 1, projection="polar")
+    b = fig.add_subplot(1, 2, 2)
+    centre = prep.centre
+    ri = np.hypot(*(prep.initial - centre).T)
+    rt = np.hypot(*(prep.target - centre).T)
+    a.plot(
+        np.append(prep.theta_initial, prep.theta_initial[0]),
+        np.append(ri, ri[0]),
+        color=INITIAL,
+        lw=1.0,
+        label="initial $C_I$",
+    )
+    a.plot(
+        np.append(prep.theta_target, prep.theta_target[0]),
+        np.append(rt, rt[0]),
+        color=TARGET,
+        lw=1.0,
+        label="target",
+    )
+    b.plot(*_closed(prep.initial).T, color=INITIAL, lw=1.0)
+    b.plot(*_closed(prep.target).T, color=TARGET, lw=1.0)
+    for i, (tidx, iidx) in enumerate(zip(regions.target_idx, regions.initial_idx, strict=True)):
+        colour = cmap(i % 20)
+        a.plot(prep.theta_target[tidx], rt[tidx], color=colour, lw=3)
+        a.plot(prep.theta_initial[iidx], ri[iidx], color=colour, lw=3)
+        b.plot(*prep.target[tidx].T, color=colour, lw=3)
+        b.plot(*prep.initial[iidx].T, color=colour, lw=3)
+    for run in regions.pull_runs:
+        pts = prep.target[run]
+        mid = pts.mean(axis=0)
+        radius = 0.6 * np.ptp(pts, axis=0).max() + 3.0
+        b.add_patch(plt.Circle(mid, radius, fill=False, ls="--", color="k"))
+        a.plot(prep.theta_target[run], rt[run], color="k", lw=1, ls="--")
+    a.set_title("(b, c) regions in polar coordinates", fontsize=10)
+    a.legend(loc="lower left", fontsize=7)
+    _frame(b, "(d) association; dashed circles: pull regions (eliminated)")
+    return _save(fig, path)
+
+
+def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None) -> Path:
+    """Fig. 12-style picture of the selected grasp.
+
+    Initial contour blue, target gold, F1's path blue, F2's red, F3's green, drawn from
+    the convergence point to beyond each contact.
+
+    Parameters
+    ----------
+    result : PlanResult
+        Any planning result; without a grasp the contours are drawn with the reason.
+    path : str or Path
+        Output PNG file.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    plt = _pyplot()
+    prep: PreparedTask = result.details["prepared"]
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    ax.plot(*_closed(prep.initial).T, color=INITIAL, lw=2, label="initial")
+    ax.plot(*_closed(prep.target).T, color=TARGET, lw=2, label="target")
+    ax.plot(*prep.centre, "k+", ms=10, label="palm centre")
+    g = result.best
+    if g is not None:
+        for f, name in enumerate(("F1", "F2", "F3")):
+            c = g.contacts[f]
+            u = c - g.convergence
+            end = c + 15.0 * u / np.linalg.norm(u)
+            ax.plot([g.convergence[0], end[0]], [g.convergence[1], end[1]], color=FINGERS[f], lw=2)
+            ax.plot(
+                *c,
+                "o",
+                color=FINGERS[f],
+                ms=7,
+                label=f"{name} beta={np.degrees(g.beta[f]):.0f} deg",
+            )
+        ax.plot(*g.convergence, "kx", ms=8, label="convergence")
+        text = f"theta_c={np.degrees(g.theta_c):.1f} deg, phi={np.degrees(g.phi):.1f} deg"
+    else:
+        text = f"no grasp: {result.reason}"
+    _frame(ax, title or f"{result.method}: {text}")
+    ax.legend(fontsize=7, loc="best")
+    return _save(fig, path)
+
+
+def _save(fig, path: str | Path) -> Path:
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return out
