@@ -113,13 +113,19 @@ def kimia_contour(name: str, size: float = 90.0) -> np.ndarray:
     image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if image is None:
         raise ValueError(f"no Kimia-99 silhouette named {name!r} in {DATA}")
-    mask = (image > 127).astype(np.uint8)
-    found, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    # Smooth the binary mask at 4x resolution so that the traced boundary never
+    # touches itself at one-pixel necks, then trace and thin it to about 1 px steps.
+    up = 4
+    mask = cv2.resize((image > 127).astype(np.float32), None, fx=up, fy=up)
+    mask = cv2.GaussianBlur(mask, (0, 0), up * 0.75)
+    found, _ = cv2.findContours(
+        (mask > 0.5).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE
+    )
     if not found:
         raise ValueError(f"silhouette {name!r} is empty")
     biggest = max(found, key=cv2.contourArea)
-    pts = biggest[:, 0, :].astype(np.float64)
-    pts = check_contour(pts)
+    pts = (biggest[::up, 0, :].astype(np.float64) + 0.5) / up
+    pts = check_contour(pts, name=f"silhouette {name!r}")
     pts = _centred(pts)
     pts *= size / float(np.ptp(pts, axis=0).max())
     return pts if signed_area(pts) > 0 else pts[::-1]

@@ -51,6 +51,7 @@ from planner.selection import GraspArrays, friction_angles, interpolate_on_conto
 from planner.task import PlanResult, Task
 
 VARIANTS = ("robust", "literal")
+F1_SAMPLES_PER_F3 = 5
 HALF_PI = 0.5 * np.pi
 
 
@@ -95,8 +96,9 @@ class HeuristicOptions:
         Points on each resampled contour.
     samples_per_region : int
         F3 directions sampled in F3's region in the accurate stage: evenly spaced
-        points of the region plus its point farthest from the target (every point of
-        F1's region is tried).
+        points of the region plus its point farthest from the target. F1's region is
+        sampled with ``F1_SAMPLES_PER_F3`` times as many points (every point of a
+        finger-width region at the default resolution).
     curvature_turn_deg : float
         Curvature threshold, expressed as the turning angle of a corner: a region is
         rejected when its best-fit-line curvature exceeds that of a corner turning by
@@ -183,7 +185,8 @@ def accurate_grasps(
     hand : BarrettHand
     samples : int
         F3 directions sampled evenly in F3's region, plus the region's point farthest
-        from the target (every point of F1's region is used).
+        from the target; F1's region is sampled the same way with
+        ``F1_SAMPLES_PER_F3 * samples`` points (every point of a finger-width region).
     contact_lines : bool
         False (the paper): normals and curvature from the best-fit line of each region.
         True: from the finger-width stretch centred on each contact, as the exhaustive
@@ -197,13 +200,14 @@ def accurate_grasps(
         Curvature of each finger's line, mm.
     """
     sampled = _padded(regions.initial_idx, samples, prep.distance_initial)
+    dense = _padded(regions.initial_idx, F1_SAMPLES_PER_F3 * samples, prep.distance_initial)
     full = _padded(regions.initial_idx)
     pts = prep.initial
     centre = prep.centre
     k = len(triples)
-    s3, s1 = sampled.shape[1], full.shape[1]
+    s3, s1 = sampled.shape[1], dense.shape[1]
     i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s3, s1)).reshape(-1)
-    i1 = np.broadcast_to(full[triples.f1][:, None, :], (k, s3, s1)).reshape(-1)
+    i1 = np.broadcast_to(dense[triples.f1][:, None, :], (k, s3, s1)).reshape(-1)
     tri = np.repeat(np.arange(k), s3 * s1)
     ok = (i3 >= 0) & (i1 >= 0)
     i3, i1, tri = i3[ok], i1[ok], tri[ok]
@@ -218,19 +222,12 @@ def accurate_grasps(
         a[ok] for a in (tri, i3, i1, theta_c, phi, y, ec, p3, p1)
     )
     conv = centre + y[:, None] * ec
-    # F2: its direction from the convergence point must fall inside F2's region.
+    # F2: its direction from the convergence point must cross F2's region.
     reg2 = triples.f2[tri]
-    ends = np.array([[idx[0], idx[-1]] for idx in regions.initial_idx])
-    first = pts[ends[reg2, 0]]
-    last = pts[ends[reg2, 1]]
-    a_first = np.arctan2(first[:, 1] - conv[:, 1], first[:, 0] - conv[:, 0])
-    a_last = np.arctan2(last[:, 1] - conv[:, 1], last[:, 0] - conv[:, 0])
     ang2 = theta_c + phi
-    span = np.mod(a_last - a_first, 2.0 * np.pi)
-    inside = (np.mod(ang2 - a_first, 2.0 * np.pi) <= span) & (span < np.pi)
-    sel = np.flatnonzero(inside)
-    u2 = np.column_stack([np.cos(ang2[sel]), np.sin(ang2[sel])])
-    p2, edge2, t2 = _ray_polyline(conv[sel], u2, pts, full[reg2[sel]])
+    u2 = np.column_stack([np.cos(ang2), np.sin(ang2)])
+    p2, edge2, t2 = _ray_polyline(conv, u2, pts, full, reg2)
+    sel = np.arange(p2.shape[0])
     hit = np.isfinite(p2[:, 0])
     sel, p2, edge2, t2 = sel[hit], p2[hit], edge2[hit], t2[hit]
     tri, i3, i1, theta_c, phi, conv, p3, p1 = (
@@ -268,40 +265,59 @@ def accurate_grasps(
 
 
 def _ray_polyline(
-    origins: np.ndarray, directions: np.ndarray, pts: np.ndarray, rows: np.ndarray
+    origins: np.ndarray,
+    directions: np.ndarray,
+    pts: np.ndarray,
+    rows: np.ndarray,
+    which: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """First crossing of each ray with its own open polyline ``pts[rows[k]]`` (-1 padded).
+    """Crossing of each ray with its own open polyline ``pts[rows[which[k]]]``.
 
-    The polyline runs counter-clockwise as seen from the ray's origin, so the ray
-    crosses the segment where ``cross(u, p - origin)`` turns from <= 0 to > 0; the
-    crossing must lie in front of the origin.
+    ``rows`` holds one polyline of contour indices per row, padded with -1.
+
+    The polyline runs counter-clockwise as seen from the ray's origin, so
+    ``cross(u, p - origin)`` is <= 0 at its first point and > 0 at its last one when the
+    ray passes through it; a crossing segment is found by bisection on that sign (the
+    polyline's own order), and the crossing must lie in front of the origin.
 
     Returns the points (K, 2) (NaN on a miss), the contour edge index (K,) of the hit
     (edge i joins contour vertices i and i + 1) and the position on that edge (K,).
     """
     k = origins.shape[0]
+    n = pts.shape[0]
     if k == 0 or rows.shape[1] < 2:
         return np.full((k, 2), np.nan), np.zeros(k, dtype=np.int64), np.zeros(k)
-    valid = rows >= 0
-    safe = np.where(valid, rows, 0)
-    qx = pts[safe, 0] - origins[:, 0, None]
-    qy = pts[safe, 1] - origins[:, 1, None]
-    cross = directions[:, 0, None] * qy - directions[:, 1, None] * qx
-    cross = np.where(valid, cross, np.nan)
-    step = (cross[:, :-1] <= 0.0) & (cross[:, 1:] > 0.0)
-    j = np.argmax(step, axis=1)
-    r = np.arange(k)
-    found = step[r, j]
-    c0, c1 = cross[r, j], cross[r, j + 1]
+    ux, uy = directions[:, 0], directions[:, 1]
+
+    def vertex(j):
+        return rows[which, j]
+
+    def cross(j):
+        p = pts[vertex(j)] - origins
+        return ux * p[:, 1] - uy * p[:, 0]
+
+    lo = np.zeros(k, dtype=np.int64)
+    hi = (rows >= 0).sum(axis=1)[which] - 1
+    found = (hi > 0) & (cross(lo) <= 0.0) & (cross(np.maximum(hi, 0)) > 0.0)
+    hi = np.maximum(hi, 1)
+    while True:
+        open_ = found & (hi - lo > 1)
+        if not open_.any():
+            break
+        mid = (lo + hi) // 2
+        right = cross(mid) <= 0.0
+        lo = np.where(open_ & right, mid, lo)
+        hi = np.where(open_ & ~right, mid, hi)
+    c0, c1 = cross(lo), cross(hi)
     s = np.where(found, c0 / np.where(found, c0 - c1, 1.0), 0.0)
-    px = qx[r, j] + s * (qx[r, j + 1] - qx[r, j])
-    py = qy[r, j] + s * (qy[r, j + 1] - qy[r, j])
-    ahead = px * directions[:, 0] + py * directions[:, 1] > 0.0
+    a = pts[vertex(lo)]
+    b = pts[vertex(hi)]
+    points = a + s[:, None] * (b - a)
+    ahead = np.einsum("kd,kd->k", points - origins, directions) > 0.0
     hit = found & ahead
-    points = np.where(hit[:, None], origins + np.column_stack([px, py]), np.nan)
-    n = pts.shape[0]
+    points[~hit] = np.nan
     # Consecutive region points are consecutive contour vertices.
-    return points, np.where(hit, rows[r, j] % n, 0), np.where(hit, s, 0.0)
+    return points, np.where(hit, vertex(lo) % n, 0), np.where(hit, s, 0.0)
 
 
 def plan_heuristic(
