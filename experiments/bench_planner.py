@@ -1,0 +1,139 @@
+"""Planner benchmark: heuristic cascade vs the exhaustive baseline, in one process.
+
+Prints, for every canonical task, the heuristic's median time, the exhaustive baseline's
+time, their ratio, both best total distances and the heuristic's fraction of the
+exhaustive best; then, over a suite of Kimia-99 targets, how often each variant of the
+cascade finds a grasp and how close it comes to the exhaustive best.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from experiments.scenarios import canonical_tasks, kimia_contour, kimia_names, rounded_rectangle
+from planner import Task, plan
+
+
+def _median_time(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
+    out = fn()  # warm-up, also the result returned
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times)), out
+
+
+def kimia_suite(step: int = 4) -> dict[str, Task]:
+    """A sponge toward every ``step``-th Kimia-99 silhouette (80 mm across)."""
+    sponge = rounded_rectangle(100.0, 70.0, 5.0)
+    return {name: Task(sponge, kimia_contour(name, 80.0)) for name in kimia_names()[::step]}
+
+
+def run(
+    report: Callable[[str], None] = print,
+    *,
+    repeats: int = 15,
+    exhaustive_repeats: int = 2,
+    suite_step: int = 4,
+    progress: bool = True,
+) -> dict:
+    """Run the planner benchmark and print its table.
+
+    Parameters
+    ----------
+    report : callable
+        Receives each printed line.
+    repeats : int
+        Timed runs of the heuristic per task (median reported).
+    exhaustive_repeats : int
+        Timed runs of the exhaustive baseline per task.
+    suite_step : int
+        Every ``suite_step``-th Kimia-99 silhouette is a target in the suite.
+    progress : bool
+        Show a tqdm progress bar over the suite.
+
+    Returns
+    -------
+    dict
+        Per-task figures and the suite summary.
+    """
+    rows = {}
+    report("canonical tasks (times are medians; ratio = exhaustive / heuristic)")
+    report(
+        f"{'task':16s} {'heur ms':>8s} {'exh ms':>8s} {'speed-up':>9s} "
+        f"{'heur mm':>8s} {'exh mm':>8s} {'fraction':>9s} {'literal':>9s}"
+    )
+    for name, task in canonical_tasks().items():
+        t_h, h = _median_time(lambda task=task: plan(task), repeats)
+        t_e, e = _median_time(lambda task=task: plan(task, method="exhaustive"), exhaustive_repeats)
+        lit = plan(task, variant="literal")
+        dh = h.best.distance if h.best else float("nan")
+        de = e.best.distance if e.best else float("nan")
+        dl = lit.best.distance / de if lit.best else float("nan")
+        rows[name] = {
+            "heuristic_s": t_h,
+            "exhaustive_s": t_e,
+            "speedup": t_e / t_h,
+            "heuristic_mm": dh,
+            "exhaustive_mm": de,
+            "fraction": dh / de,
+            "literal_fraction": dl,
+        }
+        report(
+            f"{name:16s} {t_h * 1e3:8.2f} {t_e * 1e3:8.1f} {t_e / t_h:8.0f}x "
+            f"{dh:8.2f} {de:8.2f} {dh / de:9.3f} {dl:9.3f}"
+        )
+    med_h = float(np.median([r["heuristic_s"] for r in rows.values()]))
+    min_speed = min(r["speedup"] for r in rows.values())
+    min_frac = min(r["fraction"] for r in rows.values())
+    report(
+        f"heuristic median over tasks {med_h * 1e3:.2f} ms; smallest speed-up {min_speed:.0f}x; "
+        f"smallest fraction of the exhaustive best {min_frac:.3f}"
+    )
+    suite = kimia_suite(suite_step)
+    names = list(suite)
+    if progress:
+        from tqdm import tqdm
+
+        names = tqdm(names, desc="kimia suite", leave=False)
+    found = {"robust": 0, "literal": 0, "exhaustive": 0}
+    fractions = {"robust": [], "literal": []}
+    times = []
+    for name in names:
+        task = suite[name]
+        e = plan(task, method="exhaustive")
+        found["exhaustive"] += e.best is not None
+        for variant in ("robust", "literal"):
+            start = time.perf_counter()
+            r = plan(task, variant=variant)
+            if variant == "robust":
+                times.append(time.perf_counter() - start)
+            if r.best is not None:
+                found[variant] += 1
+                if e.best is not None:
+                    fractions[variant].append(r.best.distance / e.best.distance)
+    n = len(suite)
+    report(
+        f"kimia suite: {n} targets, a 100 x 70 mm sponge each; heuristic median "
+        f"{np.median(times) * 1e3:.2f} ms"
+    )
+    for variant in ("robust", "literal"):
+        f = np.array(fractions[variant])
+        summary = (
+            f"median fraction {np.median(f):.3f}, min {f.min():.3f}, >= 0.95 on "
+            f"{(f >= 0.95).sum()}/{f.size}"
+            if f.size
+            else "no grasp"
+        )
+        report(f"  {variant:8s} finds a grasp on {found[variant]}/{n}; {summary}")
+    report(f"  exhaustive finds a grasp on {found['exhaustive']}/{n}")
+    return {
+        "tasks": rows,
+        "heuristic_median_s": med_h,
+        "suite_found": found,
+        "suite_fractions": {k: list(v) for k, v in fractions.items()},
+    }
