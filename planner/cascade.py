@@ -13,6 +13,10 @@ Stages, from the cheapest to the dearest, each removing candidates:
    region's best-fit line and the force toward the convergence point (Fig. 10);
 6. ranking (III-F, :mod:`planner.selection`).
 
+Stages 4 and 5 run by branch and bound: triples are evaluated in order of an upper
+bound on their total distance, and the remaining ones are skipped once none can enter
+the ``max_grasps`` best (``details["pruned triples"]``).
+
 Two variants. ``"literal"`` is the paper as written: disjoint finger-width sub-regions,
 Algorithm 1 on their central angles with ``tau`` = half the largest range, curvature and
 normals of each region's best-fit line. It finds nothing on many tasks where grasps
@@ -21,6 +25,11 @@ exist, because region centres rarely satisfy the equal-angle test. ``"robust"``
 
 * sub-regions are finger-width windows every half finger width (a finger may sit
   anywhere along a region);
+* besides the grasp regions, support regions (finger-width windows over the rest of the
+  push-only target contour) may hold one of the three fingers: the Barrett equal-angle
+  constraint often leaves no triple of far-apart regions, while two fingers on them and
+  the third one holding elsewhere reshape almost as much (the exhaustive baseline's best
+  grasps are mostly of that kind);
 * Algorithm 1 accepts a triple when fingers placed anywhere inside the regions' angular
   intervals satisfy the equal-angle constraint (:func:`planner.candidates.interval_triples`);
 * the curvature stage keeps regions that hold a flat finger-width stretch, and after the
@@ -51,7 +60,8 @@ from planner.selection import GraspArrays, friction_angles, interpolate_on_conto
 from planner.task import PlanResult, Task
 
 VARIANTS = ("robust", "literal")
-F1_SAMPLES_PER_F3 = 5
+F1_SAMPLES_PER_F3 = 4
+BATCH_TRIPLES = 16
 HALF_PI = 0.5 * np.pi
 
 
@@ -394,8 +404,13 @@ def _cascade(
         clock = now
 
     subdivision = "overlapping" if opt.variant == "robust" else "disjoint"
-    regions = find_regions(prep, hand.finger_width, subdivision=subdivision, threshold=threshold)
-    funnel["regions"] = len(regions)
+    robust = opt.variant == "robust"
+    regions = find_regions(
+        prep, hand.finger_width, subdivision=subdivision, threshold=threshold, support=robust
+    )
+    funnel["regions"] = regions.n_primary
+    if robust:
+        funnel["support regions"] = len(regions) - regions.n_primary
     lap("regions")
     details = {"prepared": prep, "regions": regions, "variant": opt.variant}
 
@@ -409,16 +424,20 @@ def _cascade(
             details=details,
         )
 
-    if len(regions) < 3:
+    if regions.n_primary < (2 if robust else 3) or len(regions) < 3:
         why = (
             "the target lies outside the object (pulling needed) wherever the contours are "
             "far apart"
             if regions.pull_runs
             else "too few points of the target are far from the object"
         )
-        return finish(f"regions: {len(regions)} push region(s) above the threshold; {why}")
-    if opt.variant == "robust":
+        return finish(f"regions: {regions.n_primary} push region(s) above the threshold; {why}")
+    if robust:
         triples = interval_triples(regions.mid, regions.width)
+        prim = regions.primary
+        triples = triples.subset(
+            prim[triples.f1].astype(int) + prim[triples.f2] + prim[triples.f3] >= 2
+        )
     else:
         triples = literal_triples(regions.mid, regions.width)
     funnel["triples"] = triples.tested
@@ -434,7 +453,6 @@ def _cascade(
     ratio = corner_curvature_ratio(opt.curvature_turn_deg)
     lines = prep.lines_initial
     window_limit = ratio * 2 * lines.half_window * prep.spacing_initial
-    robust = opt.variant == "robust"
     if robust:
         # A finger may sit anywhere in its region: keep regions with a flat stretch;
         # each contact's own finger-width stretch is tested after the accurate stage.
@@ -446,25 +464,58 @@ def _cascade(
     lap("curvature")
     if len(triples) == 0:
         return finish("curvature: every candidate has a region more curved than the threshold")
-    arrays, curvature = accurate_grasps(
-        prep, regions, triples, hand, opt.samples_per_region, contact_lines=robust
-    )
-    if robust:
-        arrays = arrays.subset(np.all(curvature <= window_limit, axis=1))
-    funnel["accurate grasps"] = len(arrays)
-    lap("accurate grasps")
-    if len(arrays) == 0:
+    # Stages 4-5 by branch and bound on the ranking's primary key: triples are taken in
+    # order of an upper bound on their total distance (the sum of their regions'
+    # largest initial-to-target distances) until no remaining triple can enter the
+    # top ``max_grasps``.
+    peak = np.array([prep.distance_initial[idx].max() for idx in regions.initial_idx])
+    bound = peak[triples.f1] + peak[triples.f2] + peak[triples.f3]
+    order = np.argsort(-bound, kind="stable")
+    resolution = prep.spacing_initial
+    stable: list[GraspArrays] = []
+    levels = np.empty(0)
+    funnel["accurate grasps"] = 0
+    funnel["friction cones"] = 0
+    pos = 0
+    grasps: list = []
+    exhaust = False
+    while True:
+        while pos < order.size:
+            if not exhaust and levels.size >= opt.max_grasps:
+                kth = np.sort(levels)[-opt.max_grasps]
+                if np.floor(bound[order[pos]] / resolution) < kth:
+                    break
+            batch = triples.subset(order[pos : pos + BATCH_TRIPLES])
+            pos += BATCH_TRIPLES
+            arrays, curvature = accurate_grasps(
+                prep, regions, batch, hand, opt.samples_per_region, contact_lines=robust
+            )
+            if robust:
+                arrays = arrays.subset(np.all(curvature <= window_limit, axis=1))
+            funnel["accurate grasps"] += len(arrays)
+            lap("accurate grasps")
+            arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
+            funnel["friction cones"] += len(arrays)
+            lap("friction cones")
+            if len(arrays):
+                stable.append(arrays)
+                levels = np.concatenate([levels, np.floor(arrays.distance / resolution)])
+        if stable:
+            grasps, _ = rank_and_build(
+                prep, GraspArrays.concatenate(stable), hand, max_grasps=opt.max_grasps
+            )
+        lap("ranking")
+        if len(grasps) >= opt.max_grasps or pos >= order.size:
+            break
+        exhaust = True  # paths blocked by the contour removed some: evaluate the rest
+    details["pruned triples"] = int(max(0, order.size - pos))
+    if funnel["accurate grasps"] == 0:
         return finish(
             "accurate grasps: no F3 direction and F1 point puts F2's path inside F2's region"
         )
-    arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
-    funnel["friction cones"] = len(arrays)
-    lap("friction cones")
-    if len(arrays) == 0:
+    if funnel["friction cones"] == 0:
         return finish("friction cones: every grasp has a contact with beta >= alpha")
-    grasps, _ = rank_and_build(prep, arrays, hand, max_grasps=opt.max_grasps)
     funnel["ranking"] = len(grasps)
-    lap("ranking")
     if not grasps:
         return finish("ranking: every finger path meets the contour before its contact")
     return finish(None, grasps)

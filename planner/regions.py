@@ -50,6 +50,8 @@ class Regions:
         Central point of each initial region, mm.
     distance : ndarray, shape (R,)
         Mean target distance over each sub-region, mm.
+    primary : ndarray of bool, shape (R,)
+        True for grasp regions (above the threshold), False for support regions.
     """
 
     threshold: float
@@ -64,9 +66,15 @@ class Regions:
     curvature: np.ndarray
     centre_points: np.ndarray
     distance: np.ndarray
+    primary: np.ndarray
 
     def __len__(self) -> int:
         return len(self.target_idx)
+
+    @property
+    def n_primary(self) -> int:
+        """Number of grasp regions (support regions excluded)."""
+        return int(self.primary.sum())
 
 
 def circular_runs(mask: np.ndarray) -> list[np.ndarray]:
@@ -168,6 +176,7 @@ def find_regions(
     *,
     subdivision: str = "overlapping",
     threshold: float | None = None,
+    support: bool = False,
 ) -> Regions:
     """Grasp regions on the target contour and their initial counterparts (III-D).
 
@@ -181,6 +190,11 @@ def find_regions(
         How runs are split into finger-width sub-regions (see :func:`subdivide`).
     threshold : float, optional
         Distance threshold in mm; the mean of the target distance map if None.
+    support : bool
+        Also return support regions: finger-width windows over the rest of the
+        push-only target contour (at or below the threshold), listed after the grasp
+        regions with ``primary`` False. A Barrett grasp often needs one finger away from
+        the far-apart stretches to satisfy the equal-angle constraint.
 
     Returns
     -------
@@ -200,6 +214,10 @@ def find_regions(
     target_idx: list[np.ndarray] = []
     for run in push_runs:
         target_idx.extend(subdivide(run, per_finger, subdivision))
+    n_primary = len(target_idx)
+    if support and n_primary:
+        for run in circular_runs(~above & ~prep.pull_target):
+            target_idx.extend(subdivide(run, per_finger, subdivision))
     r = len(target_idx)
     start = np.empty(r)
     width = np.empty(r)
@@ -238,4 +256,5 @@ def find_regions(
         curvature=curvature,
         centre_points=centre_points,
         distance=distance,
+        primary=np.arange(r) < n_primary,
     )

@@ -71,6 +71,16 @@ class GraspArrays:
         """The candidates selected by a boolean mask or an index array."""
         return GraspArrays(**{f.name: getattr(self, f.name)[keep] for f in fields(self)})
 
+    @staticmethod
+    def concatenate(parts: list[GraspArrays]) -> GraspArrays:
+        """All candidates of several sets, in order (at least one set)."""
+        return GraspArrays(
+            **{
+                f.name: np.concatenate([getattr(p, f.name) for p in parts])
+                for f in fields(parts[0])
+            }
+        )
+
 
 def friction_angles(
     contacts: np.ndarray, normals: np.ndarray, convergence: np.ndarray

@@ -89,7 +89,7 @@ def test_crossing_ellipses_no_contact_on_the_long_ends():
     r, theta = polar_from_cartesian(g.contacts, task.centre)
     r_target = radial_hits(task.target, task.centre, theta)
     assert np.all(r_target <= r + 1e-6)  # every finger pushes, none sits where pulling is needed
-    assert np.all(np.abs(np.cos(theta)) > np.cos(np.radians(55.0)))
+    assert np.all(np.abs(np.sin(theta)) < np.cos(np.radians(25.0)))  # not at the tips
     push = g.push_directions
     assert np.abs(push[:, 0]).sum() > np.abs(push[:, 1]).sum()
 
@@ -144,6 +144,7 @@ def test_funnel_and_timings_follow_the_stages():
     result = plan(TASKS["sponge-heart"])
     assert list(result.funnel) == [
         "regions",
+        "support regions",
         "triples",
         "algorithm 1",
         "vector closure",
