@@ -168,12 +168,42 @@ def _padded(
     return out
 
 
+@dataclass(frozen=True)
+class RegionSamples:
+    """Initial-contour points of every region as (R, L) index arrays padded with -1.
+
+    Attributes
+    ----------
+    f3 : ndarray of int
+        F3 candidates: ``samples`` evenly spaced points plus the region's point farthest
+        from the target.
+    f1 : ndarray of int
+        F1 candidates: the same with ``F1_SAMPLES_PER_F3`` times as many points.
+    full : ndarray of int
+        Every point, in contour order (F2's polyline).
+    """
+
+    f3: np.ndarray
+    f1: np.ndarray
+    full: np.ndarray
+
+    @classmethod
+    def build(cls, prep: PreparedTask, regions: Regions, samples: int) -> RegionSamples:
+        """Sample every region once for the accurate stage."""
+        peak = prep.distance_initial
+        return cls(
+            f3=_padded(regions.initial_idx, samples, peak),
+            f1=_padded(regions.initial_idx, F1_SAMPLES_PER_F3 * samples, peak),
+            full=_padded(regions.initial_idx),
+        )
+
+
 def accurate_grasps(
     prep: PreparedTask,
     regions: Regions,
     triples: Triples,
     hand: BarrettHand,
-    samples: int,
+    samples: int | RegionSamples,
     *,
     contact_lines: bool = False,
 ) -> tuple[GraspArrays, np.ndarray]:
@@ -193,10 +223,11 @@ def accurate_grasps(
     regions : Regions
     triples : Triples
     hand : BarrettHand
-    samples : int
+    samples : int or RegionSamples
         F3 directions sampled evenly in F3's region, plus the region's point farthest
         from the target; F1's region is sampled the same way with
         ``F1_SAMPLES_PER_F3 * samples`` points (every point of a finger-width region).
+        A :class:`RegionSamples` built once may be passed instead.
     contact_lines : bool
         False (the paper): normals and curvature from the best-fit line of each region.
         True: from the finger-width stretch centred on each contact, as the exhaustive
@@ -209,9 +240,9 @@ def accurate_grasps(
     curvature : ndarray, shape (K, 3)
         Curvature of each finger's line, mm.
     """
-    sampled = _padded(regions.initial_idx, samples, prep.distance_initial)
-    dense = _padded(regions.initial_idx, F1_SAMPLES_PER_F3 * samples, prep.distance_initial)
-    full = _padded(regions.initial_idx)
+    if not isinstance(samples, RegionSamples):
+        samples = RegionSamples.build(prep, regions, samples)
+    sampled, dense, full = samples.f3, samples.f1, samples.full
     pts = prep.initial
     centre = prep.centre
     k = len(triples)
@@ -469,6 +500,7 @@ def _cascade(
     # largest initial-to-target distances) until no remaining triple can enter the
     # top ``max_grasps``.
     peak = np.array([prep.distance_initial[idx].max() for idx in regions.initial_idx])
+    samples = RegionSamples.build(prep, regions, opt.samples_per_region)
     bound = peak[triples.f1] + peak[triples.f2] + peak[triples.f3]
     order = np.argsort(-bound, kind="stable")
     resolution = prep.spacing_initial
@@ -488,7 +520,7 @@ def _cascade(
             batch = triples.subset(order[pos : pos + BATCH_TRIPLES])
             pos += BATCH_TRIPLES
             arrays, curvature = accurate_grasps(
-                prep, regions, batch, hand, opt.samples_per_region, contact_lines=robust
+                prep, regions, batch, hand, samples, contact_lines=robust
             )
             if robust:
                 arrays = arrays.subset(np.all(curvature <= window_limit, axis=1))
