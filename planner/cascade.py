@@ -57,6 +57,7 @@ from planner.contour import fit_line
 from planner.prepared import PreparedTask, prepare_task
 from planner.regions import Regions, find_regions
 from planner.selection import GraspArrays, friction_angles, interpolate_on_contour, rank_and_build
+from planner.stagelog import StageLog
 from planner.task import PlanResult, Task
 
 VARIANTS = ("robust", "literal")
@@ -420,41 +421,41 @@ def plan_heuristic(
     return result
 
 
-def _cascade(
-    prep: PreparedTask, hand: BarrettHand, opt: HeuristicOptions, threshold: float
-) -> PlanResult:
-    """Stages 0-6 of the cascade with one region threshold (mm)."""
-    timings: dict[str, float] = {}
-    funnel: dict[str, int] = {}
-    clock = time.perf_counter()
+def front_stages(
+    prep: PreparedTask, hand: BarrettHand, opt: HeuristicOptions, threshold: float, log: StageLog
+) -> tuple[Regions, Triples | None, str | None]:
+    """Stages 0-3 of the cascade: regions, Algorithm 1, vector closure, curvature.
 
-    def lap(name: str) -> None:
-        nonlocal clock
-        now = time.perf_counter()
-        timings[name] = timings.get(name, 0.0) + now - clock
-        clock = now
+    Parameters
+    ----------
+    prep : PreparedTask
+    hand : BarrettHand
+    opt : HeuristicOptions
+    threshold : float
+        Region distance threshold, mm.
+    log : StageLog
+        Receives the funnel counts and timings.
 
-    subdivision = "overlapping" if opt.variant == "robust" else "disjoint"
+    Returns
+    -------
+    regions : Regions
+    triples : Triples or None
+        The triples that survive stage 3, None when none does.
+    reason : str or None
+        Which stage removed the last candidate, and why.
+    """
     robust = opt.variant == "robust"
     regions = find_regions(
-        prep, hand.finger_width, subdivision=subdivision, threshold=threshold, support=robust
+        prep,
+        hand.finger_width,
+        subdivision="overlapping" if robust else "disjoint",
+        threshold=threshold,
+        support=robust,
     )
-    funnel["regions"] = regions.n_primary
+    log.count("regions", regions.n_primary)
     if robust:
-        funnel["support regions"] = len(regions) - regions.n_primary
-    lap("regions")
-    details = {"prepared": prep, "regions": regions, "variant": opt.variant}
-
-    def finish(reason: str | None, grasps=()) -> PlanResult:
-        return PlanResult(
-            grasps=list(grasps),
-            funnel=funnel,
-            timings=timings,
-            reason=reason,
-            method="heuristic",
-            details=details,
-        )
-
+        log.count("support regions", len(regions) - regions.n_primary)
+    log.lap("regions")
     if regions.n_primary < (2 if robust else 3) or len(regions) < 3:
         why = (
             "the target lies outside the object (pulling needed) wherever the contours are "
@@ -462,7 +463,11 @@ def _cascade(
             if regions.pull_runs
             else "too few points of the target are far from the object"
         )
-        return finish(f"regions: {regions.n_primary} push region(s) above the threshold; {why}")
+        return (
+            regions,
+            None,
+            f"regions: {regions.n_primary} push region(s) above the threshold; {why}",
+        )
     if robust:
         triples = interval_triples(regions.mid, regions.width)
         prim = regions.primary
@@ -471,30 +476,90 @@ def _cascade(
         )
     else:
         triples = literal_triples(regions.mid, regions.width)
-    funnel["triples"] = triples.tested
-    funnel["algorithm 1"] = len(triples)
-    lap("algorithm 1")
+    log.count("triples", triples.tested)
+    log.count("algorithm 1", len(triples))
+    log.lap("algorithm 1")
     if len(triples) == 0:
-        return finish("algorithm 1: no triple of regions satisfies the Barrett equal-angle test")
+        return (
+            regions,
+            None,
+            "algorithm 1: no triple of regions satisfies the Barrett equal-angle test",
+        )
     triples = triples.subset(triples.phi_max >= HALF_PI)
-    funnel["vector closure"] = len(triples)
-    lap("vector closure")
+    log.count("vector closure", len(triples))
+    log.lap("vector closure")
     if len(triples) == 0:
-        return finish("vector closure: every candidate has phi < 90 deg")
-    ratio = corner_curvature_ratio(opt.curvature_turn_deg)
-    lines = prep.lines_initial
-    window_limit = ratio * 2 * lines.half_window * prep.spacing_initial
+        return regions, None, "vector closure: every candidate has phi < 90 deg"
     if robust:
         # A finger may sit anywhere in its region: keep regions with a flat stretch;
         # each contact's own finger-width stretch is tested after the accurate stage.
-        flat = np.array([lines.curvature[i].min() <= window_limit for i in regions.initial_idx])
+        limit = window_curvature_limit(prep, opt)
+        curv = prep.lines_initial.curvature
+        flat = np.array([curv[i].min() <= limit for i in regions.initial_idx])
     else:
+        ratio = corner_curvature_ratio(opt.curvature_turn_deg)
         flat = regions.curvature <= ratio * region_arc_length(prep, regions)
     triples = triples.subset(flat[triples.f1] & flat[triples.f2] & flat[triples.f3])
-    funnel["curvature"] = len(triples)
-    lap("curvature")
+    log.count("curvature", len(triples))
+    log.lap("curvature")
     if len(triples) == 0:
-        return finish("curvature: every candidate has a region more curved than the threshold")
+        return (
+            regions,
+            None,
+            "curvature: every candidate has a region more curved than the threshold",
+        )
+    return regions, triples, None
+
+
+def window_curvature_limit(prep: PreparedTask, opt: HeuristicOptions) -> float:
+    """Curvature threshold, mm, for the finger-width stretch centred on a contact."""
+    window = 2 * prep.lines_initial.half_window * prep.spacing_initial
+    return corner_curvature_ratio(opt.curvature_turn_deg) * window
+
+
+def contact_grasps(
+    prep: PreparedTask,
+    regions: Regions,
+    triples: Triples,
+    hand: BarrettHand,
+    opt: HeuristicOptions,
+    samples: RegionSamples,
+) -> GraspArrays:
+    """Stage 4 (accurate grasps) for the variant's curvature and normal rules.
+
+    In the robust variant the finger-width stretch centred on each contact must also
+    pass the curvature threshold.
+    """
+    robust = opt.variant == "robust"
+    arrays, curvature = accurate_grasps(prep, regions, triples, hand, samples, contact_lines=robust)
+    if robust:
+        arrays = arrays.subset(np.all(curvature <= window_curvature_limit(prep, opt), axis=1))
+    return arrays
+
+
+NO_ACCURATE = "accurate grasps: no F3 direction and F1 point puts F2's path inside F2's region"
+
+
+def _cascade(
+    prep: PreparedTask, hand: BarrettHand, opt: HeuristicOptions, threshold: float
+) -> PlanResult:
+    """Stages 0-6 of the cascade with one region threshold (mm)."""
+    log = StageLog()
+    regions, triples, reason = front_stages(prep, hand, opt, threshold, log)
+    details = {"prepared": prep, "regions": regions, "variant": opt.variant}
+
+    def finish(reason: str | None, grasps=()) -> PlanResult:
+        return PlanResult(
+            grasps=list(grasps),
+            funnel=log.funnel,
+            timings=log.timings,
+            reason=reason,
+            method="heuristic",
+            details=details,
+        )
+
+    if triples is None:
+        return finish(reason)
     # Stages 4-5 by branch and bound on the ranking's primary key: triples are taken in
     # order of an upper bound on their total distance (the sum of their regions'
     # largest initial-to-target distances) until no remaining triple can enter the
@@ -506,8 +571,8 @@ def _cascade(
     resolution = prep.spacing_initial
     stable: list[GraspArrays] = []
     levels = np.empty(0)
-    funnel["accurate grasps"] = 0
-    funnel["friction cones"] = 0
+    log.count("accurate grasps", 0)
+    log.count("friction cones", 0)
     pos = 0
     grasps: list = []
     exhaust = False
@@ -519,16 +584,12 @@ def _cascade(
                     break
             batch = triples.subset(order[pos : pos + BATCH_TRIPLES])
             pos += BATCH_TRIPLES
-            arrays, curvature = accurate_grasps(
-                prep, regions, batch, hand, samples, contact_lines=robust
-            )
-            if robust:
-                arrays = arrays.subset(np.all(curvature <= window_limit, axis=1))
-            funnel["accurate grasps"] += len(arrays)
-            lap("accurate grasps")
+            arrays = contact_grasps(prep, regions, batch, hand, opt, samples)
+            log.count("accurate grasps", len(arrays), add=True)
+            log.lap("accurate grasps")
             arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
-            funnel["friction cones"] += len(arrays)
-            lap("friction cones")
+            log.count("friction cones", len(arrays), add=True)
+            log.lap("friction cones")
             if len(arrays):
                 stable.append(arrays)
                 levels = np.concatenate([levels, np.floor(arrays.distance / resolution)])
@@ -536,18 +597,16 @@ def _cascade(
             grasps, _ = rank_and_build(
                 prep, GraspArrays.concatenate(stable), hand, max_grasps=opt.max_grasps
             )
-        lap("ranking")
+        log.lap("ranking")
         if len(grasps) >= opt.max_grasps or pos >= order.size:
             break
         exhaust = True  # paths blocked by the contour removed some: evaluate the rest
     details["pruned triples"] = int(max(0, order.size - pos))
-    if funnel["accurate grasps"] == 0:
-        return finish(
-            "accurate grasps: no F3 direction and F1 point puts F2's path inside F2's region"
-        )
-    if funnel["friction cones"] == 0:
+    if log.funnel["accurate grasps"] == 0:
+        return finish(NO_ACCURATE)
+    if log.funnel["friction cones"] == 0:
         return finish("friction cones: every grasp has a contact with beta >= alpha")
-    funnel["ranking"] = len(grasps)
+    log.count("ranking", len(grasps))
     if not grasps:
         return finish("ranking: every finger path meets the contour before its contact")
     return finish(None, grasps)

@@ -13,7 +13,6 @@ the same distance-first ranking (:mod:`planner.selection`).
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +22,7 @@ from planner.cascade import corner_curvature_ratio
 from planner.contour import cast_rays
 from planner.prepared import PreparedTask, prepare_task
 from planner.selection import GraspArrays, friction_angles, interpolate_on_contour, rank_and_build
+from planner.stagelog import StageLog
 from planner.task import PlanResult, Task
 
 
@@ -158,46 +158,37 @@ def plan_exhaustive(
     """
     hand = hand or BarrettHand()
     opt = options or ExhaustiveOptions()
-    timings: dict[str, float] = {}
-    funnel: dict[str, int] = {}
-    clock = time.perf_counter()
-
-    def lap(name: str) -> None:
-        nonlocal clock
-        now = time.perf_counter()
-        timings[name] = now - clock
-        clock = now
-
+    log = StageLog()
     prep = prepared if prepared is not None else prepare_task(task, hand, points=opt.points)
-    lap("prepare")
+    log.lap("prepare")
     arrays, flat, push = sample_grasps(prep, hand, opt)
-    funnel["sampled grasps"] = len(arrays)
-    lap("sampling")
+    log.count("sampled grasps", len(arrays))
+    log.lap("sampling")
     arrays, flat = arrays.subset(push), flat[push]
-    funnel["push only"] = len(arrays)
-    reason = None
-    grasps = []
+    log.count("push only", len(arrays))
     closure = arrays.phi >= 0.5 * np.pi
     arrays, flat = arrays.subset(closure), flat[closure]
-    funnel["vector closure"] = len(arrays)
+    log.count("vector closure", len(arrays))
     arrays = arrays.subset(flat)
-    funnel["curvature"] = len(arrays)
-    lap("curvature")
+    log.count("curvature", len(arrays))
+    log.lap("curvature")
     arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
-    funnel["friction cones"] = len(arrays)
-    lap("friction cones")
+    log.count("friction cones", len(arrays))
+    log.lap("friction cones")
+    reason = None
+    grasps = []
     if len(arrays) == 0:
         reason = "friction cones: no sampled grasp has every beta < alpha"
     else:
         grasps, _ = rank_and_build(prep, arrays, hand, max_grasps=opt.max_grasps)
-        funnel["ranking"] = len(grasps)
+        log.count("ranking", len(grasps))
         if not grasps:
             reason = "ranking: no sampled grasp survived"
-    lap("ranking")
+    log.lap("ranking")
     return PlanResult(
         grasps=grasps,
-        funnel=funnel,
-        timings=timings,
+        funnel=log.funnel,
+        timings=log.timings,
         reason=reason,
         method="exhaustive",
         details={"prepared": prep},
