@@ -25,6 +25,15 @@ from planner.selection import GraspArrays, friction_angles, interpolate_on_conto
 from planner.stagelog import StageLog
 from planner.task import PlanResult, Task
 
+_EMPTY = {
+    "sampled grasps": "no sampled finger path meets the initial contour",
+    "push only": "every sampled grasp has a contact where the target lies outside the object "
+    "(pulling needed)",
+    "vector closure": "every sampled grasp has phi < 90 deg",
+    "curvature": "every sampled grasp has a contact on a stretch more curved than the threshold",
+    "friction cones": "no sampled grasp has every beta < alpha",
+}
+
 
 @dataclass(frozen=True)
 class ExhaustiveOptions:
@@ -178,7 +187,8 @@ def plan_exhaustive(
     reason = None
     grasps = []
     if len(arrays) == 0:
-        reason = "friction cones: no sampled grasp has every beta < alpha"
+        stage = next(name for name, n in log.funnel.items() if n == 0)
+        reason = f"{stage}: {_EMPTY[stage]}"
     else:
         grasps, _ = rank_and_build(prep, arrays, hand, max_grasps=opt.max_grasps)
         log.count("ranking", len(grasps))
