@@ -46,6 +46,7 @@ it comes to the exhaustive baseline.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 
@@ -397,21 +398,53 @@ def plan_heuristic(
     """
     hand = hand or BarrettHand()
     opt = options or HeuristicOptions()
+    return run_thresholds(task, hand, opt, prepared, _cascade)
+
+
+def threshold_schedule(prep: PreparedTask, opt: HeuristicOptions) -> list[float]:
+    """Region thresholds tried in turn, mm: the paper's mean, then (robust) lower ones."""
+    dist = prep.distance_target
+    if opt.threshold is not None:
+        return [float(opt.threshold)]
+    if opt.variant == "robust":
+        return [float(dist.mean() - k * dist.std()) for k in (0.0, 0.5, 1.0)]
+    return [float(dist.mean())]
+
+
+def run_thresholds(
+    task: Task,
+    hand: BarrettHand,
+    opt: HeuristicOptions,
+    prepared: PreparedTask | None,
+    stages: Callable[[PreparedTask, BarrettHand, HeuristicOptions, float], PlanResult],
+) -> PlanResult:
+    """Prepare the task and run ``stages`` with each threshold until a grasp is found.
+
+    Parameters
+    ----------
+    task : Task
+    hand : BarrettHand
+    opt : HeuristicOptions
+        Or any options with the same threshold fields.
+    prepared : PreparedTask or None
+        Geometry already computed for this task.
+    stages : callable
+        ``stages(prep, hand, opt, threshold) -> PlanResult``.
+
+    Returns
+    -------
+    PlanResult
+        The first result with a grasp, or the last one with both reasons.
+    """
     start = time.perf_counter()
     prep = prepared if prepared is not None else prepare_task(task, hand, points=opt.points)
     prepare_time = time.perf_counter() - start
-    dist = prep.distance_target
-    if opt.threshold is not None:
-        thresholds = [float(opt.threshold)]
-    elif opt.variant == "robust":
-        thresholds = [dist.mean(), dist.mean() - 0.5 * dist.std(), dist.mean() - dist.std()]
-    else:
-        thresholds = [dist.mean()]
+    thresholds = threshold_schedule(prep, opt)
     first_reason = None
     for attempt, threshold in enumerate(thresholds):
-        result = _cascade(prep, hand, opt, float(threshold))
+        result = stages(prep, hand, opt, threshold)
         result.timings = {"prepare": prepare_time, **result.timings}
-        result.details["threshold"] = float(threshold)
+        result.details["threshold"] = threshold
         result.details["attempt"] = attempt
         if result.best is not None:
             return result

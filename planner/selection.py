@@ -141,6 +141,109 @@ def target_contacts(
     return pts, np.where(hit, beta, np.nan)
 
 
+def lexicographic_order(
+    prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand, resolution: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Order candidates by the ranking rule of the module docstring (all of them).
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    arrays : GraspArrays
+    hand : BarrettHand
+    resolution : float, optional
+        Step in mm in which total distances are compared (contour spacing if None).
+
+    Returns
+    -------
+    order : ndarray of int, shape (K,)
+        Best first.
+    target_points : ndarray, shape (K, 3, 2)
+        Where the finger paths meet the target contour (NaN on a miss).
+    target_beta : ndarray, shape (K, 3)
+        Friction angles at those points.
+    """
+    res = prep.spacing_initial if resolution is None else float(resolution)
+    level = np.floor(arrays.distance / res)
+    tpts, tbeta = target_contacts(prep, arrays, hand)
+    beta = np.concatenate([arrays.beta, tbeta], axis=1)
+    counted = np.isfinite(beta).sum(axis=1)
+    mean_beta = np.where(np.isfinite(beta), beta, 0.0).sum(axis=1) / np.maximum(counted, 1)
+    order = np.lexsort((arrays.centre_offset, arrays.curvature, mean_beta, -level))
+    return order, tpts, tbeta
+
+
+def build_in_order(
+    prep: PreparedTask,
+    arrays: GraspArrays,
+    hand: BarrettHand,
+    order: np.ndarray,
+    *,
+    max_grasps: int,
+    target: tuple[np.ndarray, np.ndarray] | None = None,
+    score: np.ndarray | None = None,
+    extras: dict[str, np.ndarray] | None = None,
+    contact_tolerance: float = 0.25,
+) -> tuple[list[Grasp], int]:
+    """Grasps from candidates taken in a given order, dropping blocked finger paths.
+
+    A finger closing along its path must meet the initial contour first at its contact
+    (within ``contact_tolerance`` mm); candidates whose paths are blocked are dropped.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    arrays : GraspArrays
+    hand : BarrettHand
+    order : ndarray of int
+        Candidate indices, best first.
+    max_grasps : int
+        Grasps returned at most.
+    target : tuple of ndarray, optional
+        Target contacts (K, 3, 2) and their friction angles (K, 3), computed if None.
+    score : ndarray, shape (K,), optional
+        The method's score of each candidate (``distance`` if None).
+    extras : dict of str to ndarray, optional
+        Per-candidate values stored in each grasp's ``extras``.
+    contact_tolerance : float
+        Largest gap, mm, between a contact and the first hit of its finger path.
+
+    Returns
+    -------
+    grasps : list of Grasp
+    rejected : int
+        Candidates examined and dropped because a path is blocked.
+    """
+    grasps: list[Grasp] = []
+    rejected = 0
+    order = np.asarray(order, dtype=np.int64)
+    step = max(4, 2 * max_grasps)
+    for lo in range(0, order.size, step):
+        if len(grasps) >= max_grasps:
+            break
+        idx = order[lo : lo + step]
+        sub = arrays.subset(idx)
+        if target is None:
+            tpts, tbeta = target_contacts(prep, sub, hand)
+        else:
+            tpts, tbeta = target[0][idx], target[1][idx]
+        ok = _paths_meet_contacts(prep, sub, hand, contact_tolerance)
+        for j in np.flatnonzero(ok)[: max_grasps - len(grasps)]:
+            i = int(idx[j])
+            grasps.append(
+                _grasp(
+                    sub,
+                    int(j),
+                    tpts[j],
+                    tbeta[j],
+                    float(arrays.distance[i] if score is None else score[i]),
+                    {name: v[i] for name, v in (extras or {}).items()},
+                )
+            )
+        rejected += int((~ok).sum())
+    return grasps, rejected
+
+
 def rank_and_build(
     prep: PreparedTask,
     arrays: GraspArrays,
@@ -153,6 +256,10 @@ def rank_and_build(
 ) -> tuple[list[Grasp], int]:
     """Rank candidates by the rule of the module docstring and build the best grasps.
 
+    Candidates are taken in tiers of decreasing total distance (``tier`` at a time, all
+    ties of the last one included), so the target contacts of the tie-breaks are only
+    computed where they can matter.
+
     Parameters
     ----------
     prep : PreparedTask
@@ -164,7 +271,7 @@ def rank_and_build(
     resolution : float, optional
         Step in mm in which total distances are compared (contour spacing if None).
     tier : int
-        Candidates ranked in full at a time (all ties of the last one included).
+        Candidates ranked in full at a time.
     contact_tolerance : float
         Largest gap, mm, between a contact and the first hit of its finger path.
 
@@ -191,15 +298,18 @@ def rank_and_build(
         chunk = by_distance[pos:end]
         pos = end
         sub = arrays.subset(chunk)
-        tpts, tbeta = target_contacts(prep, sub, hand)
-        mean_beta = np.nanmean(np.concatenate([sub.beta, tbeta], axis=1), axis=1)
-        order = np.lexsort((sub.centre_offset, sub.curvature, mean_beta, -level[chunk]))
-        ok = _paths_meet_contacts(prep, sub.subset(order), hand, contact_tolerance)
-        rejected += int((~ok).sum())
-        for i in order[ok]:
-            grasps.append(_grasp(sub, int(i), tpts[i], tbeta[i]))
-            if len(grasps) == max_grasps:
-                break
+        order, tpts, tbeta = lexicographic_order(prep, sub, hand, res)
+        more, dropped = build_in_order(
+            prep,
+            sub,
+            hand,
+            order,
+            max_grasps=max_grasps - len(grasps),
+            target=(tpts, tbeta),
+            contact_tolerance=contact_tolerance,
+        )
+        grasps.extend(more)
+        rejected += dropped
     return grasps, rejected
 
 
@@ -213,7 +323,14 @@ def _paths_meet_contacts(
     return np.all(gap <= tol, axis=1)
 
 
-def _grasp(arrays: GraspArrays, i: int, tpts: np.ndarray, tbeta: np.ndarray) -> Grasp:
+def _grasp(
+    arrays: GraspArrays,
+    i: int,
+    tpts: np.ndarray,
+    tbeta: np.ndarray,
+    score: float,
+    extras: dict,
+) -> Grasp:
     return Grasp(
         contacts=arrays.contacts[i].copy(),
         target_contacts=tpts.copy(),
@@ -227,5 +344,6 @@ def _grasp(arrays: GraspArrays, i: int, tpts: np.ndarray, tbeta: np.ndarray) -> 
         beta_target=tbeta.copy(),
         centre_offset=float(arrays.centre_offset[i]),
         regions=tuple(int(r) for r in arrays.regions[i]),
-        score=float(arrays.distance[i]),
+        score=score,
+        extras=extras,
     )
