@@ -15,6 +15,7 @@ import numpy as np
 
 from experiments.scenarios import canonical_tasks, kimia_contour, kimia_names, rounded_rectangle
 from planner import Task, plan
+from planner.selection import lexicographic_order
 
 
 def _median_time(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
@@ -137,3 +138,76 @@ def run(
         "suite_found": found,
         "suite_fractions": {k: list(v) for k, v in fractions.items()},
     }
+
+
+def run_convex_comparison(report: Callable[[str], None] = print, *, repeats: int = 7) -> dict:
+    """Convex planner vs heuristic cascade on the canonical tasks, in one process.
+
+    Prints each planner's median time and their ratio, whether the top grasps use the
+    same regions, and Kendall's tau between the two rankings over the candidates both
+    keep (heuristic friction test passed and the hand's forces hold the grasp).
+
+    Parameters
+    ----------
+    report : callable
+        Receives each printed line.
+    repeats : int
+        Timed runs per planner and task.
+
+    Returns
+    -------
+    dict
+        Per-task figures.
+    """
+    from scipy.stats import kendalltau
+
+    from hand import BarrettHand
+
+    hand = BarrettHand()
+    rows = {}
+    report(
+        f"{'task':16s} {'convex ms':>10s} {'heur ms':>8s} {'ratio':>6s} "
+        f"{'top-1 regions':>14s} {'kendall tau':>12s} {'shared':>7s}"
+    )
+    for name, task in canonical_tasks().items():
+        t_c, c = _median_time(lambda task=task: plan(task, method="convex"), repeats)
+        t_h, h = _median_time(lambda task=task: plan(task), repeats)
+        same = (
+            c.best is not None
+            and h.best is not None
+            and c.details["threshold"] == h.details["threshold"]
+            and sorted(c.best.regions) == sorted(h.best.regions)
+        )
+        tau, shared = float("nan"), 0
+        if "evaluation" in c.details:
+            ev, arrays = c.details["evaluation"], c.details["candidates"]
+            keep = ev.hand_feasible & np.all(arrays.beta < hand.friction_angle, axis=1)
+            shared = int(keep.sum())
+            if shared >= 2:
+                sub = arrays.subset(keep)
+                heur_order, _, _ = lexicographic_order(c.details["prepared"], sub, hand)
+                heur_rank = np.empty(shared)
+                heur_rank[heur_order] = np.arange(shared)
+                conv_order = np.lexsort((-ev.hand_margin[keep], -ev.score[keep]))
+                conv_rank = np.empty(shared)
+                conv_rank[conv_order] = np.arange(shared)
+                tau = float(kendalltau(heur_rank, conv_rank).statistic)
+        rows[name] = {
+            "convex_s": t_c,
+            "heuristic_s": t_h,
+            "ratio": t_c / t_h,
+            "same_top_regions": same,
+            "kendall_tau": tau,
+            "shared": shared,
+        }
+        report(
+            f"{name:16s} {t_c * 1e3:10.2f} {t_h * 1e3:8.2f} {t_c / t_h:6.1f} "
+            f"{'same' if same else 'different':>14s} {tau:12.3f} {shared:7d}"
+        )
+    med = float(np.median([r["convex_s"] for r in rows.values()]))
+    report(
+        f"convex planner median over tasks {med * 1e3:.2f} ms; "
+        f"top-1 regions agree on {sum(r['same_top_regions'] for r in rows.values())}"
+        f"/{len(rows)} tasks"
+    )
+    return {"tasks": rows, "convex_median_s": med}

@@ -98,9 +98,12 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             else:
                 bench_planner.run()
         elif name == "convex":
-            from experiments import bench_convex
+            from experiments import bench_convex, bench_planner
 
-            bench_convex.run(quick=args.quick)
+            n = 200 if args.quick else 1000
+            bench_convex.run_force_closure_bench(n=n)
+            bench_convex.run_evaluation_bench(n=n)
+            bench_planner.run_convex_comparison(repeats=3 if args.quick else 7)
         else:
             from experiments import bench_vision
 

@@ -3,7 +3,8 @@
 Free of cv2 and matplotlib: every function takes plain numpy arrays in millimetres.
 """
 
+from planner.forceclosure import force_closure
 from planner.planning import plan
 from planner.task import Grasp, PlanResult, Task
 
-__all__ = ["Grasp", "PlanResult", "Task", "plan"]
+__all__ = ["Grasp", "PlanResult", "Task", "force_closure", "plan"]

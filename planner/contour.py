@@ -702,7 +702,7 @@ def cast_rays(
             inv = 1.0 / denom
             t = (wx * ey - wy * ex) * inv
             s = (wx * uy - wy * ux) * inv
-        valid = (s >= 0) & (s < 1) & (t >= 0)
+        valid = (s >= -1e-12) & (s <= 1.0 + 1e-12) & (t >= 0)
         t = np.where(valid, t, -np.inf)
         j = np.argmax(t, axis=1)
         best_t[lo:hi] = t[np.arange(hi - lo), j]
