@@ -41,8 +41,15 @@ from planner.task import PlanResult, Task
 class ConvexOptions(HeuristicOptions):
     """Settings of the convex planner: the cascade's, plus the convex evaluation's.
 
+    The accurate stage samples 3 F3 directions per region (the cascade's 6): a convex
+    evaluation costs about 30 us per candidate against well under 1 us for the friction
+    test, and the achievable fraction of the best grasp changes by less than 0.02 on the
+    canonical tasks (``shapegrasp bench convex``).
+
     Attributes
     ----------
+    samples_per_region : int
+        F3 directions sampled per region in the accurate stage.
     margin_weight : float
         Weight of the normalised hand margin in the score (see :mod:`planner.convex`).
     evaluation : {"fast", "solver"}
@@ -50,6 +57,7 @@ class ConvexOptions(HeuristicOptions):
         Clarabel throughout (slow, for cross-checks).
     """
 
+    samples_per_region: int = 3
     margin_weight: float = DEFAULT_MARGIN_WEIGHT
     evaluation: str = "fast"
 

@@ -8,6 +8,7 @@ from vision.logpolar import LogPolar
 from vision.moments import ShapeMoments, contour_moments, fill_contour, mask_moments
 from vision.scene import (
     SPONGE_COLOURS,
+    demo_scene,
     ellipse,
     random_blob,
     render_scene,
@@ -39,6 +40,7 @@ __all__ = [
     "contour_depth",
     "contour_moments",
     "define_task",
+    "demo_scene",
     "detect_contour",
     "ellipse",
     "fast_level_set",
