@@ -43,7 +43,7 @@ class ConvexOptions(HeuristicOptions):
 
     The accurate stage samples 3 F3 directions per region (the cascade's 6): a convex
     evaluation costs about 30 us per candidate against well under 1 us for the friction
-    test, and the achievable fraction of the best grasp changes by less than 0.02 on the
+    test, and the achievable fraction of the best grasp changes by at most 0.03 on the
     canonical tasks (``shapegrasp bench convex``).
 
     Attributes
