@@ -63,7 +63,7 @@ from planner.task import PlanResult, Task
 
 VARIANTS = ("robust", "literal")
 F1_SAMPLES_PER_F3 = 4
-BATCH_TRIPLES = 16
+BATCH_TRIPLES = 32
 HALF_PI = 0.5 * np.pi
 
 
