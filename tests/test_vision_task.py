@@ -1,0 +1,103 @@
+"""Task definition: detect, scale by depth, align by centroid and main axis (paper III-C)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from planner.contour import nearest_on_contour
+from planner.task import Task
+from vision import (
+    Frame,
+    align_target,
+    contour_depth,
+    contour_moments,
+    define_task,
+    ellipse,
+    random_blob,
+    render_scene,
+    rounded_rectangle,
+)
+
+OBJECT = random_blob(45.0, seed=1, roughness=0.2) @ np.diag([1.3, 0.8])
+TARGET = rounded_rectangle(100.0, 55.0, 10.0) + [3.0, 0.0]  # not centred on its centroid
+
+
+def _axis_difference(a, b):
+    return abs(math.remainder(a - b, math.pi))
+
+
+@pytest.mark.parametrize("turn_deg", [30.0, -65.0, 120.0])
+def test_define_task_recovers_a_known_placement(turn_deg):
+    """A target drawn turned by 30 deg, 200 mm farther than the object (issue 5)."""
+    frame = render_scene(
+        OBJECT,
+        TARGET,
+        seed=4,
+        object_depth=600.0,
+        target_depth=800.0,
+        target_rotation=math.radians(turn_deg),
+    )
+    task, det = define_task(frame, return_details=True)
+    assert isinstance(task, Task)
+    assert det.object_depth == pytest.approx(600.0, abs=2.0)
+    assert det.target_depth == pytest.approx(800.0, abs=2.0)
+    assert det.scale == pytest.approx(0.75, rel=5e-3)
+    obj_axis = contour_moments(OBJECT).angle
+    # alignment: the turn undoes the drawing turn and adds the object's axis (mod 180 deg)
+    expected = obj_axis - math.radians(turn_deg)
+    assert math.degrees(_axis_difference(det.rotation, expected)) < 1.0
+    m_target, m_truth = contour_moments(task.target), contour_moments(TARGET)
+    assert math.degrees(_axis_difference(m_target.angle, obj_axis)) < 1.0
+    assert math.sqrt(m_target.area / m_truth.area) == pytest.approx(1.0, abs=0.01)
+    # the object comes back in mm in the palm frame, and the target sits on its centroid
+    assert nearest_on_contour(task.initial, OBJECT)[0].mean() < 0.3
+    assert np.allclose(m_target.centroid, contour_moments(task.initial).centroid, atol=1e-6)
+
+
+def test_align_target_resolves_the_half_turn_by_contour_distance():
+    rng = np.random.default_rng(0)
+    obj = random_blob(40.0, seed=5, roughness=0.3) @ np.diag([1.4, 0.9])  # no symmetry
+    for _ in range(8):
+        turn = rng.uniform(-np.pi, np.pi)
+        c, s = math.cos(turn), math.sin(turn)
+        moved = obj @ np.array([[c, s], [-s, c]]) * 1.0 + rng.uniform(-50, 50, 2)
+        aligned, rotation = align_target(obj, moved)
+        # the right half turn puts the target back onto the object exactly
+        assert nearest_on_contour(aligned, obj)[0].max() < 1e-6
+        assert abs(math.remainder(rotation + turn, 2 * math.pi)) < 1e-6
+
+
+def test_no_depth_at_the_contour_is_refused():
+    frame = render_scene(OBJECT, TARGET, seed=1)
+    for bad in (np.nan, 0.0):
+        depth = frame.depth.copy()
+        depth[frame.object_mask] = bad
+        broken = Frame(
+            rgb=frame.rgb,
+            depth=depth,
+            camera=frame.camera,
+            palm_centre_px=frame.palm_centre_px,
+            object_seed=frame.object_seed,
+            target_seed=frame.target_seed,
+        )
+        with pytest.raises(ValueError, match="no valid depth"):
+            define_task(broken)
+
+
+def test_contour_depth_is_the_median_away_from_the_edge():
+    depth = np.full((100, 100), 900.0, dtype=np.float32)
+    truth = ellipse(30.0, 20.0) + [50.0, 50.0]
+    depth[30:70, 20:80] = 600.0
+    depth[48:52, 48:52] = np.nan  # a hole
+    assert contour_depth(depth, truth) == 600.0
+
+
+def test_missing_seeds_and_wrong_frames_are_refused():
+    frame = render_scene(OBJECT, None, seed=1)
+    with pytest.raises(ValueError, match="target seed"):
+        define_task(frame)
+    with pytest.raises(ValueError, match="outside the image"):
+        define_task(frame, frame.object_seed, (900.0, 10.0))
+    with pytest.raises(ValueError, match="Frame"):
+        define_task(frame.rgb, (1.0, 1.0), (2.0, 2.0))

@@ -1,0 +1,194 @@
+"""RGB-D frames from and to files.
+
+Colour images are PNG or JPEG (read with OpenCV, BGR). Depth maps are 16-bit PNG in
+millimetres (0 = no reading, the Kinect convention) or ``.npy`` arrays of depth in mm
+(NaN or 0 = no reading).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from vision.camera import KinectCamera
+from vision.frame import Frame
+
+__all__ = ["load_frame", "read_depth", "read_rgb", "save_frame"]
+
+_RGB_SUFFIXES = {".png", ".jpg", ".jpeg"}
+
+
+def _existing(path: str | Path, what: str) -> Path:
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"{what} file not found: {p}")
+    return p
+
+
+def read_rgb(path: str | Path) -> np.ndarray:
+    """Read a colour image.
+
+    Parameters
+    ----------
+    path : str or Path
+        PNG or JPEG file (8-bit; grey images are expanded to three channels).
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), uint8
+        BGR image.
+
+    Raises
+    ------
+    FileNotFoundError
+        When the file does not exist.
+    ValueError
+        When it is not a readable 8-bit PNG / JPEG image.
+    """
+    p = _existing(path, "RGB image")
+    if p.suffix.lower() not in _RGB_SUFFIXES:
+        raise ValueError(f"RGB image must be .png, .jpg or .jpeg, received {p.name}")
+    image = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise ValueError(f"cannot decode the RGB image {p}")
+    if image.dtype != np.uint8:
+        raise ValueError(f"RGB image {p.name} must be 8-bit, received {image.dtype}")
+    if image.ndim == 2:
+        return cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
+    if image.shape[2] == 4:
+        return cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)
+    return image
+
+
+def read_depth(path: str | Path) -> np.ndarray:
+    """Read a depth map in millimetres.
+
+    Parameters
+    ----------
+    path : str or Path
+        16-bit single-channel PNG in mm (0 = no reading), or ``.npy`` of a 2-D real
+        array in mm (NaN or 0 = no reading).
+
+    Returns
+    -------
+    ndarray, shape (H, W), float32
+        Depth in mm, NaN where there is no reading.
+
+    Raises
+    ------
+    FileNotFoundError
+        When the file does not exist.
+    ValueError
+        For another format, an 8-bit or multi-channel PNG, a non-2-D or non-numeric
+        array, or negative depths.
+    """
+    p = _existing(path, "depth")
+    suffix = p.suffix.lower()
+    if suffix == ".png":
+        raw = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
+        if raw is None:
+            raise ValueError(f"cannot decode the depth PNG {p}")
+        if raw.dtype != np.uint16 or raw.ndim != 2:
+            raise ValueError(
+                f"depth PNG {p.name} must be 16-bit single-channel (mm), received "
+                f"{raw.dtype} with shape {raw.shape}"
+            )
+        depth = raw.astype(np.float32)
+    elif suffix == ".npy":
+        try:
+            raw = np.load(p, allow_pickle=False)
+        except ValueError as exc:
+            raise ValueError(f"cannot load the depth array {p}: {exc}") from None
+        if raw.ndim != 2 or not (
+            np.issubdtype(raw.dtype, np.floating) or np.issubdtype(raw.dtype, np.integer)
+        ):
+            raise ValueError(
+                f"depth array {p.name} must be 2-D and real (mm), received {raw.dtype} "
+                f"with shape {raw.shape}"
+            )
+        depth = raw.astype(np.float32)
+        if np.any(depth[np.isfinite(depth)] < 0):
+            raise ValueError(f"depth array {p.name} holds negative depths")
+    else:
+        raise ValueError(f"depth must be a 16-bit .png or a .npy file, received {p.name}")
+    depth[~np.isfinite(depth) | (depth <= 0)] = np.nan
+    return depth
+
+
+def load_frame(
+    rgb_path: str | Path,
+    depth_path: str | Path,
+    *,
+    camera: KinectCamera | None = None,
+    palm_centre_px: tuple[float, float] | None = None,
+) -> Frame:
+    """Read an RGB-D frame from a colour image and a depth map of the same size.
+
+    Parameters
+    ----------
+    rgb_path : str or Path
+        PNG or JPEG colour image.
+    depth_path : str or Path
+        16-bit PNG (mm) or ``.npy`` depth map.
+    camera : KinectCamera, optional
+        Camera model; by default a Kinect with the image's size.
+    palm_centre_px : tuple of float, optional
+        Pixel of the palm centre.
+
+    Returns
+    -------
+    Frame
+
+    Raises
+    ------
+    FileNotFoundError
+        When a file does not exist.
+    ValueError
+        When a file cannot be read or the two sizes differ.
+    """
+    rgb = read_rgb(rgb_path)
+    depth = read_depth(depth_path)
+    if depth.shape != rgb.shape[:2]:
+        raise ValueError(
+            f"RGB image is {rgb.shape[1]} x {rgb.shape[0]} px but the depth map is "
+            f"{depth.shape[1]} x {depth.shape[0]} px"
+        )
+    cam = KinectCamera(width=rgb.shape[1], height=rgb.shape[0]) if camera is None else camera
+    return Frame(rgb=rgb, depth=depth, camera=cam, palm_centre_px=palm_centre_px)
+
+
+def save_frame(frame: Frame, rgb_path: str | Path, depth_path: str | Path) -> None:
+    """Write a frame: the colour image as PNG / JPEG, the depth as 16-bit PNG or ``.npy``.
+
+    Parameters
+    ----------
+    frame : Frame
+        The frame to write.
+    rgb_path : str or Path
+        Output colour image (.png, .jpg or .jpeg).
+    depth_path : str or Path
+        Output depth map: ``.png`` (16-bit, mm rounded, 0 = no reading) or ``.npy``
+        (float32 mm, NaN = no reading).
+
+    Raises
+    ------
+    ValueError
+        For an unknown suffix, or depths beyond the 16-bit range.
+    """
+    rp, dp = Path(rgb_path), Path(depth_path)
+    if rp.suffix.lower() not in _RGB_SUFFIXES:
+        raise ValueError(f"RGB output must be .png, .jpg or .jpeg, received {rp.name}")
+    if not cv2.imwrite(str(rp), frame.rgb):
+        raise ValueError(f"cannot write {rp}")
+    if dp.suffix.lower() == ".npy":
+        np.save(dp, frame.depth.astype(np.float32))
+        return
+    if dp.suffix.lower() != ".png":
+        raise ValueError(f"depth output must be .png or .npy, received {dp.name}")
+    d = np.nan_to_num(frame.depth, nan=0.0)
+    if d.max(initial=0.0) > 65535:
+        raise ValueError(f"depth up to {d.max():.0f} mm does not fit a 16-bit PNG")
+    if not cv2.imwrite(str(dp), np.rint(d).astype(np.uint16)):
+        raise ValueError(f"cannot write {dp}")

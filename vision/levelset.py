@@ -1,0 +1,390 @@
+"""The fast two-cycle level set of Shi and Karl (2008), vectorised with numpy.
+
+Y. Shi and W. C. Karl, "A real-time algorithm for the approximation of level-set-based
+curve evolution", IEEE Trans. Image Processing 17(5), 2008; used on log-polar images by
+the paper's reference [19] (paper III-C).
+
+The level-set function takes only four values, ``phi in {-3, -1, 1, 3}``: interior,
+inner boundary ``Lin``, outer boundary ``Lout`` and exterior. The curve moves by whole
+pixels: *switch-in* moves a point of ``Lout`` into ``Lin`` (and its exterior neighbours
+into ``Lout``), *switch-out* does the opposite; after each switch, points of ``Lin`` with
+no exterior neighbour become interior and points of ``Lout`` with no interior neighbour
+become exterior. Cycle one moves the curve by the data speed: here region competition
+between colour models of the inside and the outside (mean and covariance), updated as
+pixels switch: the speed at a pixel is the Fisher linear discriminant of its colour, the
+vector form of the Chan-Vese speed with the pooled covariance as metric, which is zero
+half-way between the two mean colours (where a blurred edge has its midpoint, so the
+boundary does not drift toward the broader region). Cycle two smooths the curve by the
+sign of a Gaussian-filtered ``phi`` at the list points. The evolution stops when an
+iteration of cycle one finds no point to switch (Shi and Karl's stopping rule), after a
+last smoothing cycle, or after ``max_iter`` cycle-one iterations in all.
+
+Every switch of one cycle is applied to all list points at once (numpy), which is the
+parallel form of the sequential scan of the paper.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+# frozen cells (image border, samples outside the image) hold +-4: they act as exterior /
+# interior neighbours but never enter a list
+_FROZEN_OUT = np.int8(4)
+_FROZEN_IN = np.int8(-4)
+
+
+@dataclass(frozen=True)
+class RegionModel:
+    """Gaussian colour model of one region.
+
+    Attributes
+    ----------
+    mean : ndarray, shape (C,)
+        Mean feature vector.
+    cov : ndarray, shape (C, C)
+        Covariance (with the variance floor added).
+    count : int
+        Number of pixels in the region.
+    """
+
+    mean: np.ndarray
+    cov: np.ndarray
+    count: int
+
+
+@dataclass(frozen=True)
+class LevelSetResult:
+    """Outcome of :func:`fast_level_set`.
+
+    Attributes
+    ----------
+    inside : ndarray of bool, shape (H, W)
+        Final interior (``phi < 0``).
+    phi : ndarray of int8, shape (H, W)
+        Final level-set function, values in {-3, -1, 1, 3}.
+    lin, lout : ndarray of int, shape (K, 2)
+        Inner and outer boundary lists as pixel ``(x, y) = (column, row)``.
+    iterations : int
+        Cycle-one iterations run.
+    converged : bool
+        Whether the stopping rule was met before ``max_iter``.
+    inside_model, outside_model : RegionModel
+        Final colour models of the two regions.
+    separation : float
+        Distance between the two means in units of the pooled standard deviation
+        (Mahalanobis); small values mean there is no object to separate.
+    """
+
+    inside: np.ndarray
+    phi: np.ndarray
+    lin: np.ndarray
+    lout: np.ndarray
+    iterations: int
+    converged: bool
+    inside_model: RegionModel
+    outside_model: RegionModel
+    separation: float
+
+
+class _Grid:
+    """Padded flat grid with 4-neighbour offsets; rows optionally periodic."""
+
+    def __init__(self, shape: tuple[int, int], pad: int, periodic_rows: bool):
+        h, w = shape
+        self.h, self.w, self.pad = h, w, pad
+        self.hp, self.wp = h + 2 * pad, w + 2 * pad
+        self.size = self.hp * self.wp
+        self.offsets = np.array([-1, 1, -self.wp, self.wp], dtype=np.int64)
+        if periodic_rows:
+            rows = (np.arange(self.hp) - pad) % h + pad
+            idx = rows[:, None] * self.wp + np.arange(self.wp)[None, :]
+            self.canon: np.ndarray | None = idx.ravel().astype(np.int64)
+        else:
+            self.canon = None
+        interior = np.zeros((self.hp, self.wp), dtype=bool)
+        interior[pad : pad + h, pad : pad + w] = True
+        self.interior = interior.ravel()
+
+    def neighbours(self, idx: np.ndarray) -> np.ndarray:
+        """4-neighbour indices, shape (4, len(idx))."""
+        nb = idx[None, :] + self.offsets[:, None]
+        return nb if self.canon is None else self.canon[nb]
+
+    def window(self, idx: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+        nb = idx[None, :] + offsets[:, None]
+        return nb if self.canon is None else self.canon[nb]
+
+    def pad_array(self, values: np.ndarray, fill) -> np.ndarray:
+        out = np.full((self.hp, self.wp) + values.shape[2:], fill, dtype=values.dtype)
+        p = self.pad
+        out[p : p + self.h, p : p + self.w] = values
+        return out
+
+    def unpad(self, flat: np.ndarray) -> np.ndarray:
+        p = self.pad
+        return flat.reshape(self.hp, self.wp)[p : p + self.h, p : p + self.w]
+
+    def xy(self, idx: np.ndarray) -> np.ndarray:
+        r, c = np.divmod(idx, self.wp)
+        return np.column_stack([c - self.pad, r - self.pad])
+
+
+class _Regions:
+    """Running sums of the inside region; the outside is the total minus the inside."""
+
+    def __init__(self, feats: np.ndarray, inside_idx: np.ndarray, valid_idx: np.ndarray, floor):
+        self.feats = feats
+        self.floor = floor * np.eye(feats.shape[1])
+        x = feats[valid_idx]
+        self.n_tot = x.shape[0]
+        self.s_tot = x.sum(axis=0)
+        self.ss_tot = x.T @ x
+        xi = feats[inside_idx]
+        self.n_in = xi.shape[0]
+        self.s_in = xi.sum(axis=0)
+        self.ss_in = xi.T @ xi
+        self.refresh()
+
+    def move(self, idx: np.ndarray, sign: int) -> None:
+        if idx.size == 0:
+            return
+        x = self.feats[idx]
+        self.n_in += sign * x.shape[0]
+        self.s_in = self.s_in + sign * x.sum(axis=0)
+        self.ss_in = self.ss_in + sign * (x.T @ x)
+
+    def _model(self, n, s, ss) -> RegionModel:
+        n_eff = max(n, 1)
+        mean = s / n_eff
+        cov = ss / n_eff - np.outer(mean, mean)
+        return RegionModel(mean=mean, cov=0.5 * (cov + cov.T) + self.floor, count=int(n))
+
+    def refresh(self) -> None:
+        self.inside = self._model(self.n_in, self.s_in, self.ss_in)
+        self.outside = self._model(
+            self.n_tot - self.n_in, self.s_tot - self.s_in, self.ss_tot - self.ss_in
+        )
+        self.direction, self.separation = discriminant(self.inside, self.outside)
+        self.midpoint = 0.5 * (self.inside.mean + self.outside.mean)
+
+    def speed(self, idx: np.ndarray) -> np.ndarray:
+        """Linear discriminant of the two models: > 0 where a pixel belongs inside."""
+        return (self.feats[idx] - self.midpoint) @ self.direction
+
+
+def discriminant(inside: RegionModel, outside: RegionModel) -> tuple[np.ndarray, float]:
+    """Fisher direction separating two colour models and their Mahalanobis distance.
+
+    Parameters
+    ----------
+    inside, outside : RegionModel
+        The two Gaussian models.
+
+    Returns
+    -------
+    direction : ndarray, shape (C,)
+        ``w = S^-1 (mu_in - mu_out)`` with ``S`` the mean of the two covariances; the
+        speed ``w . (x - (mu_in + mu_out) / 2)`` is positive on the inside's side and
+        zero half-way between the means, where a blurred edge has its midpoint.
+    separation : float
+        ``sqrt((mu_in - mu_out) . w)``, the distance of the means in pooled standard
+        deviations.
+    """
+    diff = inside.mean - outside.mean
+    direction = np.linalg.solve(0.5 * (inside.cov + outside.cov), diff)
+    return direction, float(np.sqrt(max(float(diff @ direction), 0.0)))
+
+
+def _gaussian_offsets(grid: _Grid, radius: int, sigma: float):
+    d = np.arange(-radius, radius + 1)
+    dy, dx = np.meshgrid(d, d, indexing="ij")
+    weights = np.exp(-(dx**2 + dy**2) / (2.0 * sigma * sigma)).ravel()
+    offsets = (dy * grid.wp + dx).ravel().astype(np.int64)
+    return offsets, weights / weights.sum()
+
+
+class _FastLevelSet:
+    """The two lists and the switch / clean operations of Shi and Karl."""
+
+    def __init__(self, grid: _Grid, phi: np.ndarray):
+        self.grid = grid
+        self.phi = phi
+        nb_vals = phi[grid.neighbours(np.arange(grid.size)[grid.interior])]
+        flat = np.flatnonzero(grid.interior)
+        own = phi[flat]
+        self.lin = flat[(own == -3) & np.any(nb_vals > 0, axis=0)]
+        self.lout = flat[(own == 3) & np.any(nb_vals < 0, axis=0)]
+        phi[self.lin] = -1
+        phi[self.lout] = 1
+
+    def switch_in(self, keep: np.ndarray) -> np.ndarray:
+        """Move ``lout[~keep]`` into ``lin``; returns the moved indices."""
+        phi, grid = self.phi, self.grid
+        moved = self.lout[~keep]
+        if moved.size == 0:
+            return moved
+        phi[moved] = -1
+        nb = grid.neighbours(moved).ravel()
+        new = np.unique(nb[phi[nb] == 3])
+        phi[new] = 1
+        self.lout = np.concatenate([self.lout[keep], new])
+        self.lin = np.concatenate([self.lin, moved])
+        return moved
+
+    def switch_out(self, keep: np.ndarray) -> np.ndarray:
+        """Move ``lin[~keep]`` into ``lout``; returns the moved indices."""
+        phi, grid = self.phi, self.grid
+        moved = self.lin[~keep]
+        if moved.size == 0:
+            return moved
+        phi[moved] = 1
+        nb = grid.neighbours(moved).ravel()
+        new = np.unique(nb[phi[nb] == -3])
+        phi[new] = -1
+        self.lin = np.concatenate([self.lin[keep], new])
+        self.lout = np.concatenate([self.lout, moved])
+        return moved
+
+    def clean_lin(self) -> None:
+        """Points of ``lin`` without an exterior neighbour become interior."""
+        if self.lin.size == 0:
+            return
+        boundary = np.any(self.phi[self.grid.neighbours(self.lin)] > 0, axis=0)
+        self.phi[self.lin[~boundary]] = -3
+        self.lin = self.lin[boundary]
+
+    def clean_lout(self) -> None:
+        """Points of ``lout`` without an interior neighbour become exterior."""
+        if self.lout.size == 0:
+            return
+        boundary = np.any(self.phi[self.grid.neighbours(self.lout)] < 0, axis=0)
+        self.phi[self.lout[~boundary]] = 3
+        self.lout = self.lout[boundary]
+
+
+def fast_level_set(
+    features: np.ndarray,
+    initial: np.ndarray,
+    *,
+    valid: np.ndarray | None = None,
+    periodic_rows: bool = False,
+    inside_left: bool = False,
+    max_iter: int = 200,
+    n_data: int = 10,
+    n_smooth: int = 2,
+    smooth_radius: int = 1,
+    smooth_sigma: float = 1.0,
+    variance_floor: float = 1.0,
+) -> LevelSetResult:
+    """Evolve a curve by the fast two-cycle level set (Shi and Karl 2008).
+
+    Parameters
+    ----------
+    features : ndarray, shape (H, W, C) or (H, W)
+        Per-pixel feature vectors (colour channels), any real dtype.
+    initial : ndarray of bool, shape (H, W)
+        Initial interior.
+    valid : ndarray of bool, shape (H, W), optional
+        Pixels that take part; the others are frozen exterior and left out of the
+        colour models (log-polar samples outside the image).
+    periodic_rows : bool
+        Whether row 0 and row H-1 are neighbours (the angle axis of a log-polar image).
+    inside_left : bool
+        Whether the column left of column 0 is frozen interior (the focal point of a
+        log-polar image); otherwise every border is frozen exterior.
+    max_iter : int
+        Maximum number of cycle-one iterations in all.
+    n_data : int
+        Cycle-one iterations (data speed) per outer iteration, ``N_a`` of Shi and Karl.
+    n_smooth : int
+        Cycle-two iterations (smoothing) per outer iteration, ``N_g``.
+    smooth_radius : int
+        Half-width of the Gaussian window of cycle two, in pixels (window ``2r + 1``).
+    smooth_sigma : float
+        Standard deviation of that Gaussian, in pixels.
+    variance_floor : float
+        Added to the diagonal of each region's covariance, in squared feature units.
+
+    Returns
+    -------
+    LevelSetResult
+        Final interior, lists, iteration count and the two colour models.
+    """
+    feats = np.asarray(features)
+    if feats.ndim == 2:
+        feats = feats[..., None]
+    init = np.asarray(initial, dtype=bool)
+    if feats.ndim != 3 or init.shape != feats.shape[:2]:
+        raise ValueError(
+            f"features must be (H, W, C) and initial (H, W), received {feats.shape} "
+            f"and {init.shape}"
+        )
+    h, w = init.shape
+    if h < 1 or w < 1:
+        raise ValueError(f"the level set needs a non-empty grid, received {init.shape}")
+    if smooth_radius < 1 or n_data < 1 or n_smooth < 0 or max_iter < 1:
+        raise ValueError("smooth_radius and n_data must be >= 1, n_smooth >= 0, max_iter >= 1")
+    ok = np.ones((h, w), dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
+    if ok.shape != (h, w):
+        raise ValueError(f"valid must have shape {(h, w)}, received {ok.shape}")
+
+    grid = _Grid((h, w), smooth_radius, periodic_rows)
+    phi2d = np.where(init, np.int8(-3), np.int8(3)).astype(np.int8)
+    phi2d[~ok] = _FROZEN_OUT
+    phi = grid.pad_array(phi2d, _FROZEN_OUT)
+    if inside_left:
+        phi[:, : grid.pad] = _FROZEN_IN
+    phi = phi.ravel()
+    if grid.canon is not None:
+        phi = phi[grid.canon]  # pad rows mirror the wrapped rows (read through canon)
+    feat_flat = grid.pad_array(feats.astype(np.float64, copy=False), 0.0).reshape(grid.size, -1)
+    valid_idx = np.flatnonzero(grid.interior & (np.abs(phi) == 3))
+    regions = _Regions(feat_flat, valid_idx[phi[valid_idx] < 0], valid_idx, variance_floor)
+    ls = _FastLevelSet(grid, phi)
+    win_offsets, win_weights = _gaussian_offsets(grid, smooth_radius, smooth_sigma)
+
+    def smoothed(idx: np.ndarray) -> np.ndarray:
+        vals = np.clip(phi[grid.window(idx, win_offsets)], -3, 3).astype(np.float64)
+        return win_weights @ vals
+
+    iterations = 0
+    converged = False
+    while iterations < max_iter and not converged:
+        for _ in range(n_data):
+            iterations += 1
+            moved_in = ls.switch_in(regions.speed(ls.lout) <= 0.0)
+            regions.move(moved_in, +1)
+            ls.clean_lin()
+            moved_out = ls.switch_out(regions.speed(ls.lin) >= 0.0)
+            regions.move(moved_out, -1)
+            ls.clean_lout()
+            regions.refresh()
+            if moved_in.size == 0 and moved_out.size == 0:
+                converged = True
+                break
+            if iterations >= max_iter:
+                break
+        for _ in range(n_smooth):
+            moved_in = ls.switch_in(smoothed(ls.lout) >= 0.0)
+            regions.move(moved_in, +1)
+            ls.clean_lin()
+            moved_out = ls.switch_out(smoothed(ls.lin) <= 0.0)
+            regions.move(moved_out, -1)
+            ls.clean_lout()
+        regions.refresh()
+
+    phi_img = np.clip(grid.unpad(phi), -3, 3).astype(np.int8)
+    phi_img[~ok] = 3
+    return LevelSetResult(
+        inside=phi_img < 0,
+        phi=phi_img,
+        lin=grid.xy(ls.lin),
+        lout=grid.xy(ls.lout),
+        iterations=iterations,
+        converged=converged,
+        inside_model=regions.inside,
+        outside_model=regions.outside,
+        separation=regions.separation,
+    )

@@ -1,0 +1,535 @@
+"""Contour detection and tracking by the fast level set in the log-polar domain (paper III-C).
+
+:func:`detect_contour` follows the paper: the image is sampled in log-polar coordinates
+about the user's seed at a very low rate, so that the object fills the left of a small
+image and its contour runs from top to bottom; the fast level set (:mod:`vision.levelset`)
+started from a vertical front finds the object's extent there. The input is cropped to
+that extent (with a margin) and the level set runs again on the full-resolution crop,
+started from the coarse interior mapped back to pixels. :func:`track_contour` runs the
+same full-resolution level set started from the previous contour, for the control loop.
+
+Both end with a sub-pixel step: along the outward normal of the pixel boundary, the edge
+is placed where the colour, projected on the direction that separates the inside and
+outside colour models, crosses the midpoint of the local inside and outside means (the
+half-way point of a blurred step edge).
+
+Colour statistics are taken on intensity and two opponent channels (linear in the camera's
+values), where a saturated sponge and a grey palm differ even when their grey levels
+match; the speed is the Fisher discriminant of the inside and outside colour models.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from planner.contour import check_contour, first_self_intersection, signed_area
+from vision.levelset import LevelSetResult, RegionModel, discriminant, fast_level_set
+from vision.logpolar import LogPolar
+from vision.moments import fill_contour
+
+__all__ = [
+    "DetectionDetails",
+    "check_image",
+    "colour_features",
+    "detect_contour",
+    "track_contour",
+]
+
+
+@dataclass(frozen=True)
+class DetectionDetails:
+    """Intermediate products of :func:`detect_contour` (for figures and diagnostics).
+
+    Attributes
+    ----------
+    logpolar : LogPolar or None
+        The coarse log-polar sampling about the seed (None when tracking).
+    logpolar_image : ndarray or None, shape (n_theta, n_rho, 3)
+        The coarse log-polar image, BGR uint8.
+    coarse : LevelSetResult or None
+        The level set in the log-polar domain; ``coarse.lin`` is the found front.
+    front_px : ndarray or None, shape (K, 2)
+        That front (``Lin``) mapped back to pixels.
+    box : tuple of int
+        Crop ``(x0, y0, x1, y1)`` in pixels processed at full resolution.
+    fine : LevelSetResult
+        The level set on the crop (coordinates relative to ``box``).
+    pixel_contour : ndarray, shape (M, 2)
+        Contour of the level set's interior before the sub-pixel step, pixels.
+    """
+
+    logpolar: LogPolar | None
+    logpolar_image: np.ndarray | None
+    coarse: LevelSetResult | None
+    front_px: np.ndarray | None
+    box: tuple[int, int, int, int]
+    fine: LevelSetResult
+    pixel_contour: np.ndarray
+
+
+# --------------------------------------------------------------------------- input
+
+
+def check_image(image: np.ndarray, *, name: str = "image") -> np.ndarray:
+    """Validate a camera image and return it as BGR uint8.
+
+    Parameters
+    ----------
+    image : array_like, shape (H, W, 3), (H, W, 1) or (H, W)
+        BGR colour or grey image, uint8; grey images are expanded to three equal
+        channels (the level set then separates by brightness only).
+    name : str
+        Name used in error messages.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), uint8, C-contiguous
+
+    Raises
+    ------
+    ValueError
+        For another dtype, another number of channels, or fewer than 3 x 3 pixels.
+    """
+    arr = np.asarray(image)
+    if arr.dtype != np.uint8:
+        raise ValueError(f"{name} must be uint8 (8-bit BGR), received dtype {arr.dtype}")
+    if arr.ndim == 3 and arr.shape[2] == 1:
+        arr = arr[:, :, 0]
+    if arr.ndim == 2:
+        if min(arr.shape) < 3:
+            raise ValueError(f"{name} must be at least 3 x 3 pixels, received {arr.shape}")
+        return cv2.cvtColor(np.ascontiguousarray(arr), cv2.COLOR_GRAY2BGR)
+    if arr.ndim != 3 or arr.shape[2] != 3:
+        raise ValueError(
+            f"{name} must have shape (H, W, 3) (BGR) or (H, W) (grey), received {arr.shape}"
+        )
+    if min(arr.shape[:2]) < 3:
+        raise ValueError(f"{name} must be at least 3 x 3 pixels, received {arr.shape[:2]}")
+    return np.ascontiguousarray(arr)
+
+
+_OPPONENT = np.array(
+    [[1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0], [-0.5, 0.0, 0.5], [-0.5, 1.0, -0.5]], dtype=np.float32
+).T  # rows of the input are (B, G, R)
+
+
+def colour_features(image_bgr: np.ndarray) -> np.ndarray:
+    """Per-pixel colour features for the level set: intensity and two opponent channels.
+
+    ``(I, R - B, G - (R + B) / 2)`` with ``I = (R + G + B) / 3``: grey surfaces (the palm,
+    the fingers) have both opponent channels near 0 whatever their brightness, while a
+    saturated sponge does not. The transform is linear in the camera's values, so a
+    blurred edge, a linear mixture of the two colours, stays a linear mixture of their
+    features and its midpoint is where the feature is half-way.
+
+    Parameters
+    ----------
+    image_bgr : ndarray, shape (H, W, 3), uint8
+        BGR image.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), float32
+        Features in grey levels.
+    """
+    h, w = image_bgr.shape[:2]
+    flat = image_bgr.reshape(-1, 3).astype(np.float32)
+    return (flat @ _OPPONENT).reshape(h, w, 3)
+
+
+def _check_seed(seed_xy, shape: tuple[int, ...]) -> tuple[float, float]:
+    try:
+        seed = np.asarray(seed_xy, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"seed_xy must be an (x, y) pair, received {seed_xy!r}") from None
+    if seed.shape != (2,) or not np.all(np.isfinite(seed)):
+        raise ValueError(f"seed_xy must be a finite (x, y) pair, received {seed_xy!r}")
+    h, w = shape[:2]
+    if not (0.0 <= seed[0] <= w - 1 and 0.0 <= seed[1] <= h - 1):
+        raise ValueError(
+            f"seed_xy ({seed[0]:g}, {seed[1]:g}) lies outside the image (x in [0, {w - 1}], "
+            f"y in [0, {h - 1}])"
+        )
+    return float(seed[0]), float(seed[1])
+
+
+# --------------------------------------------------------------------------- detection
+
+
+def detect_contour(
+    image: np.ndarray,
+    seed_xy: tuple[float, float],
+    *,
+    coarse_size: tuple[int, int] = (64, 64),
+    margin: float = 0.15,
+    min_separation: float = 2.0,
+    subpixel: bool = True,
+    return_details: bool = False,
+) -> np.ndarray | tuple[np.ndarray, DetectionDetails]:
+    """Find the contour of the object under a seed point (paper III-C, Fig. 5a).
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3) or (H, W), uint8
+        BGR (or grey) camera image.
+    seed_xy : tuple of float
+        A pixel ``(x, y)`` on the object, the focal point of the log-polar transform.
+    coarse_size : tuple of int
+        ``(n_rho, n_theta)`` of the coarse log-polar image.
+    margin : float
+        Margin added around the coarse extent (the outer edges of the coarse interior's
+        samples) before cropping, as a fraction of its size, plus 2 px; the crop grows
+        on its own if the full-resolution level set reaches its edge.
+    min_separation : float
+        Least distance between the inside and outside mean colours, in pooled standard
+        deviations, for an object to count as found.
+    subpixel : bool
+        Whether to refine the pixel boundary to sub-pixel edges.
+    return_details : bool
+        Whether to return :class:`DetectionDetails` as well.
+
+    Returns
+    -------
+    contour : ndarray, shape (N, 2)
+        Closed contour in pixels ``(x, y)``, counter-clockwise (positive shoelace area
+        on ``(x, y)``), first point not repeated.
+    details : DetectionDetails
+        Only when ``return_details`` is True.
+
+    Raises
+    ------
+    ValueError
+        For a malformed image or a seed outside it, and when no object separates from
+        its surroundings at the seed.
+    """
+    img = check_image(image)
+    seed = _check_seed(seed_xy, img.shape)
+    h, w = img.shape[:2]
+    lp = LogPolar.covering(img.shape, seed, coarse_size)
+    n_rho, n_theta = lp.size
+    lp_img = lp.warp(img)
+    valid = lp.valid_mask(img.shape)
+    front = np.zeros((n_theta, n_rho), dtype=bool)
+    front[:, : n_rho // 2] = True  # vertical initial front: object left, background right
+    coarse = fast_level_set(
+        colour_features(lp_img),
+        front & valid,
+        valid=valid,
+        periodic_rows=True,
+        inside_left=True,
+        max_iter=4 * n_rho,
+    )
+    _check_found(coarse, min_separation, lp, "around the seed")
+    inside = coarse.inside
+    rows, cols = np.nonzero(inside)
+    # outer edge of every inside sample: half a row either side, one column beyond
+    corners = np.concatenate(
+        [
+            np.column_stack([cols + 1.0, rows - 0.5]),
+            np.column_stack([cols + 1.0, rows + 0.5]),
+        ]
+    )
+    ext = lp.pixels_from_logpolar(corners)
+    x0, y0 = ext.min(axis=0)
+    x1, y1 = ext.max(axis=0)
+    pad = margin * max(x1 - x0, y1 - y0) + 2.0
+    box = _clip_box((x0 - pad, y0 - pad, x1 + pad + 1, y1 + pad + 1), w, h)
+    initial = lp.unwarp(inside, img.shape, box=box)
+    fine, box, feats = _fine_level_set(img, initial, box)
+    mask = _select_component(fine.inside, (seed[0] - box[0], seed[1] - box[1]))
+    if not mask.any() or fine.separation < min_separation:
+        raise ValueError(
+            f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the full-resolution "
+            f"level set lost it (colour separation {fine.separation:.2f})"
+        )
+    contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel)
+    if not return_details:
+        return contour
+    front_px = lp.pixels_from_logpolar(coarse.lin.astype(np.float64))
+    return contour, DetectionDetails(lp, lp_img, coarse, front_px, box, fine, pixel)
+
+
+def track_contour(
+    image: np.ndarray,
+    previous: np.ndarray,
+    *,
+    margin: float = 12.0,
+    min_separation: float = 2.0,
+    subpixel: bool = True,
+    return_details: bool = False,
+) -> np.ndarray | tuple[np.ndarray, DetectionDetails]:
+    """Follow an object's contour from the previous frame (shape-control loop).
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3) or (H, W), uint8
+        The new BGR (or grey) frame.
+    previous : array_like, shape (M, 2)
+        The contour in the previous frame, pixels.
+    margin : float
+        Pixels added around the previous contour's bounding box; the crop grows on its
+        own when the object leaves it.
+    min_separation : float
+        Least distance between the inside and outside mean colours, in pooled standard
+        deviations, for the object to count as still there.
+    subpixel : bool
+        Whether to refine the pixel boundary to sub-pixel edges.
+    return_details : bool
+        Whether to return :class:`DetectionDetails` as well.
+
+    Returns
+    -------
+    contour : ndarray, shape (N, 2)
+        Closed counter-clockwise contour in pixels.
+    details : DetectionDetails
+        Only when ``return_details`` is True.
+
+    Raises
+    ------
+    ValueError
+        For a malformed image or contour, a contour outside the image, or when the
+        object is lost.
+    """
+    img = check_image(image)
+    prev = check_contour(previous, name="previous")
+    h, w = img.shape[:2]
+    x0, y0 = prev.min(axis=0) - margin
+    x1, y1 = prev.max(axis=0) + margin + 1
+    if x1 < 0 or y1 < 0 or x0 > w - 1 or y0 > h - 1:
+        raise ValueError(f"previous contour lies outside the {w} x {h} image")
+    box = _clip_box((x0, y0, x1, y1), w, h)
+    initial = fill_contour(prev - np.array(box[:2], dtype=np.float64), _box_shape(box))
+    if not initial.any():
+        raise ValueError("previous contour covers no pixel of the image")
+    fine, box, feats = _fine_level_set(img, initial, box)
+    offset = np.array(box[:2], dtype=np.float64)
+    mask = _select_overlap(fine.inside, fill_contour(prev - offset, _box_shape(box)))
+    if not mask.any():
+        raise ValueError("the tracked object was lost: the level set vanished")
+    if fine.separation < min_separation:
+        raise ValueError(
+            f"the tracked object was lost: its colour no longer separates from the "
+            f"background (separation {fine.separation:.2f})"
+        )
+    contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel)
+    if not return_details:
+        return contour
+    return contour, DetectionDetails(None, None, None, None, box, fine, pixel)
+
+
+# --------------------------------------------------------------------------- stages
+
+
+def _check_found(result: LevelSetResult, min_separation: float, lp: LogPolar, where: str):
+    if result.separation < min_separation:
+        raise ValueError(
+            f"no object found {where}: inside and outside colours differ by "
+            f"{result.separation:.2f} pooled standard deviations (< {min_separation})"
+        )
+    # the samples at the focal point itself (radius below 1.5 px) must stay inside
+    n_centre = max(1, int(math.floor(lp.rho_scale * math.log1p(1.5))))
+    if result.inside[:, :n_centre].mean() < 0.5:
+        raise ValueError(f"no object found {where}: the seed lies on the background")
+    if not result.inside.any() or result.inside[:, -1].all():
+        raise ValueError(f"no object boundary found {where}")
+
+
+def _box_shape(box: tuple[int, int, int, int]) -> tuple[int, int]:
+    return (box[3] - box[1], box[2] - box[0])
+
+
+def _clip_box(box, w: int, h: int) -> tuple[int, int, int, int]:
+    x0 = int(max(0, math.floor(box[0])))
+    y0 = int(max(0, math.floor(box[1])))
+    x1 = int(min(w, math.ceil(box[2])))
+    y1 = int(min(h, math.ceil(box[3])))
+    return (x0, y0, max(x1, x0 + 1), max(y1, y0 + 1))
+
+
+def _fine_level_set(
+    img: np.ndarray,
+    initial: np.ndarray,
+    box: tuple[int, int, int, int],
+    *,
+    max_grow: int = 3,
+    edge: int = 3,
+) -> tuple[LevelSetResult, tuple[int, int, int, int], np.ndarray]:
+    """Level set on the crop; the crop grows while the interior nears one of its cut edges.
+
+    Returns the result, the final crop and the crop's colour features.
+    """
+    h, w = img.shape[:2]
+    grows = 0
+    while True:
+        x0, y0, x1, y1 = box
+        feats = colour_features(img[y0:y1, x0:x1])
+        result = fast_level_set(feats, initial, max_iter=400)
+        ins = result.inside
+        near_cut = (
+            (x0 > 0 and ins[:, :edge].any())
+            or (y0 > 0 and ins[:edge, :].any())
+            or (x1 < w and ins[:, -edge:].any())
+            or (y1 < h and ins[-edge:, :].any())
+        )
+        if not near_cut or grows == max_grow:
+            return result, box, feats
+        grows += 1
+        grow = max(x1 - x0, y1 - y0) // 2 + 1
+        new = _clip_box((x0 - grow, y0 - grow, x1 + grow, y1 + grow), w, h)
+        initial = np.zeros(_box_shape(new), dtype=bool)
+        initial[y0 - new[1] : y1 - new[1], x0 - new[0] : x1 - new[0]] = ins
+        box = new
+
+
+def _select_component(inside: np.ndarray, seed: tuple[float, float]) -> np.ndarray:
+    """The connected component under the seed, else the largest one."""
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(inside.astype(np.uint8), 4)
+    if n <= 1:
+        return np.zeros_like(inside)
+    sx = min(max(int(round(seed[0])), 0), inside.shape[1] - 1)
+    sy = min(max(int(round(seed[1])), 0), inside.shape[0] - 1)
+    label = labels[sy, sx]
+    if label == 0:
+        label = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    return labels == label
+
+
+def _select_overlap(inside: np.ndarray, previous: np.ndarray) -> np.ndarray:
+    """The connected component that overlaps the previous interior most."""
+    n, labels = cv2.connectedComponents(inside.astype(np.uint8), connectivity=4)
+    if n <= 1:
+        return np.zeros_like(inside)
+    overlap = np.bincount(labels[previous], minlength=n)[1:]
+    if overlap.max() == 0:
+        overlap = np.bincount(labels.ravel(), minlength=n)[1:]
+    return labels == 1 + int(np.argmax(overlap))
+
+
+# --------------------------------------------------------------------------- contour
+
+
+def _pixel_contour(mask: np.ndarray) -> np.ndarray:
+    """Outer boundary of a mask through its boundary pixel centres, CCW, (N, 2)."""
+    found, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    chain = max(found, key=len)[:, 0, :].astype(np.float64)
+    if chain.shape[0] >= 3 and signed_area(chain) < 0:
+        chain = chain[::-1].copy()
+    return chain
+
+
+def _contour_from_mask(
+    feats: np.ndarray,
+    mask: np.ndarray,
+    box: tuple[int, int, int, int],
+    fine: LevelSetResult,
+    subpixel: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    offset = np.array(box[:2], dtype=np.float64)
+    chain = _pixel_contour(mask)
+    if chain.shape[0] < 3 or abs(signed_area(chain)) < 1.0:
+        raise ValueError(f"the object found is too small for a contour ({int(mask.sum())} pixels)")
+    pixel = chain + offset
+    if not subpixel:
+        return _simple(pixel), pixel
+    refined = _subpixel_edges(feats, mask, chain, fine.inside_model, fine.outside_model)
+    return _simple(refined + offset), pixel
+
+
+def _edge_field(
+    feats: np.ndarray,
+    mask: np.ndarray,
+    inside: RegionModel,
+    outside: RegionModel,
+    local_sigma: float,
+    guard: int,
+) -> np.ndarray:
+    """Colour projected on the Fisher direction, minus the local half-way level.
+
+    The half-way level is the mean of the local inside and outside means (Gaussian
+    windows of ``local_sigma`` px), taken on pixels at least ``guard`` px off the
+    level set's boundary so that the blurred edge itself does not bias them. Positive
+    on the object's side of the edge, zero on the edge.
+    """
+    direction = discriminant(inside, outside)[0].astype(np.float32)
+    f = (feats.reshape(-1, 3) @ direction).reshape(mask.shape)
+    kernel = np.ones((3, 3), np.uint8)
+    inner = cv2.erode(mask.astype(np.uint8), kernel, iterations=guard).astype(np.float32)
+    outer = cv2.erode((~mask).astype(np.uint8), kernel, iterations=guard, borderValue=1)
+    outer = outer.astype(np.float32)
+    means = []
+    for band, fallback in ((inner, inside.mean), (outer, outside.mean)):
+        weight = cv2.GaussianBlur(band, (0, 0), local_sigma)
+        total = cv2.GaussianBlur(f * band, (0, 0), local_sigma)
+        level = np.float32(direction @ fallback)
+        means.append(np.where(weight > 1e-3, total / np.maximum(weight, 1e-3), level))
+    return (f - 0.5 * (means[0] + means[1])).astype(np.float32)
+
+
+def _subpixel_edges(
+    feats: np.ndarray,
+    mask: np.ndarray,
+    chain: np.ndarray,
+    inside: RegionModel,
+    outside: RegionModel,
+    *,
+    local_sigma: float = 3.0,
+    guard: int = 2,
+    reach: float = 3.0,
+    step: float = 0.25,
+) -> np.ndarray:
+    """Move each boundary pixel centre along its outward normal to the half-way edge.
+
+    Returns the edge points, (N, 2) crop pixels; where no edge is found within ``reach``
+    px, the point is put on the pixel boundary (half a pixel out).
+    """
+    g = _edge_field(feats, mask, inside, outside, local_sigma, guard)
+    # outward normals of the counter-clockwise chain (interior on the left)
+    tangent = np.roll(chain, -2, axis=0) - np.roll(chain, 2, axis=0)
+    norm = np.linalg.norm(tangent, axis=1, keepdims=True)
+    tangent = tangent / np.where(norm > 0, norm, 1.0)
+    normal = np.column_stack([tangent[:, 1], -tangent[:, 0]])
+    s = np.arange(-reach + 0.5, reach + 0.5 + step / 2, step)
+    px = (chain[:, 0:1] + s[None, :] * normal[:, 0:1]).astype(np.float32)
+    py = (chain[:, 1:2] + s[None, :] * normal[:, 1:2]).astype(np.float32)
+    vals = cv2.remap(g, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    # inside-to-outside crossings (g from >= 0 to < 0); keep the one nearest the pixel edge
+    cross = (vals[:, :-1] >= 0) & (vals[:, 1:] < 0)
+    cost = np.where(cross, np.abs(0.5 * (s[:-1] + s[1:]) - 0.5)[None, :], np.inf)
+    k = np.argmin(cost, axis=1)
+    rows = np.arange(chain.shape[0])
+    v0, v1 = vals[rows, k], vals[rows, k + 1]
+    frac = v0 / np.where(v0 - v1 > 0, v0 - v1, 1.0)
+    offset = np.where(np.isfinite(cost[rows, k]), s[k] + frac * step, 0.5)
+    edges = chain + offset[:, None] * normal
+    # light [1, 2, 1] smoothing of the edge points along the contour (noise)
+    return 0.25 * (np.roll(edges, 1, axis=0) + 2.0 * edges + np.roll(edges, -1, axis=0))
+
+
+def _simple(contour: np.ndarray, max_loops: int = 64) -> np.ndarray:
+    """A simple counter-clockwise polygon: cut the small loops where the curve crosses."""
+    c = np.asarray(contour, dtype=np.float64)
+    for _ in range(max_loops):
+        try:
+            return check_contour(c)
+        except ValueError:
+            pass
+        step = np.diff(np.vstack([c, c[:1]]), axis=0)
+        c = c[np.any(np.abs(step) > 1e-9, axis=1)]
+        if signed_area(c) < 0:
+            c = c[::-1]
+        pair = first_self_intersection(c)
+        if pair is None:
+            break
+        i, j = pair
+        n = c.shape[0]
+        if j - i <= n - (j - i):  # drop the shorter side of the crossing
+            c = np.concatenate([c[: i + 1], c[j + 1 :]])
+        else:
+            c = c[i + 1 : j + 1]
+        if c.shape[0] < 3:
+            break
+    return check_contour(c)

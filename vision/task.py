@@ -1,0 +1,228 @@
+"""Definition of the reshaping task from one RGB-D frame (paper III-C, Fig. 5b).
+
+The user gives a point on the object and a point inside the target shape. Both contours
+are found by :func:`vision.segment.detect_contour`; each is converted to millimetres with
+the pinhole model at its own depth (the median depth inside the contour), which scales
+the target by ``gamma_object / gamma_target`` relative to the object's pixels. The target
+is then aligned over the object: its centroid is moved onto the object's centroid and it
+is turned so that its main axis (image moments) lies along the object's; of the two turns
+that do so (the axis has no direction), the one that leaves the smaller mean distance
+between the two contours is kept.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from planner.contour import nearest_on_contour
+from planner.task import Task
+from vision.camera import KinectCamera
+from vision.frame import Frame
+from vision.moments import ShapeMoments, contour_moments, fill_contour
+from vision.segment import detect_contour
+
+__all__ = ["TaskDetails", "align_target", "contour_depth", "define_task"]
+
+
+@dataclass(frozen=True)
+class TaskDetails:
+    """Intermediate products of :func:`define_task`.
+
+    Attributes
+    ----------
+    object_px, target_px : ndarray, shape (N, 2)
+        Detected contours in pixels.
+    object_depth, target_depth : float
+        Depths used for each contour, mm.
+    scale : float
+        ``gamma_object / gamma_target`` (eq. (3)), the factor applied to the target's
+        pixel lengths relative to the object's.
+    rotation : float
+        Turn applied to the target, radians (from +x toward +y).
+    object_moments, target_moments : ShapeMoments
+        Moments of the two contours in mm (target before alignment).
+    palm_centre_px : tuple of float
+        Origin of the palm frame, pixels.
+    """
+
+    object_px: np.ndarray
+    target_px: np.ndarray
+    object_depth: float
+    target_depth: float
+    scale: float
+    rotation: float
+    object_moments: ShapeMoments
+    target_moments: ShapeMoments
+    palm_centre_px: tuple[float, float]
+
+
+def contour_depth(
+    depth: np.ndarray, contour_px: np.ndarray, *, erode: float = 2.0, min_valid: float = 0.5
+) -> float:
+    """Median depth of the pixels inside a contour, away from its edge.
+
+    Parameters
+    ----------
+    depth : ndarray, shape (H, W)
+        Depth map in mm (NaN or 0 where there is no reading).
+    contour_px : ndarray, shape (N, 2)
+        Contour in pixels.
+    erode : float
+        Pixels next to the contour (within this distance, px) are left out: depth edges
+        mix the object with what lies behind it.
+    min_valid : float
+        Least fraction of the pixels that must hold a reading.
+
+    Returns
+    -------
+    float
+        Median depth in mm.
+
+    Raises
+    ------
+    ValueError
+        When too few pixels inside the contour hold a finite, positive depth.
+    """
+    d = np.asarray(depth)
+    if d.ndim != 2:
+        raise ValueError(f"depth must have shape (H, W), received {d.shape}")
+    inside = fill_contour(contour_px, d.shape)
+    if erode > 0:
+        size = 2 * int(math.ceil(erode)) + 1
+        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+        core = cv2.erode(inside.astype(np.uint8), kernel).astype(bool)
+        if core.any():
+            inside = core
+    values = d[inside].astype(np.float64)
+    if values.size == 0:
+        raise ValueError("the contour holds no pixel of the depth map")
+    ok = np.isfinite(values) & (values > 0)
+    if ok.mean() < min_valid:
+        raise ValueError(
+            f"no valid depth at the contour: {ok.sum()} of {values.size} pixels hold a "
+            f"finite, positive reading (need at least {min_valid:.0%})"
+        )
+    return float(np.median(values[ok]))
+
+
+def _rotate(points: np.ndarray, angle: float, centre: np.ndarray) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    rot = np.array([[c, -s], [s, c]])
+    return (points - centre) @ rot.T + centre
+
+
+def _mean_distance(a: np.ndarray, b: np.ndarray) -> float:
+    return 0.5 * float(nearest_on_contour(a, b)[0].mean() + nearest_on_contour(b, a)[0].mean())
+
+
+def align_target(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, float]:
+    """Move a target contour onto an object by centroid and main axis (paper III-C).
+
+    Parameters
+    ----------
+    initial : ndarray, shape (N, 2)
+        Object contour (mm).
+    target : ndarray, shape (M, 2)
+        Target contour in the same units, anywhere.
+
+    Returns
+    -------
+    aligned : ndarray, shape (M, 2)
+        The target translated onto the object's centroid and turned so that its main
+        axis lies along the object's; of the two turns ``theta`` and ``theta + pi``, the
+        one with the smaller mean contour distance to the object.
+    rotation : float
+        The turn applied, radians in ``(-pi, pi]``.
+    """
+    mo = contour_moments(initial)
+    mt = contour_moments(target)
+    moved = np.asarray(target, dtype=np.float64) - mt.centroid + mo.centroid
+    base = mo.angle - mt.angle
+    best = None
+    for turn in (base, base + math.pi):
+        candidate = _rotate(moved, turn, mo.centroid)
+        dist = _mean_distance(candidate, np.asarray(initial, dtype=np.float64))
+        if best is None or dist < best[0]:
+            best = (dist, candidate, math.remainder(turn, 2.0 * math.pi))
+    return best[1], best[2]
+
+
+def define_task(
+    frame: Frame,
+    object_seed: tuple[float, float] | None = None,
+    target_seed: tuple[float, float] | None = None,
+    camera: KinectCamera | None = None,
+    palm_centre_px: tuple[float, float] | None = None,
+    *,
+    return_details: bool = False,
+) -> Task | tuple[Task, TaskDetails]:
+    """The reshaping task of a frame: object and aligned, scaled target in mm (Fig. 5b).
+
+    Parameters
+    ----------
+    frame : Frame
+        RGB-D frame.
+    object_seed, target_seed : tuple of float, optional
+        Pixels ``(x, y)`` on the object and inside the target; the frame's own seeds
+        when None.
+    camera : KinectCamera, optional
+        Camera model (default: the frame's).
+    palm_centre_px : tuple of float, optional
+        Pixel of the palm centre (default: the frame's, else the principal point).
+    return_details : bool
+        Whether to return :class:`TaskDetails` as well.
+
+    Returns
+    -------
+    task : planner.Task
+        ``initial``: the object contour in mm in the palm frame at the object's depth;
+        ``target``: the target contour in mm at its own depth, aligned over the object;
+        ``centre``: (0, 0), the palm centre.
+    details : TaskDetails
+        Only when ``return_details`` is True.
+
+    Raises
+    ------
+    ValueError
+        When a seed is missing or off the image, a contour is not found, or the depth
+        at a contour is missing.
+    """
+    if not isinstance(frame, Frame):
+        raise ValueError(f"frame must be a vision.Frame, received {type(frame).__name__}")
+    cam = frame.camera if camera is None else camera
+    o_seed = frame.object_seed if object_seed is None else object_seed
+    t_seed = frame.target_seed if target_seed is None else target_seed
+    if o_seed is None or t_seed is None:
+        raise ValueError("define_task needs an object seed and a target seed (pixels x, y)")
+    if palm_centre_px is not None:
+        palm = palm_centre_px
+    elif frame.palm_centre_px is not None:
+        palm = frame.palm_centre_px
+    else:
+        palm = cam.centre
+    object_px = detect_contour(frame.rgb, o_seed)
+    target_px = detect_contour(frame.rgb, t_seed)
+    z_object = contour_depth(frame.depth, object_px)
+    z_target = contour_depth(frame.depth, target_px)
+    initial = cam.pixels_to_palm(object_px, z_object, palm)
+    target_mm = cam.pixels_to_palm(target_px, z_target, palm)
+    aligned, rotation = align_target(initial, target_mm)
+    task = Task(initial=initial, target=aligned, centre=(0.0, 0.0))
+    if not return_details:
+        return task
+    details = TaskDetails(
+        object_px=object_px,
+        target_px=target_px,
+        object_depth=z_object,
+        target_depth=z_target,
+        scale=cam.scale_factor(z_object, z_target),
+        rotation=rotation,
+        object_moments=contour_moments(initial),
+        target_moments=contour_moments(target_mm),
+        palm_centre_px=(float(palm[0]), float(palm[1])),
+    )
+    return task, details
