@@ -11,29 +11,20 @@ from pathlib import Path
 import numpy as np
 
 from planner import Task
-from planner.contour import check_contour, signed_area
+from planner.contour import check_contour
+from vision.scene import ellipse, rounded_rectangle, silhouette
+
+__all__ = [
+    "DATA",
+    "canonical_tasks",
+    "ellipse",
+    "heart",
+    "kimia_contour",
+    "kimia_names",
+    "rounded_rectangle",
+]
 
 DATA = Path(__file__).parent / "data" / "kimia99"
-
-
-def rounded_rectangle(width: float, height: float, radius: float = 4.0, n: int = 400) -> np.ndarray:
-    """Rectangle of ``width`` x ``height`` mm with corner radius ``radius`` mm, (n, 2)."""
-    if not (0 <= radius < min(width, height) / 2):
-        raise ValueError(f"radius must be in [0, {min(width, height) / 2}), received {radius}")
-    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    c, s = np.cos(t), np.sin(t)
-    # Superellipse-free construction: clamp a circle of the corner radius to the box.
-    hx, hy = width / 2 - radius, height / 2 - radius
-    x = np.sign(c) * hx + radius * c
-    y = np.sign(s) * hy + radius * s
-    return check_contour(np.column_stack([x, y]))
-
-
-def ellipse(a: float, b: float, n: int = 400, rotation: float = 0.0) -> np.ndarray:
-    """Ellipse with semi-axes ``a`` (x) and ``b`` (y) mm, rotated by ``rotation`` rad."""
-    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    pts = np.column_stack([a * np.cos(t), b * np.sin(t)])
-    return _rotate(pts, rotation)
 
 
 def heart(size: float = 90.0, n: int = 400) -> np.ndarray:
@@ -45,8 +36,10 @@ def heart(size: float = 90.0, n: int = 400) -> np.ndarray:
     return _centred(check_contour(pts))
 
 
-def _rotate(pts: np.ndarray, angle: float) -> np.ndarray:
+def _diamond(width: float, height: float, angle: float) -> np.ndarray:
+    """A rhombus with diagonals ``width`` x ``height`` mm turned by ``angle`` rad."""
     c, s = np.cos(angle), np.sin(angle)
+    pts = np.array([[width / 2, 0.0], [0.0, height / 2], [-width / 2, 0.0], [0.0, -height / 2]])
     return check_contour(pts @ np.array([[c, -s], [s, c]]).T)
 
 
@@ -81,7 +74,7 @@ def canonical_tasks() -> dict[str, Task]:
         ),
         "sponge-diamond": Task(
             rounded_rectangle(100.0, 70.0, 5.0),
-            _rotate(np.array([[45.0, 0.0], [0.0, 38.0], [-45.0, 0.0], [0.0, -38.0]]), 0.35),
+            _diamond(90.0, 76.0, 0.35),
         ),
     }
 
@@ -93,12 +86,12 @@ def kimia_names() -> list[str]:
 
 @cache
 def kimia_contour(name: str, size: float = 90.0) -> np.ndarray:
-    """Outer contour of a Kimia-99 silhouette, scaled to ``size`` mm across, centred.
+    """Outer contour of a bundled Kimia-99 silhouette, scaled to ``size`` mm, centred.
 
     Parameters
     ----------
     name : str
-        File stem, e.g. ``"trainimage1_1"``.
+        File stem, e.g. ``"trainimage1_1"`` (see :func:`kimia_names`).
     size : float
         Largest extent of the returned contour, mm.
 
@@ -107,25 +100,7 @@ def kimia_contour(name: str, size: float = 90.0) -> np.ndarray:
     ndarray, shape (N, 2)
         Counter-clockwise contour in mm with its centroid at the origin.
     """
-    import cv2
-
     path = DATA / f"{name}.png"
-    image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-    if image is None:
+    if not path.is_file():
         raise ValueError(f"no Kimia-99 silhouette named {name!r} in {DATA}")
-    # Smooth the binary mask at 4x resolution so that the traced boundary never
-    # touches itself at one-pixel necks, then trace and thin it to about 1 px steps.
-    up = 4
-    mask = cv2.resize((image > 127).astype(np.float32), None, fx=up, fy=up)
-    mask = cv2.GaussianBlur(mask, (0, 0), up * 0.75)
-    found, _ = cv2.findContours(
-        (mask > 0.5).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE
-    )
-    if not found:
-        raise ValueError(f"silhouette {name!r} is empty")
-    biggest = max(found, key=cv2.contourArea)
-    pts = (biggest[::up, 0, :].astype(np.float64) + 0.5) / up
-    pts = check_contour(pts, name=f"silhouette {name!r}")
-    pts = _centred(pts)
-    pts *= size / float(np.ptp(pts, axis=0).max())
-    return pts if signed_area(pts) > 0 else pts[::-1]
+    return silhouette(path, size)
