@@ -14,8 +14,9 @@ Stages, from the cheapest to the dearest, each removing candidates:
 6. ranking (III-F, :mod:`planner.selection`).
 
 Stages 4 and 5 run by branch and bound: triples are evaluated in order of an upper
-bound on their total distance, and the remaining ones are skipped once none can enter
-the ``max_grasps`` best (``details["pruned triples"]``).
+bound on their total distance, and the remaining ones are skipped once none can beat
+or tie the best grasp found (``details["pruned triples"]``). The best grasp is exact
+for the sampled search; the runners-up are the best among the evaluated triples.
 
 Two variants. ``"literal"`` is the paper as written: disjoint finger-width sub-regions,
 Algorithm 1 on their central angles with ``tau`` = half the largest range, curvature and
@@ -122,6 +123,9 @@ class HeuristicOptions:
         Region distance threshold in mm; the mean distance (paper III-D) if None.
     max_grasps : int
         Grasps returned at most.
+    refine : int
+        After the sampled search, the triples of this many best grasps are searched
+        again with every point of F3's and F1's regions (0 disables the refinement).
     """
 
     variant: str = "robust"
@@ -130,6 +134,7 @@ class HeuristicOptions:
     curvature_turn_deg: float = 60.0
     threshold: float | None = None
     max_grasps: int = 10
+    refine: int = 3
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -190,13 +195,16 @@ class RegionSamples:
     full: np.ndarray
 
     @classmethod
-    def build(cls, prep: PreparedTask, regions: Regions, samples: int) -> RegionSamples:
-        """Sample every region once for the accurate stage."""
+    def build(cls, prep: PreparedTask, regions: Regions, samples: int | None) -> RegionSamples:
+        """Sample every region once for the accurate stage (every point if None)."""
         peak = prep.distance_initial
+        full = _padded(regions.initial_idx)
+        if samples is None:
+            return cls(f3=full, f1=full, full=full)
         return cls(
             f3=_padded(regions.initial_idx, samples, peak),
             f1=_padded(regions.initial_idx, F1_SAMPLES_PER_F3 * samples, peak),
-            full=_padded(regions.initial_idx),
+            full=full,
         )
 
 
@@ -249,22 +257,22 @@ def accurate_grasps(
     centre = prep.centre
     k = len(triples)
     s3, s1 = sampled.shape[1], dense.shape[1]
-    i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s3, s1)).reshape(-1)
-    i1 = np.broadcast_to(dense[triples.f1][:, None, :], (k, s3, s1)).reshape(-1)
-    tri = np.repeat(np.arange(k), s3 * s1)
-    ok = (i3 >= 0) & (i1 >= 0)
+    i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s3, s1))
+    i1 = np.broadcast_to(dense[triples.f1][:, None, :], (k, s3, s1))
+    tri = np.broadcast_to(np.arange(k)[:, None, None], (k, s3, s1))
+    # F1 must lie clockwise of F3's direction (cross(e_c, p1 - centre) < 0).
+    ray = prep.rays_initial
+    rel = pts - centre
+    cross = ray[i3, 0] * rel[i1, 1] - ray[i3, 1] * rel[i1, 0]
+    ok = (i3 >= 0) & (i1 >= 0) & (cross < 0.0)
     i3, i1, tri = i3[ok], i1[ok], tri[ok]
-    p3, p1 = pts[i3], pts[i1]
     theta_c = prep.theta_initial[i3]
-    ec = np.column_stack([np.cos(theta_c), np.sin(theta_c)])
-    rel1 = p1 - centre
-    clockwise = ec[:, 0] * rel1[:, 1] - ec[:, 1] * rel1[:, 0] < 0.0
+    p1 = pts[i1]
     phi, y = hand.solve_spread(theta_c, p1, centre)
-    ok = clockwise & np.isfinite(phi) & (phi >= HALF_PI)
-    tri, i3, i1, theta_c, phi, y, ec, p3, p1 = (
-        a[ok] for a in (tri, i3, i1, theta_c, phi, y, ec, p3, p1)
-    )
-    conv = centre + y[:, None] * ec
+    ok = np.isfinite(phi) & (phi >= HALF_PI)
+    tri, i3, i1, theta_c, phi, y, p1 = (a[ok] for a in (tri, i3, i1, theta_c, phi, y, p1))
+    p3 = pts[i3]
+    conv = centre + y[:, None] * ray[i3]
     # F2: its direction from the convergence point must cross F2's region.
     reg2 = triples.f2[tri]
     ang2 = theta_c + phi
@@ -328,39 +336,52 @@ def _ray_polyline(
     """
     k = origins.shape[0]
     n = pts.shape[0]
+    points = np.full((k, 2), np.nan)
+    edge = np.zeros(k, dtype=np.int64)
+    pos = np.zeros(k)
     if k == 0 or rows.shape[1] < 2:
-        return np.full((k, 2), np.nan), np.zeros(k, dtype=np.int64), np.zeros(k)
+        return points, edge, pos
+    width = rows.shape[1]
+    flat = rows.reshape(-1)
+    base = which * width
+    last = (rows >= 0).sum(axis=1)[which] - 1
+    px, py = pts[:, 0], pts[:, 1]
+    ox, oy = origins[:, 0], origins[:, 1]
     ux, uy = directions[:, 0], directions[:, 1]
 
-    def vertex(j):
-        return rows[which, j]
+    def cross(v, rows_k):
+        return ux[rows_k] * (py[v] - oy[rows_k]) - uy[rows_k] * (px[v] - ox[rows_k])
 
-    def cross(j):
-        p = pts[vertex(j)] - origins
-        return ux * p[:, 1] - uy * p[:, 0]
-
-    lo = np.zeros(k, dtype=np.int64)
-    hi = (rows >= 0).sum(axis=1)[which] - 1
-    found = (hi > 0) & (cross(lo) <= 0.0) & (cross(np.maximum(hi, 0)) > 0.0)
-    hi = np.maximum(hi, 1)
+    every = np.arange(k)
+    first_v = flat[base]
+    last_v = flat[base + np.maximum(last, 0)]
+    found = np.flatnonzero(
+        (last > 0) & (cross(first_v, every) <= 0.0) & (cross(last_v, every) > 0.0)
+    )
+    lo = np.zeros(found.size, dtype=np.int64)
+    hi = last[found]
+    fb = base[found]
     while True:
-        open_ = found & (hi - lo > 1)
+        open_ = hi - lo > 1
         if not open_.any():
             break
         mid = (lo + hi) // 2
-        right = cross(mid) <= 0.0
+        right = cross(flat[fb + mid], found) <= 0.0
         lo = np.where(open_ & right, mid, lo)
         hi = np.where(open_ & ~right, mid, hi)
-    c0, c1 = cross(lo), cross(hi)
-    s = np.where(found, c0 / np.where(found, c0 - c1, 1.0), 0.0)
-    a = pts[vertex(lo)]
-    b = pts[vertex(hi)]
-    points = a + s[:, None] * (b - a)
-    ahead = np.einsum("kd,kd->k", points - origins, directions) > 0.0
-    hit = found & ahead
-    points[~hit] = np.nan
+    va, vb = flat[fb + lo], flat[fb + hi]
+    c0, c1 = cross(va, found), cross(vb, found)
+    s = c0 / (c0 - c1)
+    hx = px[va] + s * (px[vb] - px[va])
+    hy = py[va] + s * (py[vb] - py[va])
+    ahead = (hx - ox[found]) * ux[found] + (hy - oy[found]) * uy[found] > 0.0
+    hit = found[ahead]
+    points[hit, 0] = hx[ahead]
+    points[hit, 1] = hy[ahead]
     # Consecutive region points are consecutive contour vertices.
-    return points, np.where(hit, vertex(lo) % n, 0), np.where(hit, s, 0.0)
+    edge[hit] = va[ahead] % n
+    pos[hit] = s[ahead]
+    return points, edge, pos
 
 
 def plan_heuristic(
@@ -595,45 +616,65 @@ def _cascade(
         return finish(reason)
     # Stages 4-5 by branch and bound on the ranking's primary key: triples are taken in
     # order of an upper bound on their total distance (the sum of their regions'
-    # largest initial-to-target distances) until no remaining triple can enter the
-    # top ``max_grasps``.
+    # largest initial-to-target distances) until no remaining triple can beat or tie
+    # the best stable grasp found.
     peak = np.array([prep.distance_initial[idx].max() for idx in regions.initial_idx])
     samples = RegionSamples.build(prep, regions, opt.samples_per_region)
     bound = peak[triples.f1] + peak[triples.f2] + peak[triples.f3]
     order = np.argsort(-bound, kind="stable")
     resolution = prep.spacing_initial
     stable: list[GraspArrays] = []
-    levels = np.empty(0)
     log.count("accurate grasps", 0)
     log.count("friction cones", 0)
-    pos = 0
-    grasps: list = []
-    exhaust = False
-    while True:
-        while pos < order.size:
-            if not exhaust and levels.size >= opt.max_grasps:
-                kth = np.sort(levels)[-opt.max_grasps]
-                if np.floor(bound[order[pos]] / resolution) < kth:
-                    break
-            batch = triples.subset(order[pos : pos + BATCH_TRIPLES])
-            pos += BATCH_TRIPLES
-            arrays = contact_grasps(prep, regions, batch, hand, opt, samples)
+
+    def evaluate(chosen: Triples, chosen_samples: RegionSamples, refine: bool = False) -> None:
+        arrays = contact_grasps(prep, regions, chosen, hand, opt, chosen_samples)
+        if not refine:
             log.count("accurate grasps", len(arrays), add=True)
             log.lap("accurate grasps")
-            arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
-            log.count("friction cones", len(arrays), add=True)
-            log.lap("friction cones")
-            if len(arrays):
-                stable.append(arrays)
-                levels = np.concatenate([levels, np.floor(arrays.distance / resolution)])
+        arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
+        stage = "refinement" if refine else "friction cones"
+        log.count(stage, len(arrays), add=True)
+        log.lap(stage)
+        if len(arrays):
+            stable.append(arrays)
+
+    best_level = -np.inf
+    pos = 0
+    while pos < order.size and np.floor(bound[order[pos]] / resolution) >= best_level:
+        evaluate(triples.subset(order[pos : pos + BATCH_TRIPLES]), samples)
+        pos += BATCH_TRIPLES
+        if stable:
+            best_level = max(best_level, float(np.floor(stable[-1].distance / resolution).max()))
+    if stable and opt.refine:
+        # Coarse to fine: every point of F3's and F1's regions for the best triples.
+        pool = GraspArrays.concatenate(stable)
+        best: list[tuple[int, ...]] = []
+        for i in np.argsort(-pool.distance, kind="stable"):
+            key = tuple(int(r) for r in pool.regions[i])
+            if key not in best:
+                best.append(key)
+                if len(best) == opt.refine:
+                    break
+        keys = [tuple(k) for k in np.column_stack([triples.f1, triples.f2, triples.f3]).tolist()]
+        pick = np.flatnonzero([k in best for k in keys])
+        log.count("refinement", 0)
+        dense = RegionSamples(f3=samples.full, f1=samples.full, full=samples.full)
+        evaluate(triples.subset(pick), dense, refine=True)
+    grasps: list = []
+    if stable:
+        grasps, _ = rank_and_build(
+            prep, GraspArrays.concatenate(stable), hand, max_grasps=opt.max_grasps
+        )
+    if not grasps and pos < order.size:
+        # Every path found was blocked by the contour: evaluate the pruned triples too.
+        evaluate(triples.subset(order[pos:]), samples)
+        pos = order.size
         if stable:
             grasps, _ = rank_and_build(
                 prep, GraspArrays.concatenate(stable), hand, max_grasps=opt.max_grasps
             )
-        log.lap("ranking")
-        if len(grasps) >= opt.max_grasps or pos >= order.size:
-            break
-        exhaust = True  # paths blocked by the contour removed some: evaluate the rest
+    log.lap("ranking")
     details["pruned triples"] = int(max(0, order.size - pos))
     if log.funnel["accurate grasps"] == 0:
         return finish(NO_ACCURATE)

@@ -74,6 +74,8 @@ class PreparedTask:
         Initial points nearer to the palm centre than the target contour at their angle.
     theta_initial, theta_target : ndarray
         Polar angles about the palm centre, rad in [0, 2 pi).
+    rays_initial : ndarray, shape (N, 2)
+        Unit vectors ``(cos, sin)(theta_initial)``.
     lines_initial, lines_target : LineFits
         Finger-width best-fit lines around every point.
     """
@@ -91,6 +93,7 @@ class PreparedTask:
     pull_initial: np.ndarray
     theta_initial: np.ndarray
     theta_target: np.ndarray
+    rays_initial: np.ndarray
     lines_initial: LineFits
     lines_target: LineFits
 
@@ -164,6 +167,7 @@ def prepare_task(task: Task, hand: BarrettHand | None = None, *, points: int = 3
     sp_i = per_i / initial.shape[0]
     sp_t = per_t / target.shape[0]
     centre = task.centre
+    theta_i = polar_from_cartesian(initial, centre)[1]
     dist_t = nearest_on_contour(target, initial)[0]
     dist_i = nearest_on_contour(initial, target)[0]
     return PreparedTask(
@@ -178,8 +182,9 @@ def prepare_task(task: Task, hand: BarrettHand | None = None, *, points: int = 3
         distance_initial=dist_i,
         pull_target=_pull_flags(target, initial, centre, points_outside=True),
         pull_initial=_pull_flags(initial, target, centre, points_outside=False),
-        theta_initial=polar_from_cartesian(initial, centre)[1],
+        theta_initial=theta_i,
         theta_target=polar_from_cartesian(target, centre)[1],
+        rays_initial=np.column_stack([np.cos(theta_i), np.sin(theta_i)]),
         lines_initial=window_line_fits(initial, sp_i, hand.finger_width),
         lines_target=window_line_fits(target, sp_t, hand.finger_width),
     )

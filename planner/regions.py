@@ -156,9 +156,11 @@ def angular_interval(theta: np.ndarray) -> tuple[float, float]:
     return float(np.mod(theta[0] + lo, 2.0 * np.pi)), hi - lo
 
 
-def _associate(prep: PreparedTask, start: float, width: float, mid: float) -> np.ndarray:
-    """Initial-contour points in the same polar interval: the outermost contiguous run."""
-    inside = angle_in_interval(prep.theta_initial, start, width)
+def _associate(prep: PreparedTask, inside: np.ndarray, mid: float) -> np.ndarray:
+    """Initial-contour points flagged ``inside`` the polar interval: the outermost run."""
+    idx = np.flatnonzero(inside)
+    if idx.size and idx[-1] - idx[0] + 1 == idx.size:
+        return idx  # one run that does not cross index 0 (the usual case)
     runs = circular_runs(inside)
     if not runs:
         gap = np.abs(wrap_angle(prep.theta_initial - mid))
@@ -228,8 +230,10 @@ def find_regions(
     distance = np.empty(r)
     for i, idx in enumerate(target_idx):
         start[i], width[i] = angular_interval(prep.theta_target[idx])
+    inside = angle_in_interval(prep.theta_initial[None, :], start[:, None], width[:, None])
+    for i, idx in enumerate(target_idx):
         mid = start[i] + 0.5 * width[i]
-        ini = _associate(prep, start[i], width[i], mid)
+        ini = _associate(prep, inside[i], mid)
         initial_idx.append(ini)
         pts = prep.initial[ini]
         if ini.size >= 2:

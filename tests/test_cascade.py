@@ -151,6 +151,7 @@ def test_funnel_and_timings_follow_the_stages():
         "curvature",
         "accurate grasps",
         "friction cones",
+        "refinement",
         "ranking",
     ]
     assert result.funnel["vector closure"] <= result.funnel["algorithm 1"]
