@@ -5,11 +5,22 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 BENCHES = ("planner", "convex", "vision")
+METHODS = ("heuristic", "exhaustive", "convex")
+
+
+def _pixel(text: str) -> tuple[float, float]:
+    """Parse ``X,Y`` into a pixel pair (argparse type)."""
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y in pixels, received {text!r}") from None
+    return (x, y)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -22,11 +33,25 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    demo = sub.add_parser("demo", help="plan a grasp on the built-in scene and write figures")
-    demo.add_argument("--out", default="shapegrasp-out", help="folder for the figures")
-    demo.add_argument(
-        "--method", default="heuristic", choices=("heuristic", "exhaustive", "convex")
+    demo = sub.add_parser(
+        "demo", help="render the built-in scene, find the task by vision, plan, write figures"
     )
+    demo.add_argument("--out", default="shapegrasp-out", help="folder for the figures")
+    demo.add_argument("--method", default="heuristic", choices=METHODS)
+    demo.add_argument("--seed", type=int, default=0, help="seed of the rendered scene")
+    plan = sub.add_parser("plan", help="plan a grasp from an RGB-D frame on disk")
+    plan.add_argument("--rgb", required=True, help="colour image (PNG or JPG)")
+    plan.add_argument("--depth", required=True, help="depth: 16-bit PNG in mm, or .npy")
+    plan.add_argument("--object-seed", required=True, type=_pixel, help="X,Y pixel on the object")
+    plan.add_argument("--target-seed", required=True, type=_pixel, help="X,Y pixel in the target")
+    plan.add_argument(
+        "--palm-centre",
+        type=_pixel,
+        default=None,
+        help="X,Y pixel of the palm centre (default: the object's centroid)",
+    )
+    plan.add_argument("--method", default="heuristic", choices=METHODS)
+    plan.add_argument("--out", default=None, help="folder for the figures (none if omitted)")
     bench = sub.add_parser("bench", help="benchmarks: ratios against baselines in one process")
     bench.add_argument("which", nargs="?", default="planner", choices=(*BENCHES, "all"))
     bench.add_argument("--quick", action="store_true", help="fewer repeats and a smaller suite")
@@ -61,28 +86,69 @@ def print_result(result, out=print) -> None:
     )
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
-    from experiments import figures
-    from experiments.scenarios import canonical_tasks
-    from planner import plan
+def _write_figures(result, task, details, frame, out: Path) -> None:
+    """Write the Fig. 5, 6, 7 and 12 pictures of a run into ``out``."""
+    from experiments import figures, vision_figures
 
-    task = canonical_tasks()["sponge-heart"]
-    print("built-in task: a 100 x 70 mm sponge toward a heart (contours in mm, palm frame)")
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    if frame is not None and details is not None:
+        paths.append(
+            vision_figures.plot_logpolar(frame.rgb, frame.object_seed, out / "fig5a_logpolar.png")
+        )
+    paths.append(vision_figures.plot_aligned_task(task, out / "fig5b_task.png"))
+    if result.method == "heuristic":
+        paths.append(figures.plot_distance_map(result, out / "fig6_distance.png"))
+        paths.append(figures.plot_regions(result, out / "fig7_regions.png"))
+    paths.append(figures.plot_grasp(result, out / "fig12_grasp.png"))
+    for path in paths:
+        print(f"wrote {path}")
+
+
+def _report_task(task, details) -> None:
+    print(
+        f"task from vision: object {len(task.initial)} points at {details.object_depth:.0f} mm, "
+        f"target {len(task.target)} points at {details.target_depth:.0f} mm; target turned by "
+        f"{np.degrees(details.rotation):.1f} deg and scaled by {details.scale:.3f}"
+    )
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from experiments.scenarios import demo_frame
+    from planner import plan
+    from vision import define_task
+
+    frame = demo_frame(seed=args.seed)
+    print(
+        "built-in scene: a 100 x 70 mm red sponge on the palm at 600 mm and a heart "
+        "printed on a card at 750 mm, turned by 30 deg (rendered RGB-D frame, 640 x 480)"
+    )
+    task, details = define_task(frame, return_details=True)
+    _report_task(task, details)
     result = plan(task, method=args.method)
     print_result(result)
-    out = Path(args.out)
-    written = [
-        figures.plot_distance_map(result, out / "fig6_distance.png")
-        if args.method == "heuristic"
-        else None,
-        figures.plot_regions(result, out / "fig7_regions.png")
-        if args.method == "heuristic"
-        else None,
-        figures.plot_grasp(result, out / "fig12_grasp.png"),
-    ]
-    for path in written:
-        if path is not None:
-            print(f"wrote {path}")
+    _write_figures(result, task, details, frame, Path(args.out))
+    return 0 if result.best is not None else 1
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from planner import plan
+    from vision import define_task, load_frame
+
+    frame = load_frame(args.rgb, args.depth, palm_centre_px=args.palm_centre)
+    task, details = define_task(
+        frame,
+        args.object_seed,
+        args.target_seed,
+        palm_centre_px=args.palm_centre,
+        return_details=True,
+    )
+    _report_task(task, details)
+    result = plan(task, method=args.method)
+    print_result(result)
+    if args.out:
+        frame = replace(frame, object_seed=args.object_seed)
+        _write_figures(result, task, details, frame, Path(args.out))
     return 0 if result.best is not None else 1
 
 
@@ -107,7 +173,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         else:
             from experiments import bench_vision
 
-            bench_vision.run(quick=args.quick)
+            bench_vision.run(repeats=5 if args.quick else 20)
     return 0
 
 
@@ -133,10 +199,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
-    handlers = {"demo": _cmd_demo, "bench": _cmd_bench, "hand": _cmd_hand}
+    handlers = {"demo": _cmd_demo, "plan": _cmd_plan, "bench": _cmd_bench, "hand": _cmd_hand}
     try:
         return handlers[args.command](args)
-    except ValueError as exc:
+    except (ValueError, FileNotFoundError) as exc:
         print(f"shapegrasp {args.command}: {exc}", file=sys.stderr)
         return 2
 

@@ -156,7 +156,7 @@ def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None
     """
     plt = _pyplot()
     prep: PreparedTask = result.details["prepared"]
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
     ax.plot(*_closed(prep.initial).T, color=INITIAL, lw=2, label="initial")
     ax.plot(*_closed(prep.target).T, color=TARGET, lw=2, label="target")
     ax.plot(*prep.centre, "k+", ms=10, label="palm centre")
@@ -179,7 +179,7 @@ def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None
     else:
         text = f"no grasp: {result.reason}"
     _frame(ax, title or f"{result.method}: {text}")
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return _save(fig, path)
 
 

@@ -12,7 +12,8 @@ import numpy as np
 
 from planner import Task
 from planner.contour import check_contour
-from vision.scene import ellipse, rounded_rectangle, silhouette
+from vision.frame import Frame
+from vision.scene import ellipse, render_scene, rounded_rectangle, silhouette
 
 __all__ = [
     "DATA",
@@ -104,3 +105,29 @@ def kimia_contour(name: str, size: float = 90.0) -> np.ndarray:
     if not path.is_file():
         raise ValueError(f"no Kimia-99 silhouette named {name!r} in {DATA}")
     return silhouette(path, size)
+
+
+def demo_frame(seed: int = 0) -> Frame:
+    """The demo's RGB-D frame: the ``sponge-heart`` task as the Kinect would see it.
+
+    A 100 x 70 mm red sponge lies on the palm at 600 mm; the heart target (88 mm) is
+    printed on a card 150 mm farther, turned by 30 degrees.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the rendering (noise, clutter, light).
+
+    Returns
+    -------
+    Frame
+        With ground-truth masks and the object and target seeds.
+    """
+    return render_scene(
+        rounded_rectangle(100.0, 70.0, 5.0),
+        heart(88.0),
+        seed=seed,
+        object_depth=600.0,
+        target_depth=750.0,
+        target_rotation=np.radians(30.0),
+    )

@@ -172,7 +172,8 @@ def define_task(
     camera : KinectCamera, optional
         Camera model (default: the frame's).
     palm_centre_px : tuple of float, optional
-        Pixel of the palm centre (default: the frame's, else the principal point).
+        Pixel of the palm centre (default: the frame's, else the object's centroid, as
+        the paper assumes the object centred on the palm).
     return_details : bool
         Whether to return :class:`TaskDetails` as well.
 
@@ -198,13 +199,13 @@ def define_task(
     t_seed = frame.target_seed if target_seed is None else target_seed
     if o_seed is None or t_seed is None:
         raise ValueError("define_task needs an object seed and a target seed (pixels x, y)")
+    object_px = detect_contour(frame.rgb, o_seed)
     if palm_centre_px is not None:
         palm = palm_centre_px
     elif frame.palm_centre_px is not None:
         palm = frame.palm_centre_px
     else:
-        palm = cam.centre
-    object_px = detect_contour(frame.rgb, o_seed)
+        palm = tuple(contour_moments(object_px).centroid)
     target_px = detect_contour(frame.rgb, t_seed)
     z_object = contour_depth(frame.depth, object_px)
     z_target = contour_depth(frame.depth, target_px)

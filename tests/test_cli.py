@@ -1,0 +1,90 @@
+"""The shapegrasp command line: demo, plan from files, hand, help, bad input."""
+
+import numpy as np
+import pytest
+
+from experiments.cli import main
+from experiments.scenarios import demo_frame
+from vision import save_frame
+
+
+def test_help_lists_the_subcommands(capsys):
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    for name in ("demo", "plan", "bench", "hand"):
+        assert name in out
+
+
+def test_demo_goes_through_vision_and_writes_the_figures(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "task from vision" in out and "best grasp" in out and "funnel:" in out
+    for name in ("fig5a_logpolar", "fig5b_task", "fig6_distance", "fig7_regions", "fig12_grasp"):
+        path = tmp_path / f"{name}.png"
+        assert path.is_file() and path.stat().st_size > 10_000
+
+
+def test_plan_from_files_matches_the_rendered_frame(tmp_path, capsys):
+    frame = demo_frame(seed=1)
+    rgb, depth = tmp_path / "rgb.png", tmp_path / "depth.png"
+    save_frame(frame, rgb, depth)
+    seed_o = ",".join(f"{v:.0f}" for v in frame.object_seed)
+    seed_t = ",".join(f"{v:.0f}" for v in frame.target_seed)
+    code = main(
+        [
+            "plan",
+            "--rgb",
+            str(rgb),
+            "--depth",
+            str(depth),
+            "--object-seed",
+            seed_o,
+            "--target-seed",
+            seed_t,
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert "best grasp" in out
+    assert (tmp_path / "out" / "fig12_grasp.png").is_file()
+
+
+def test_plan_bad_input_is_a_clear_error(tmp_path, capsys):
+    code = main(
+        [
+            "plan",
+            "--rgb",
+            str(tmp_path / "missing.png"),
+            "--depth",
+            str(tmp_path / "missing.npy"),
+            "--object-seed",
+            "10,10",
+            "--target-seed",
+            "20,20",
+        ]
+    )
+    assert code == 2
+    assert "missing.png" in capsys.readouterr().err
+    np.save(tmp_path / "d.npy", np.full((4, 4), 600.0))
+    with pytest.raises(SystemExit):
+        main(
+            [
+                "plan",
+                "--rgb",
+                "x.png",
+                "--depth",
+                "d.npy",
+                "--object-seed",
+                "ten",
+                "--target-seed",
+                "1,1",
+            ]
+        )
+
+
+def test_hand_table(capsys):
+    assert main(["hand", "--step", "45"]) == 0
+    out = capsys.readouterr().out
+    assert "135.0" in out and "25.000" in out
