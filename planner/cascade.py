@@ -603,14 +603,7 @@ def _cascade(
     details = {"prepared": prep, "regions": regions, "variant": opt.variant}
 
     def finish(reason: str | None, grasps=()) -> PlanResult:
-        return PlanResult(
-            grasps=list(grasps),
-            funnel=log.funnel,
-            timings=log.timings,
-            reason=reason,
-            method="heuristic",
-            details=details,
-        )
+        return log.result("heuristic", details, reason, grasps)
 
     if triples is None:
         return finish(reason)

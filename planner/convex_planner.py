@@ -99,14 +99,7 @@ def _stages(
     details = {"prepared": prep, "regions": regions, "variant": opt.variant}
 
     def finish(reason: str | None, grasps=()) -> PlanResult:
-        return PlanResult(
-            grasps=list(grasps),
-            funnel=log.funnel,
-            timings=log.timings,
-            reason=reason,
-            method="convex",
-            details=details,
-        )
+        return log.result("convex", details, reason, grasps)
 
     if triples is None:
         return finish(reason)

@@ -195,11 +195,4 @@ def plan_exhaustive(
         if not grasps:
             reason = "ranking: no sampled grasp survived"
     log.lap("ranking")
-    return PlanResult(
-        grasps=grasps,
-        funnel=log.funnel,
-        timings=log.timings,
-        reason=reason,
-        method="exhaustive",
-        details={"prepared": prep},
-    )
+    return log.result("exhaustive", {"prepared": prep}, reason, grasps)

@@ -777,6 +777,25 @@ def _edge_forces(points: np.ndarray, normals: np.ndarray, mu: float, b: np.ndarr
     return (bb[..., 0:1] + bb[..., 1:2]) * fr.normals + mu * (bb[..., 0:1] - bb[..., 1:2]) * tau
 
 
+def _max_last_variable(a_ub: np.ndarray, a_eq: np.ndarray, b_eq: np.ndarray):
+    """HiGHS LP: maximise the last variable s.t. ``a_ub x <= 0``, ``a_eq x = b_eq``.
+
+    Returns scipy's result and its status mapped to this module's named ones.
+    """
+    c = np.zeros(a_ub.shape[1])
+    c[-1] = -1.0
+    res = linprog(
+        c,
+        A_ub=a_ub,
+        b_ub=np.zeros(a_ub.shape[0]),
+        A_eq=a_eq,
+        b_eq=b_eq,
+        bounds=[(None, None)] * a_ub.shape[1],
+        method="highs",
+    )
+    return res, _HIGHS_STATUS.get(res.status, SOLVER_ERROR)
+
+
 def _free_lp(
     points: np.ndarray, normals: np.ndarray, mu: float
 ) -> tuple[float, np.ndarray, str, str]:
@@ -789,18 +808,7 @@ def _free_lp(
     a_eq[3, :n] = 1.0
     b_eq = np.array([0.0, 0.0, 0.0, 1.0])
     a_ub = np.hstack([-np.eye(n), np.full((n, 1), 0.5)])
-    c = np.zeros(n + 1)
-    c[-1] = -1.0
-    res = linprog(
-        c,
-        A_ub=a_ub,
-        b_ub=np.zeros(n),
-        A_eq=a_eq,
-        b_eq=b_eq,
-        bounds=[(None, None)] * (n + 1),
-        method="highs",
-    )
-    status = _HIGHS_STATUS.get(res.status, SOLVER_ERROR)
+    res, status = _max_last_variable(a_ub, a_eq, b_eq)
     if status == OPTIMAL:
         return float(res.x[-1]), _edge_forces(points, normals, mu, res.x[:n]), status, res.message
     margin = -np.inf if status == INFEASIBLE else np.nan
@@ -827,18 +835,7 @@ def _restricted_lp(
         np.hstack([eye * (-dt - mu * dn), np.full((m, 1), mu)]),  # -dt lam <= mu (dn lam - t)
     ]
     a_ub = np.vstack(rows)
-    c = np.zeros(m + 1)
-    c[-1] = -1.0
-    res = linprog(
-        c,
-        A_ub=a_ub,
-        b_ub=np.zeros(a_ub.shape[0]),
-        A_eq=a_eq,
-        b_eq=b_eq,
-        bounds=[(None, None)] * (m + 1),
-        method="highs",
-    )
-    status = _HIGHS_STATUS.get(res.status, SOLVER_ERROR)
+    res, status = _max_last_variable(a_ub, a_eq, b_eq)
     if status == OPTIMAL:
         return float(res.x[-1]), res.x[:m], status, res.message
     margin = -np.inf if status == INFEASIBLE else np.nan
@@ -857,18 +854,7 @@ def _vector_lp(points: np.ndarray, directions: np.ndarray) -> tuple[float, np.nd
     b_eq = np.zeros(bal.shape[0] + 1)
     b_eq[-1] = 1.0
     a_ub = np.hstack([-np.eye(m), np.ones((m, 1))])
-    c = np.zeros(m + 1)
-    c[-1] = -1.0
-    res = linprog(
-        c,
-        A_ub=a_ub,
-        b_ub=np.zeros(m),
-        A_eq=a_eq,
-        b_eq=b_eq,
-        bounds=[(None, None)] * (m + 1),
-        method="highs",
-    )
-    status = _HIGHS_STATUS.get(res.status, SOLVER_ERROR)
+    res, status = _max_last_variable(a_ub, a_eq, b_eq)
     if status == OPTIMAL:
         return float(res.x[-1]), res.x[:m], status
     return (-np.inf if status == INFEASIBLE else np.nan), np.full(m, np.nan), status

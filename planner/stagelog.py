@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import time
+from typing import Any
+
+from planner.task import Grasp, PlanResult
 
 
 class StageLog:
@@ -30,3 +33,20 @@ class StageLog:
     def count(self, stage: str, n: int, *, add: bool = False) -> None:
         """Record ``n`` candidates left after ``stage`` (added to the count if ``add``)."""
         self.funnel[stage] = (self.funnel.get(stage, 0) if add else 0) + int(n)
+
+    def result(
+        self,
+        method: str,
+        details: dict[str, Any],
+        reason: str | None = None,
+        grasps: list[Grasp] | tuple = (),
+    ) -> PlanResult:
+        """The :class:`PlanResult` of this run: grasps (best first), or the reason for none."""
+        return PlanResult(
+            grasps=list(grasps),
+            funnel=self.funnel,
+            timings=self.timings,
+            reason=reason,
+            method=method,
+            details=details,
+        )
