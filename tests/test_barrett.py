@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hand import BarrettHand, HandDriver
 
@@ -163,3 +165,26 @@ def test_hand_driver_protocol_is_structural():
 
     assert isinstance(Dummy(), HandDriver)
     assert not isinstance(object(), HandDriver)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    theta_c=st.floats(-np.pi, np.pi),
+    offset=st.floats(0.05, np.pi - 0.05),
+    radius=st.floats(30.0, 200.0),
+    side=st.sampled_from([-1.0, 1.0]),
+)
+def test_solve_spread_property_point_on_the_finger_path(theta_c, offset, radius, side):
+    ang = theta_c + side * offset
+    point = radius * np.array([np.cos(ang), np.sin(ang)])
+    phi, y = HAND.solve_spread(theta_c, point)
+    lateral = radius * np.sin(offset)
+    if lateral <= HAND.pivot_offset + 1e-9:
+        assert np.isnan(phi)
+        return
+    paths = HAND.finger_paths(theta_c, phi)
+    u = paths.directions[0 if side < 0 else 1]
+    w = point - paths.convergence
+    assert abs(u[0] * w[1] - u[1] * w[0]) < 1e-7 * max(1.0, np.linalg.norm(w))
+    assert u @ w > 0
+    assert y == pytest.approx(HAND.convergence_offset(phi), abs=1e-9)

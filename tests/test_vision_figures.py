@@ -49,7 +49,7 @@ def test_bench_reports_the_figures_of_the_issue():
 
 
 def test_bench_comparison_runs():
-    pytest.importorskip("skimage")
+    # scikit-image is a test and benchmark dependency (extras "test" and "bench").
     lines = []
     out = bench_vision.run(report=lines.append, repeats=1, skimage_iter=2, track_steps=2)
     assert len(out["per_frame"]) == 4 and out["speedup"] > 0
