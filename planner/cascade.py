@@ -505,6 +505,7 @@ def front_stages(
         subdivision="overlapping" if robust else "disjoint",
         threshold=threshold,
         support=robust,
+        region_lines=not robust,
     )
     log.count("regions", regions.n_primary)
     if robust:

@@ -139,7 +139,7 @@ def sample_grasps(
         centre_offset=np.zeros(th.size),
         regions=np.full((th.size, 3), -1, dtype=np.int64),
     )
-    push = np.all(~prep.pull_initial[vertex], axis=1)
+    push = np.all(~prep.pull_initial()[vertex], axis=1)
     return arrays, np.all(curvature <= limit, axis=1), push
 
 

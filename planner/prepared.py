@@ -70,14 +70,15 @@ class PreparedTask:
     pull_target : ndarray of bool, shape (M,)
         Target points farther from the palm centre than the initial contour at the same
         polar angle (pulling would be needed there).
-    pull_initial : ndarray of bool, shape (N,)
-        Initial points nearer to the palm centre than the target contour at their angle.
     theta_initial, theta_target : ndarray
         Polar angles about the palm centre, rad in [0, 2 pi).
     rays_initial : ndarray, shape (N, 2)
         Unit vectors ``(cos, sin)(theta_initial)``.
-    lines_initial, lines_target : LineFits
-        Finger-width best-fit lines around every point.
+    lines_initial : LineFits
+        Finger-width best-fit lines around every initial point (those of the target are
+        computed where needed by :meth:`target_lines`).
+    finger_width : float
+        Window arc length of the line fits, mm.
     """
 
     task: Task
@@ -90,21 +91,36 @@ class PreparedTask:
     distance_target: np.ndarray
     distance_initial: np.ndarray
     pull_target: np.ndarray
-    pull_initial: np.ndarray
     theta_initial: np.ndarray
     theta_target: np.ndarray
     rays_initial: np.ndarray
     lines_initial: LineFits
-    lines_target: LineFits
+    finger_width: float
 
     @property
     def centre(self) -> np.ndarray:
         """Palm centre, mm."""
         return self.task.centre
 
+    def target_lines(self, at: np.ndarray) -> LineFits:
+        """Finger-width best-fit lines of the target contour centred on points ``at``."""
+        return window_line_fits(self.target, self.spacing_target, self.finger_width, at)
 
-def window_line_fits(contour: np.ndarray, spacing: float, width: float) -> LineFits:
-    """Best-fit lines of windows of arc length ``width`` centred on every point.
+    def pull_initial(self) -> np.ndarray:
+        """Initial points nearer to the palm centre than the target at their polar angle.
+
+        Returns
+        -------
+        ndarray of bool, shape (N,)
+            True where pushing cannot reach the target (pulling would be needed).
+        """
+        return _pull_flags(self.initial, self.target, self.centre, points_outside=False)
+
+
+def window_line_fits(
+    contour: np.ndarray, spacing: float, width: float, at: np.ndarray | None = None
+) -> LineFits:
+    """Best-fit lines of windows of arc length ``width`` centred on contour points.
 
     Parameters
     ----------
@@ -114,15 +130,19 @@ def window_line_fits(contour: np.ndarray, spacing: float, width: float) -> LineF
         Arc length between points, mm.
     width : float
         Window arc length (the finger width), mm.
+    at : ndarray of int, optional
+        Centre points of the windows (every point if None).
 
     Returns
     -------
     LineFits
-        Inward normals, curvature (mean distance to the line) and the half window.
+        Inward normals, curvature (mean distance to the line) and the half window, one
+        row per centre point.
     """
     n = contour.shape[0]
     k = int(np.clip(round(0.5 * width / spacing), 1, (n - 1) // 2))
-    idx = (np.arange(n)[:, None] + np.arange(-k, k + 1)[None, :]) % n
+    centres = np.arange(n) if at is None else np.asarray(at, dtype=np.int64).reshape(-1)
+    idx = (centres[:, None] + np.arange(-k, k + 1)[None, :]) % n
     _, direction, curvature = fit_line(contour[idx])
     normals = np.column_stack([-direction[:, 1], direction[:, 0]])
     chord = contour[idx[:, -1]] - contour[idx[:, 0]]
@@ -181,10 +201,9 @@ def prepare_task(task: Task, hand: BarrettHand | None = None, *, points: int = 3
         distance_target=dist_t,
         distance_initial=dist_i,
         pull_target=_pull_flags(target, initial, centre, points_outside=True),
-        pull_initial=_pull_flags(initial, target, centre, points_outside=False),
         theta_initial=theta_i,
         theta_target=polar_from_cartesian(target, centre)[1],
         rays_initial=np.column_stack([np.cos(theta_i), np.sin(theta_i)]),
         lines_initial=window_line_fits(initial, sp_i, hand.finger_width),
-        lines_target=window_line_fits(target, sp_t, hand.finger_width),
+        finger_width=hand.finger_width,
     )

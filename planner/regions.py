@@ -179,6 +179,7 @@ def find_regions(
     subdivision: str = "overlapping",
     threshold: float | None = None,
     support: bool = False,
+    region_lines: bool = True,
 ) -> Regions:
     """Grasp regions on the target contour and their initial counterparts (III-D).
 
@@ -236,14 +237,14 @@ def find_regions(
         ini = _associate(prep, inside[i], mid)
         initial_idx.append(ini)
         pts = prep.initial[ini]
-        if ini.size >= 2:
+        if region_lines and ini.size >= 2:
             _, direction, curvature[i] = fit_line(pts)
             normal = np.array([-direction[1], direction[0]])
             if normal @ prep.lines_initial.normals[ini[ini.size // 2]] < 0.0:
                 normal = -normal
         else:
-            normal = prep.lines_initial.normals[ini[0]]
-            curvature[i] = prep.lines_initial.curvature[ini[0]]
+            normal = prep.lines_initial.normals[ini[ini.size // 2]]
+            curvature[i] = prep.lines_initial.curvature[ini[ini.size // 2]]
         normals[i] = normal
         centre_points[i] = pts[pts.shape[0] // 2]
         distance[i] = float(dist[idx].mean())

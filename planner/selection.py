@@ -136,7 +136,7 @@ def target_contacts(
     pts = pts.reshape(k, 3, 2)
     edge = edge.reshape(k, 3)
     hit = edge >= 0
-    normals = prep.lines_target.normals[np.where(hit, edge, 0)]
+    normals = prep.target_lines(np.where(hit, edge, 0)).normals.reshape(k, 3, 2)
     beta = friction_angles(np.where(hit[..., None], pts, 0.0), normals, arrays.convergence)
     return pts, np.where(hit, beta, np.nan)
 
