@@ -152,27 +152,29 @@ def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
     return np.array([max(1, idx.size - 1) * prep.spacing_initial for idx in regions.initial_idx])
 
 
-def _padded(
-    index_lists: list[np.ndarray], width: int | None = None, peak: np.ndarray | None = None
-) -> np.ndarray:
-    """Index lists as one (R, L) array padded with -1.
-
-    With ``width``, each list is sampled to ``width`` evenly spaced entries plus the
-    entry where ``peak`` (a per-point score) is largest.
-    """
-    rows = []
-    for idx in index_lists:
-        if width is not None and idx.size > width:
-            keep = np.linspace(0, idx.size - 1, width).round().astype(int)
-            if peak is not None:
-                keep = np.append(keep, int(np.argmax(peak[idx])))
-            idx = idx[np.unique(keep)]
-        rows.append(idx)
-    size = max((r.size for r in rows), default=0)
-    out = np.full((len(rows), size), -1, dtype=np.int64)
-    for i, r in enumerate(rows):
+def _padded(index_lists: list[np.ndarray]) -> np.ndarray:
+    """Index lists as one (R, L) array padded with -1."""
+    size = max((r.size for r in index_lists), default=0)
+    out = np.full((len(index_lists), size), -1, dtype=np.int64)
+    for i, r in enumerate(index_lists):
         out[i, : r.size] = r
     return out
+
+
+def _sampled(full: np.ndarray, width: int, peak: np.ndarray) -> np.ndarray:
+    """Each row of a padded index array sampled to ``width`` evenly spaced entries plus
+    the entry where ``peak`` (a per-point score) is largest; shorter rows kept whole."""
+    count = (full >= 0).sum(axis=1)
+    if full.shape[1] <= width:
+        return full
+    even = np.rint(np.linspace(0.0, 1.0, width)[None, :] * (count[:, None] - 1)).astype(int)
+    score = np.where(full >= 0, peak[np.maximum(full, 0)], -np.inf)
+    cols = np.column_stack([even, np.argmax(score, axis=1)])
+    rows = np.take_along_axis(full, cols, axis=1)
+    short = count <= width
+    rows[short] = -1
+    rows[short, :width] = full[short, :width]
+    return rows
 
 
 @dataclass(frozen=True)
@@ -202,8 +204,8 @@ class RegionSamples:
         if samples is None:
             return cls(f3=full, f1=full, full=full)
         return cls(
-            f3=_padded(regions.initial_idx, samples, peak),
-            f1=_padded(regions.initial_idx, F1_SAMPLES_PER_F3 * samples, peak),
+            f3=_sampled(full, samples, peak),
+            f1=_sampled(full, F1_SAMPLES_PER_F3 * samples, peak),
             full=full,
         )
 

@@ -217,7 +217,7 @@ def build_in_order(
     grasps: list[Grasp] = []
     rejected = 0
     order = np.asarray(order, dtype=np.int64)
-    step = max(4, 2 * max_grasps)
+    step = max_grasps + 2
     for lo in range(0, order.size, step):
         if len(grasps) >= max_grasps:
             break
@@ -251,7 +251,7 @@ def rank_and_build(
     *,
     max_grasps: int = 10,
     resolution: float | None = None,
-    tier: int = 16,
+    tier: int | None = None,
     contact_tolerance: float = 0.25,
 ) -> tuple[list[Grasp], int]:
     """Rank candidates by the rule of the module docstring and build the best grasps.
@@ -270,8 +270,8 @@ def rank_and_build(
         Number of grasps to return at most.
     resolution : float, optional
         Step in mm in which total distances are compared (contour spacing if None).
-    tier : int
-        Candidates ranked in full at a time.
+    tier : int, optional
+        Candidates ranked in full at a time (``max_grasps`` if None).
     contact_tolerance : float
         Largest gap, mm, between a contact and the first hit of its finger path.
 
@@ -285,6 +285,7 @@ def rank_and_build(
     if len(arrays) == 0 or max_grasps < 1:
         return [], 0
     res = prep.spacing_initial if resolution is None else float(resolution)
+    tier = max_grasps if tier is None else int(tier)
     level = np.floor(arrays.distance / res)
     by_distance = np.argsort(-level, kind="stable")
     grasps: list[Grasp] = []
