@@ -169,10 +169,10 @@ class BarrettHand:
         p = np.asarray(point, dtype=np.float64) - np.asarray(centre, dtype=np.float64)
         if p.shape[-1:] != (2,):
             raise ValueError(f"point must have shape (..., 2), received {p.shape}")
-        ec = np.stack([np.cos(th), np.sin(th)], axis=-1)
-        axial = np.sum(p * ec, axis=-1)
-        d = np.abs(ec[..., 0] * p[..., 1] - ec[..., 1] * p[..., 0])
-        v1 = -axial
+        c, s = np.cos(th), np.sin(th)
+        px, py = p[..., 0], p[..., 1]
+        v1 = -(px * c + py * s)  # behind the pivot line, eq. (8)
+        d = np.abs(c * py - s * px)  # distance from F3's path, eq. (7)
         lever = d - self.pivot_offset
         with np.errstate(divide="ignore", invalid="ignore"):
             phi = HALF_PI + np.arctan2(v1, lever)

@@ -63,7 +63,7 @@ from planner.stagelog import StageLog
 from planner.task import PlanResult, Task
 
 VARIANTS = ("robust", "literal")
-F1_SAMPLES_PER_F3 = 4
+F1_SAMPLES_PER_F3 = 3
 BATCH_TRIPLES = 32
 HALF_PI = 0.5 * np.pi
 
@@ -125,7 +125,7 @@ class HeuristicOptions:
         Grasps returned at most.
     refine : int
         After the sampled search, the triples of this many best grasps are searched
-        again with every point of F3's and F1's regions (0 disables the refinement).
+        again with every point of F3's region (0 disables the refinement).
     """
 
     variant: str = "robust"
@@ -643,7 +643,8 @@ def _cascade(
         if stable:
             best_level = max(best_level, float(np.floor(stable[-1].distance / resolution).max()))
     if stable and opt.refine:
-        # Coarse to fine: every point of F3's and F1's regions for the best triples.
+        # Coarse to fine: every point of F3's region for the best triples (F1's region
+        # is already sampled finely).
         pool = GraspArrays.concatenate(stable)
         best: list[tuple[int, ...]] = []
         for i in np.argsort(-pool.distance, kind="stable"):
@@ -655,7 +656,7 @@ def _cascade(
         keys = [tuple(k) for k in np.column_stack([triples.f1, triples.f2, triples.f3]).tolist()]
         pick = np.flatnonzero([k in best for k in keys])
         log.count("refinement", 0)
-        dense = RegionSamples(f3=samples.full, f1=samples.full, full=samples.full)
+        dense = RegionSamples(f3=samples.full, f1=samples.f1, full=samples.full)
         evaluate(triples.subset(pick), dense, refine=True)
     grasps: list = []
     if stable:
