@@ -11,6 +11,7 @@ intervals satisfies the constraint.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from itertools import combinations
 
 import numpy as np
@@ -109,11 +110,12 @@ def algorithm1(
     return valid, central, theta_c, phi
 
 
+@cache
 def all_triples(n: int) -> np.ndarray:
-    """Every combination of three distinct region indices, shape (C(n, 3), 3)."""
-    if n < 3:
-        return np.empty((0, 3), dtype=np.int64)
-    return np.array(list(combinations(range(n), 3)), dtype=np.int64)
+    """Every combination of three distinct region indices, shape (C(n, 3), 3), read-only."""
+    out = np.array(list(combinations(range(n), 3)), dtype=np.int64).reshape(-1, 3)
+    out.flags.writeable = False
+    return out
 
 
 def literal_triples(mid: np.ndarray, width: np.ndarray) -> Triples:
