@@ -430,16 +430,16 @@ def fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         Mean distance of the points to the line (the curvature of Fig. 9).
     """
     pts = np.asarray(points, dtype=np.float64)
-    centroid = pts.mean(axis=-2)
-    d = pts - centroid[..., None, :]
-    sxx = (d[..., 0] ** 2).mean(axis=-1)
-    syy = (d[..., 1] ** 2).mean(axis=-1)
-    sxy = (d[..., 0] * d[..., 1]).mean(axis=-1)
+    x, y = pts[..., 0], pts[..., 1]
+    cx, cy = x.mean(axis=-1), y.mean(axis=-1)
+    dx, dy = x - cx[..., None], y - cy[..., None]
+    sxx = (dx * dx).mean(axis=-1)
+    syy = (dy * dy).mean(axis=-1)
+    sxy = (dx * dy).mean(axis=-1)
     angle = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)
-    direction = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
-    normal = np.stack([-direction[..., 1], direction[..., 0]], axis=-1)
-    dist = np.abs(np.einsum("...kd,...d->...k", d, normal))
-    return centroid, direction, dist.mean(axis=-1)
+    ux, uy = np.cos(angle), np.sin(angle)
+    dist = np.abs(dy * ux[..., None] - dx * uy[..., None]).mean(axis=-1)
+    return np.stack([cx, cy], axis=-1), np.stack([ux, uy], axis=-1), dist
 
 
 def best_fit_curvature(contour: np.ndarray, half_window: int) -> np.ndarray:
@@ -552,7 +552,7 @@ def nearest_on_contour(points: np.ndarray, contour: np.ndarray):
     """
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     n = contour.shape[0]
-    k = min(16, n)
+    k = min(12, n)
     if pts.shape[0] * n <= 4096 or k == n:
         dist2, edge, tpar = _nearest_brute(pts, contour)
     else:
