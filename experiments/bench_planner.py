@@ -37,7 +37,7 @@ def kimia_suite(step: int = 4) -> dict[str, Task]:
 def run(
     report: Callable[[str], None] = print,
     *,
-    repeats: int = 15,
+    repeats: int = 31,
     exhaustive_repeats: int = 2,
     suite_step: int = 4,
     progress: bool = True,

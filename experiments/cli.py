@@ -160,7 +160,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             from experiments import bench_planner
 
             if args.quick:
-                bench_planner.run(repeats=5, exhaustive_repeats=1, suite_step=12)
+                bench_planner.run(repeats=11, exhaustive_repeats=1, suite_step=12)
             else:
                 bench_planner.run()
         elif name == "convex":
