@@ -514,12 +514,16 @@ def front_stages(
         log.count("support regions", len(regions) - regions.n_primary)
     log.lap("regions")
     if regions.n_primary < (2 if robust else 3) or len(regions) < 3:
-        why = (
-            "the target lies outside the object (pulling needed) wherever the contours are "
-            "far apart"
-            if regions.pull_runs
-            else "too few points of the target are far from the object"
-        )
+        far = float(prep.distance_target.max())
+        if far <= prep.spacing_target:
+            why = f"the target already matches the object (largest gap {far:.2f} mm)"
+        elif regions.pull_runs:
+            why = (
+                "the target lies outside the object (pulling needed) wherever the contours "
+                "are far apart"
+            )
+        else:
+            why = "too few points of the target are far from the object"
         return (
             regions,
             None,

@@ -223,3 +223,13 @@ def test_bad_arguments_raise():
         plan(np.zeros((5, 2)))
     with pytest.raises(ValueError, match="centre"):
         Task(ellipse(40, 30), heart(80.0), centre=(np.nan, 0.0))
+
+
+def test_target_equal_to_object_needs_no_grasp():
+    result = plan(Task(ellipse(40.0, 30.0), ellipse(40.0, 30.0)))
+    assert result.best is None and "already matches" in result.reason
+
+
+def test_object_narrower_than_a_finger_has_no_flat_contact():
+    result = plan(Task(ellipse(4.0, 3.0), ellipse(2.0, 3.5)))
+    assert result.best is None and "curv" in result.reason
