@@ -472,8 +472,10 @@ def run_thresholds(
         if result.best is not None:
             return result
         first_reason = first_reason or result.reason
-    if len(thresholds) > 1:
+    if len(thresholds) > 1 and result.reason != first_reason:
         result.reason = f"{first_reason} (also with lowered thresholds: {result.reason})"
+    elif len(thresholds) > 1:
+        result.reason = f"{first_reason} (also with lowered thresholds)"
     return result
 
 
