@@ -502,9 +502,10 @@ def _nearest_brute(pts: np.ndarray, contour: np.ndarray):
 def _nearest_candidates(pts: np.ndarray, contour: np.ndarray, k: int):
     """Nearest edge among the edges next to the k nearest vertices, and an exactness flag.
 
-    The result is exact for a point when its k-th nearest vertex is farther than the
-    found distance plus half the longest edge: any closer edge would then have an
-    endpoint among the k nearest vertices.
+    The result is exact for a point when its k-th nearest vertex is farther than
+    ``sqrt(d**2 + (L/2)**2)``, with ``d`` the found distance and ``L`` the longest edge:
+    the point of a closer edge nearest to the query lies within ``L/2`` of one of that
+    edge's endpoints, which would then be among the k nearest vertices.
     """
     n = contour.shape[0]
     vd, vi = cKDTree(contour).query(pts, k=k)
@@ -521,7 +522,7 @@ def _nearest_candidates(pts: np.ndarray, contour: np.ndarray, k: int):
     r = np.arange(pts.shape[0])
     edges = np.roll(contour, -1, axis=0) - contour
     half_edge = 0.5 * float(np.sqrt(np.max(np.einsum("nd,nd->n", edges, edges))))
-    exact = vd[:, -1] > np.sqrt(d2[r, j]) + half_edge
+    exact = vd[:, -1] ** 2 > d2[r, j] + half_edge**2
     return d2[r, j], cand[r, j], t[r, j], exact
 
 
@@ -552,7 +553,7 @@ def nearest_on_contour(points: np.ndarray, contour: np.ndarray):
     """
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     n = contour.shape[0]
-    k = min(12, n)
+    k = min(4, n)
     if pts.shape[0] * n <= 4096 or k == n:
         dist2, edge, tpar = _nearest_brute(pts, contour)
     else:

@@ -128,3 +128,18 @@ def test_cast_rays_outermost_hit():
     assert np.allclose(hit, [[3.0, 1.0]])
     hit = C.cast_rays(np.array([[1.0, 0.5]]), np.array([[1.0, 0.0]]), u)[0]
     assert np.allclose(hit, [[6.0, 0.5]])
+
+
+def test_nearest_on_contour_matches_brute_force():
+    from planner.contour import _nearest_brute
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        t = np.sort(rng.uniform(0, 2 * np.pi, 300))
+        r = 30 + 10 * np.sin(3 * t + rng.uniform(0, 6)) + rng.uniform(0, 2, t.size)
+        contour = C.check_contour(np.column_stack([r * np.cos(t), r * np.sin(t)]))
+        points = rng.uniform(-60, 60, (500, 2))
+        dist, closest, edge, tpar = C.nearest_on_contour(points, contour)
+        d2, edge_b, _ = _nearest_brute(points, contour)
+        assert np.allclose(dist, np.sqrt(d2), atol=1e-12)
+        assert np.allclose(np.linalg.norm(points - closest, axis=1), dist, atol=1e-9)
