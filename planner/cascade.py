@@ -58,11 +58,18 @@ from planner.candidates import Triples, interval_triples, literal_triples
 from planner.contour import fit_line
 from planner.prepared import PreparedTask, prepare_task
 from planner.regions import Regions, find_regions
-from planner.selection import GraspArrays, friction_angles, interpolate_on_contour, rank_and_build
+from planner.selection import (
+    GraspArrays,
+    friction_angles,
+    interpolate_on_contour,
+    rank_and_build,
+    separated,
+)
 from planner.stagelog import StageLog
 from planner.task import PlanResult, Task
 
 VARIANTS = ("robust", "literal")
+MAX_TURN_DEG = 120.0
 F1_SAMPLES_PER_F3 = 3
 BATCH_TRIPLES = 32
 HALF_PI = 0.5 * np.pi
@@ -139,12 +146,37 @@ class HeuristicOptions:
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}, received {self.variant!r}")
-        if int(self.samples_per_region) < 1:
-            raise ValueError(f"samples_per_region must be >= 1, received {self.samples_per_region}")
-        if not (0.0 < self.curvature_turn_deg < 180.0):
-            raise ValueError(
-                f"curvature_turn_deg must be in (0, 180), received {self.curvature_turn_deg}"
-            )
+        check_count("samples_per_region", self.samples_per_region, 1)
+        check_count("points", self.points, 24)
+        check_count("max_grasps", self.max_grasps, 1)
+        check_count("refine", self.refine, 0)
+        check_turn(self.curvature_turn_deg)
+        if self.threshold is not None and not np.isfinite(self.threshold):
+            raise ValueError(f"threshold must be finite mm or None, received {self.threshold!r}")
+
+
+def check_count(name: str, value: object, least: int) -> int:
+    """Validate an integer option; raise ValueError saying expected vs received."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+        raise ValueError(f"{name} must be an integer >= {least}, received {value!r}")
+    return int(value)
+
+
+def check_turn(turn_deg: object) -> float:
+    """Validate the curvature threshold's corner angle, degrees in (0, MAX_TURN_DEG].
+
+    Above ``MAX_TURN_DEG`` the curvature of a corner decreases again (a hairpin fits a
+    line well), so a larger angle would not mean a looser threshold.
+    """
+    try:
+        value = float(turn_deg)
+    except (TypeError, ValueError):
+        raise ValueError(f"curvature_turn_deg must be a number, received {turn_deg!r}") from None
+    if not (0.0 < value <= MAX_TURN_DEG):
+        raise ValueError(
+            f"curvature_turn_deg must be in (0, {MAX_TURN_DEG:g}] degrees, received {turn_deg!r}"
+        )
+    return value
 
 
 def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
@@ -271,7 +303,7 @@ def accurate_grasps(
     theta_c = prep.theta_initial[i3]
     p1 = pts[i1]
     phi, y = hand.solve_spread(theta_c, p1, centre)
-    ok = np.isfinite(phi) & (phi >= HALF_PI)
+    ok = np.isfinite(phi) & (phi >= HALF_PI) & (phi < np.pi - 1e-9)
     tri, i3, i1, theta_c, phi, y, p1 = (a[ok] for a in (tri, i3, i1, theta_c, phi, y, p1))
     p3 = pts[i3]
     conv = centre + y[:, None] * ray[i3]
@@ -282,6 +314,10 @@ def accurate_grasps(
     p2, edge2, t2 = _ray_polyline(conv, u2, pts, full, reg2)
     sel = np.arange(p2.shape[0])
     hit = np.isfinite(p2[:, 0])
+    if hit.any():
+        # Two fingertips cannot touch the contour closer than a finger width apart.
+        trio = np.stack([p1[hit], p2[hit], pts[i3[hit]]], axis=1)
+        hit[np.flatnonzero(hit)[~separated(trio, hand.finger_width)]] = False
     sel, p2, edge2, t2 = sel[hit], p2[hit], edge2[hit], t2[hit]
     tri, i3, i1, theta_c, phi, conv, p3, p1 = (
         a[sel] for a in (tri, i3, i1, theta_c, phi, conv, p3, p1)

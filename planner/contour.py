@@ -76,13 +76,16 @@ def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
     if arr.shape[0] > 1:
         step = np.diff(np.vstack([arr, arr[:1]]), axis=0)
         keep = np.any(np.abs(step) > 1e-12 * max(1.0, float(np.abs(arr).max())), axis=1)
-        arr = arr[keep]
+        arr = arr[keep] if keep.any() else arr[:1]
     if arr.shape[0] < 3:
         raise ValueError(f"{name} needs at least 3 distinct points, received {arr.shape[0]}")
     area = signed_area(arr)
     extent = float(np.ptp(arr, axis=0).max())
     if abs(area) <= 1e-9 * extent * extent:
-        raise ValueError(f"{name} has zero area (its points are collinear)")
+        raise ValueError(
+            f"{name} has zero area (collinear points, or a self-intersecting figure whose "
+            "lobes cancel)"
+        )
     if area < 0.0:
         arr = arr[::-1].copy()
     pair = first_self_intersection(arr)

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from hand import BarrettHand
 from planner.cascade import (
     NO_ACCURATE,
@@ -30,7 +32,7 @@ from planner.cascade import (
     front_stages,
     run_thresholds,
 )
-from planner.convex import DEFAULT_MARGIN_WEIGHT, evaluate_candidates
+from planner.convex import DEFAULT_MARGIN_WEIGHT, EVALUATION_METHODS, evaluate_candidates
 from planner.prepared import PreparedTask
 from planner.selection import build_in_order
 from planner.stagelog import StageLog
@@ -60,6 +62,15 @@ class ConvexOptions(HeuristicOptions):
     samples_per_region: int = 3
     margin_weight: float = DEFAULT_MARGIN_WEIGHT
     evaluation: str = "fast"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.evaluation not in EVALUATION_METHODS:
+            raise ValueError(
+                f"evaluation must be one of {EVALUATION_METHODS}, received {self.evaluation!r}"
+            )
+        if not (np.isfinite(self.margin_weight) and self.margin_weight >= 0):
+            raise ValueError(f"margin_weight must be >= 0, received {self.margin_weight!r}")
 
 
 def plan_convex(

@@ -18,10 +18,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from hand import BarrettHand
-from planner.cascade import corner_curvature_ratio
+from planner.cascade import check_count, check_turn, corner_curvature_ratio
 from planner.contour import cast_rays
 from planner.prepared import PreparedTask, prepare_task
-from planner.selection import GraspArrays, friction_angles, interpolate_on_contour, rank_and_build
+from planner.selection import (
+    GraspArrays,
+    friction_angles,
+    interpolate_on_contour,
+    rank_and_build,
+    separated,
+)
 from planner.stagelog import StageLog
 from planner.task import PlanResult, Task
 
@@ -62,6 +68,9 @@ class ExhaustiveOptions:
     max_grasps: int = 10
 
     def __post_init__(self) -> None:
+        check_count("points", self.points, 24)
+        check_count("max_grasps", self.max_grasps, 1)
+        check_turn(self.curvature_turn_deg)
         if not (self.theta_step_deg > 0 and self.phi_step_deg > 0):
             raise ValueError(
                 f"sampling steps must be positive, received {self.theta_step_deg}, "
@@ -78,6 +87,9 @@ def sample_grasps(
     prep: PreparedTask, hand: BarrettHand, options: ExhaustiveOptions
 ) -> tuple[GraspArrays, np.ndarray]:
     """Cast the finger paths of every sampled (theta_c, phi) onto the initial contour.
+
+    Spreads outside the hand's range are not sampled; grasps whose paths miss the
+    contour, or whose fingertips would be closer than a finger width, are dropped.
 
     Parameters
     ----------
@@ -100,9 +112,8 @@ def sample_grasps(
         np.arange(options.phi_min_deg, options.phi_max_deg + 1e-9, options.phi_step_deg)
     )
     th, ph = (a.ravel() for a in np.meshgrid(theta, phis, indexing="ij"))
-    ph = np.clip(ph, hand.spread_min, hand.spread_max)
     y = np.asarray(hand.convergence_offset(ph))
-    finite = np.isfinite(y) & (np.abs(y) < 1e6)
+    finite = np.isfinite(y) & (np.abs(y) < 1e6) & (ph >= hand.spread_min) & (ph <= hand.spread_max)
     th, ph = th[finite], ph[finite]
     paths = hand.finger_paths(th, ph, prep.centre)
     k = th.size
@@ -111,6 +122,7 @@ def sample_grasps(
     pts = pts.reshape(k, 3, 2)
     edge = edge.reshape(k, 3)
     hit = np.all(edge >= 0, axis=1)
+    hit[hit] = separated(pts[hit], hand.finger_width)
     th, ph, pts, edge = th[hit], ph[hit], pts[hit], edge[hit]
     conv = paths.convergence[hit]
     n = prep.initial.shape[0]
@@ -170,6 +182,10 @@ def plan_exhaustive(
     log = StageLog()
     prep = prepared if prepared is not None else prepare_task(task, hand, points=opt.points)
     log.lap("prepare")
+    far = float(prep.distance_target.max())
+    if far <= prep.spacing_target:
+        reason = f"the target already matches the object (largest gap {far:.2f} mm)"
+        return log.result("exhaustive", {"prepared": prep}, reason)
     arrays, flat, push = sample_grasps(prep, hand, opt)
     log.count("sampled grasps", len(arrays))
     log.lap("sampling")

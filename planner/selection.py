@@ -26,6 +26,26 @@ from planner.contour import cast_rays
 from planner.prepared import PreparedTask
 from planner.task import Grasp
 
+DUPLICATE_MM = 0.01  # contacts closer than this make the same grasp
+
+
+def separated(contacts: np.ndarray, gap: float) -> np.ndarray:
+    """Whether the three contacts of each grasp are pairwise at least ``gap`` apart.
+
+    Parameters
+    ----------
+    contacts : ndarray, shape (K, 3, 2)
+        Contacts, mm.
+    gap : float
+        Smallest distance between two fingertips, mm (the finger width).
+
+    Returns
+    -------
+    ndarray of bool, shape (K,)
+    """
+    d = contacts[:, [0, 0, 1], :] - contacts[:, [1, 2, 2], :]
+    return np.all(np.einsum("kpd,kpd->kp", d, d) >= gap * gap, axis=1)
+
 
 @dataclass(frozen=True)
 class GraspArrays:
@@ -188,7 +208,8 @@ def build_in_order(
     """Grasps from candidates taken in a given order, dropping blocked finger paths.
 
     A finger closing along its path must meet the initial contour first at its contact
-    (within ``contact_tolerance`` mm); candidates whose paths are blocked are dropped.
+    (within ``contact_tolerance`` mm); candidates whose paths are blocked are dropped,
+    and so are repeats of a grasp already taken (contacts equal to ``DUPLICATE_MM``).
 
     Parameters
     ----------
@@ -215,6 +236,7 @@ def build_in_order(
         Candidates examined and dropped because a path is blocked.
     """
     grasps: list[Grasp] = []
+    seen: set[tuple[int, ...]] = set()
     rejected = 0
     order = np.asarray(order, dtype=np.int64)
     step = max_grasps + 2
@@ -228,7 +250,13 @@ def build_in_order(
         else:
             tpts, tbeta = target[0][idx], target[1][idx]
         ok = _paths_meet_contacts(prep, sub, hand, contact_tolerance)
-        for j in np.flatnonzero(ok)[: max_grasps - len(grasps)]:
+        for j in np.flatnonzero(ok):
+            if len(grasps) >= max_grasps:
+                break
+            key = tuple(np.round(sub.contacts[j].ravel() / DUPLICATE_MM).astype(int))
+            if key in seen:
+                continue  # the same contacts reached through overlapping regions
+            seen.add(key)
             i = int(idx[j])
             grasps.append(
                 _grasp(

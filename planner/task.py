@@ -22,7 +22,7 @@ def _check_centre(centre: Any) -> np.ndarray:
     return arr
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Task:
     """A 2D reshaping task (paper III-C).
 
@@ -36,7 +36,7 @@ class Task:
         Centre of the palm in mm (the origin of the polar coordinates of III-D).
 
     Both contours are validated by :func:`planner.contour.check_contour` and stored as
-    clean counter-clockwise float64 copies.
+    clean counter-clockwise float64 copies. Tasks compare by identity (they hold arrays).
     """
 
     initial: np.ndarray
@@ -73,7 +73,7 @@ class Task:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Grasp:
     """A Barrett grasp: three contacts, the finger paths and their quality measures.
 
@@ -88,8 +88,9 @@ class Grasp:
     target_contacts : ndarray, shape (3, 2)
         Where the finger paths meet the target contour, mm (NaN where a path misses it).
     normals : ndarray, shape (3, 2)
-        Inward unit normals at the initial contacts (perpendicular to the best-fit line
-        of each region, paper III-E).
+        Inward unit normals at the initial contacts: perpendicular to the best-fit line
+        of each region (paper III-E, the literal cascade) or of the finger-width stretch
+        centred on each contact (the robust cascade and the exhaustive baseline).
     theta_c : float
         Direction of F3, rad, polar angle about the palm centre.
     phi : float
@@ -99,9 +100,11 @@ class Grasp:
     beta : ndarray, shape (3,)
         Angle between the applied force and the inward normal at each contact, rad.
     distance : float
-        Total initial-to-target distance over the three contacts' regions, mm (ranking key).
+        Sum over the three contacts of the distance from the contact to the target
+        contour, mm (the ranking's primary key).
     curvature : float
-        Sum of the three regions' best-fit-line curvatures, mm.
+        Sum of the three best-fit-line curvatures (Fig. 9) of the lines that give the
+        normals, mm.
     beta_target : ndarray, shape (3,)
         The same angles as ``beta`` on the target contour (NaN where undefined).
     centre_offset : float

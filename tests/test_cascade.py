@@ -233,3 +233,66 @@ def test_target_equal_to_object_needs_no_grasp():
 def test_object_narrower_than_a_finger_has_no_flat_contact():
     result = plan(Task(ellipse(4.0, 3.0), ellipse(2.0, 3.5)))
     assert result.best is None and "curv" in result.reason
+
+
+def test_returned_grasps_are_distinct():
+    for method in ("heuristic", "convex", "exhaustive"):
+        grasps = plan(TASKS["sponge-heart"], method=method).grasps
+        keys = {tuple(np.round(g.contacts.ravel(), 3)) for g in grasps}
+        assert len(keys) == len(grasps)
+
+
+def test_fingertips_at_least_a_finger_width_apart():
+    for hand in (BarrettHand(pivot_offset=0.0), BarrettHand(finger_width=15.0)):
+        for method in ("heuristic", "exhaustive"):
+            result = plan(TASKS["cross-ellipse"], hand=hand, method=method)
+            for g in result.grasps:
+                gaps = [
+                    np.linalg.norm(g.contacts[i] - g.contacts[j])
+                    for i, j in ((0, 1), (0, 2), (1, 2))
+                ]
+                assert min(gaps) >= hand.finger_width - 1e-9
+                assert g.phi < np.pi
+
+
+def test_exhaustive_respects_a_narrow_spread_range():
+    hand = BarrettHand(spread_max=np.radians(120.0))
+    grasps = plan(TASKS["sponge-heart"], hand=hand, method="exhaustive").grasps
+    assert grasps and all(g.phi <= np.radians(120.0) + 1e-12 for g in grasps)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"samples_per_region": 2.5},
+        {"max_grasps": 0},
+        {"refine": -1},
+        {"points": np.nan},
+        {"curvature_turn_deg": 170.0},
+        {"curvature_turn_deg": -5.0},
+        {"threshold": np.inf},
+    ],
+)
+def test_bad_options_raise(options):
+    with pytest.raises(ValueError):
+        plan(TASKS["round-heart"], **options)
+
+
+@pytest.mark.parametrize("options", [{"evaluation": "bogus"}, {"margin_weight": -1.0}])
+def test_bad_convex_options_raise_even_without_candidates(options):
+    obj = ellipse(40.0, 30.0)
+    with pytest.raises(ValueError):
+        plan(Task(obj, 1.3 * obj), method="convex", **options)
+
+
+def test_exhaustive_says_the_target_already_matches():
+    result = plan(Task(ellipse(40.0, 30.0), ellipse(40.0, 30.0)), method="exhaustive")
+    assert result.best is None and "already matches" in result.reason
+
+
+def test_tasks_and_grasps_compare_by_identity():
+    task = TASKS["sponge-heart"]
+    assert task == task and task != Task(task.initial, task.target)
+    assert len({task, task}) == 1
+    g = plan(task).best
+    assert g == g
