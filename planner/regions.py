@@ -18,6 +18,8 @@ from planner.contour import angle_in_interval, fit_line, wrap_angle
 from planner.prepared import PreparedTask
 
 SUBDIVISIONS = ("disjoint", "overlapping")
+MAX_REGIONS = 32  # grasp regions at most: the triples grow as its cube
+MAX_SUPPORT = 16  # support regions at most
 
 
 @dataclass(frozen=True)
@@ -103,7 +105,9 @@ def circular_runs(mask: np.ndarray) -> list[np.ndarray]:
     return [(np.arange(a, b) + shift) % n for a, b in zip(starts, stops, strict=True)]
 
 
-def subdivide(run: np.ndarray, points_per_finger: int, mode: str) -> list[np.ndarray]:
+def subdivide(
+    run: np.ndarray, points_per_finger: int, mode: str, stride: int | None = None
+) -> list[np.ndarray]:
     """Split a run of contour indices into finger-width sub-regions.
 
     Parameters
@@ -116,6 +120,9 @@ def subdivide(run: np.ndarray, points_per_finger: int, mode: str) -> list[np.nda
         ``"disjoint"``: consecutive pieces of about one finger width, the paper's
         literal reading. ``"overlapping"``: finger-width windows every half finger width,
         so that a finger may sit anywhere along the run.
+
+    stride : int, optional
+        Points between the starts of overlapping windows (half a finger width if None).
 
     Returns
     -------
@@ -130,7 +137,7 @@ def subdivide(run: np.ndarray, points_per_finger: int, mode: str) -> list[np.nda
         bounds = np.linspace(0, n, pieces + 1).round().astype(int)
         return [run[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
     if mode == "overlapping":
-        stride = max(1, w // 2)
+        stride = max(1, w // 2) if stride is None else max(1, int(stride))
         starts = list(range(0, n - w + 1, stride))
         if starts[-1] != n - w:
             starts.append(n - w)
@@ -214,13 +221,17 @@ def find_regions(
     pull_runs = circular_runs(above & prep.pull_target)
     push_runs = circular_runs(above & ~prep.pull_target)
     per_finger = max(1, int(round(finger_width / prep.spacing_target)))
-    target_idx: list[np.ndarray] = []
-    for run in push_runs:
-        target_idx.extend(subdivide(run, per_finger, subdivision))
+
+    def windows(runs: list[np.ndarray], cap: int) -> list[np.ndarray]:
+        # Half-finger-width steps, or longer ones so that at most ``cap`` windows result.
+        total = sum(max(0, r.size - per_finger) for r in runs)
+        stride = max(per_finger // 2, -(-total // max(1, cap - len(runs))))
+        return [w for r in runs for w in subdivide(r, per_finger, subdivision, stride)]
+
+    target_idx = windows(push_runs, MAX_REGIONS)
     n_primary = len(target_idx)
     if support and n_primary:
-        for run in circular_runs(~above & ~prep.pull_target):
-            target_idx.extend(subdivide(run, per_finger, subdivision))
+        target_idx += windows(circular_runs(~above & ~prep.pull_target), MAX_SUPPORT)
     r = len(target_idx)
     start = np.empty(r)
     width = np.empty(r)
@@ -229,8 +240,15 @@ def find_regions(
     curvature = np.empty(r)
     centre_points = np.empty((r, 2))
     distance = np.empty(r)
+    radius = np.hypot(*(prep.target - prep.centre).T)
     for i, idx in enumerate(target_idx):
         start[i], width[i] = angular_interval(prep.theta_target[idx])
+        # A region spans at least the angle of one contour step (a one-point region
+        # would otherwise have no width and fail every equal-angle test).
+        least = min(prep.spacing_target / max(radius[idx].mean(), 1e-9), 0.5 * np.pi)
+        if width[i] < least:
+            start[i] -= 0.5 * (least - width[i])
+            width[i] = least
     inside = angle_in_interval(prep.theta_initial[None, :], start[:, None], width[:, None])
     for i, idx in enumerate(target_idx):
         mid = start[i] + 0.5 * width[i]

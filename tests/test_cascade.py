@@ -296,3 +296,12 @@ def test_tasks_and_grasps_compare_by_identity():
     assert len({task, task}) == 1
     g = plan(task).best
     assert g == g
+
+
+def test_coarse_contours_and_large_objects_still_plan_quickly():
+    task = TASKS["sponge-heart"]
+    coarse = plan(task, hand=BarrettHand(finger_width=15.0), points=24)
+    assert coarse.best is not None, coarse.reason  # one-point regions keep a width
+    big = plan(Task(20 * task.initial, 20 * task.target))
+    assert big.best is not None
+    assert big.funnel["regions"] <= 32 and big.funnel["support regions"] <= 16
