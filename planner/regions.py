@@ -223,10 +223,17 @@ def find_regions(
     per_finger = max(1, int(round(finger_width / prep.spacing_target)))
 
     def windows(runs: list[np.ndarray], cap: int) -> list[np.ndarray]:
-        # Half-finger-width steps, or longer ones so that at most ``cap`` windows result.
+        # Half-finger-width steps, or longer ones so that at most ``cap`` windows result
+        # (a run of n points gives at most (n - w) / stride + 2 windows); should there
+        # still be more, the ``cap`` farthest from the initial contour are kept.
         total = sum(max(0, r.size - per_finger) for r in runs)
-        stride = max(per_finger // 2, -(-total // max(1, cap - len(runs))))
-        return [w for r in runs for w in subdivide(r, per_finger, subdivision, stride)]
+        slots = cap - 2 * len(runs)
+        stride = max(per_finger // 2, -(-total // slots) if slots > 0 else total + 1)
+        out = [w for r in runs for w in subdivide(r, per_finger, subdivision, stride)]
+        if len(out) > cap:
+            far = np.argsort([-dist[w].mean() for w in out], kind="stable")[:cap]
+            out = [out[i] for i in sorted(far)]
+        return out
 
     target_idx = windows(push_runs, MAX_REGIONS)
     n_primary = len(target_idx)
