@@ -512,7 +512,27 @@ def run_thresholds(
         result.reason = f"{first_reason} (also with lowered thresholds: {result.reason})"
     elif len(thresholds) > 1:
         result.reason = f"{first_reason} (also with lowered thresholds)"
+    hint = off_centre_hint(prep)
+    if hint:
+        result.reason = f"{result.reason}; {hint}"
     return result
+
+
+def off_centre_hint(prep: PreparedTask) -> str | None:
+    """A note when the palm centre is far from the object's centre, else None.
+
+    The polar association of III-D assumes the object roughly centred on the palm
+    (paper III-A); far from that, the cascade can miss grasps that exist.
+    """
+    d = prep.initial - prep.centre
+    rms = float(np.sqrt((d**2).sum(axis=1).mean()))
+    offset = float(np.linalg.norm(prep.initial.mean(axis=0) - prep.centre))
+    if offset <= 0.25 * rms:
+        return None
+    return (
+        f"the palm centre is {offset:.1f} mm from the object's centre, and the polar "
+        "association assumes the object centred on the palm: method='exhaustive' does not"
+    )
 
 
 def front_stages(

@@ -99,3 +99,10 @@ def test_undecodable_image(tmp_path):
     (tmp_path / "bad.png").write_bytes(b"not a png")
     with pytest.raises(ValueError, match="cannot decode"):
         read_rgb(tmp_path / "bad.png")
+
+
+def test_empty_npy_depth_is_a_value_error(tmp_path):
+    empty = tmp_path / "empty.npy"
+    empty.write_bytes(b"")
+    with pytest.raises(ValueError, match="cannot load"):
+        read_depth(empty)

@@ -101,3 +101,19 @@ def test_missing_seeds_and_wrong_frames_are_refused():
         define_task(frame, frame.object_seed, (900.0, 10.0))
     with pytest.raises(ValueError, match="Frame"):
         define_task(frame.rgb, (1.0, 1.0), (2.0, 2.0))
+
+
+def test_define_task_refuses_one_shape_for_both_seeds():
+    from experiments.scenarios import demo_frame
+
+    frame = demo_frame()
+    with pytest.raises(ValueError, match="same shape"):
+        define_task(frame, frame.object_seed, frame.object_seed)
+
+
+@pytest.mark.parametrize("palm", [(5000.0, 5000.0), "ab", (np.nan, 1.0)])
+def test_define_task_checks_the_palm_centre(palm):
+    from experiments.scenarios import demo_frame
+
+    with pytest.raises(ValueError, match="palm_centre_px"):
+        define_task(demo_frame(), palm_centre_px=palm)

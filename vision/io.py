@@ -99,7 +99,7 @@ def read_depth(path: str | Path) -> np.ndarray:
     elif suffix == ".npy":
         try:
             raw = np.load(p, allow_pickle=False)
-        except ValueError as exc:
+        except (ValueError, EOFError, OSError) as exc:
             raise ValueError(f"cannot load the depth array {p}: {exc}") from None
         if raw.ndim != 2 or not (
             np.issubdtype(raw.dtype, np.floating) or np.issubdtype(raw.dtype, np.integer)

@@ -151,6 +151,20 @@ def align_target(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, f
     return best[1], best[2]
 
 
+def _check_palm(palm: object, shape: tuple[int, ...]) -> tuple[float, float]:
+    """A finite (x, y) pixel inside the image, or ValueError."""
+    try:
+        x, y = (float(v) for v in palm)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"palm_centre_px must be an (x, y) pixel pair, received {palm!r}"
+        ) from None
+    h, w = shape[:2]
+    if not (np.isfinite(x) and np.isfinite(y) and 0 <= x < w and 0 <= y < h):
+        raise ValueError(f"palm_centre_px {palm!r} lies outside the {w} x {h} image")
+    return (x, y)
+
+
 def define_task(
     frame: Frame,
     object_seed: tuple[float, float] | None = None,
@@ -201,12 +215,22 @@ def define_task(
         raise ValueError("define_task needs an object seed and a target seed (pixels x, y)")
     object_px = detect_contour(frame.rgb, o_seed)
     if palm_centre_px is not None:
-        palm = palm_centre_px
+        palm = _check_palm(palm_centre_px, frame.rgb.shape)
     elif frame.palm_centre_px is not None:
         palm = frame.palm_centre_px
     else:
         palm = tuple(contour_moments(object_px).centroid)
     target_px = detect_contour(frame.rgb, t_seed)
+    if (
+        fill_contour(target_px, frame.rgb.shape[:2])[int(round(o_seed[1])), int(round(o_seed[0]))]
+        or fill_contour(object_px, frame.rgb.shape[:2])[
+            int(round(t_seed[1])), int(round(t_seed[0]))
+        ]
+    ):
+        raise ValueError(
+            f"the object seed {tuple(o_seed)} and the target seed {tuple(t_seed)} find the same "
+            "shape: put the target seed inside the target outline, away from the object"
+        )
     z_object = contour_depth(frame.depth, object_px)
     z_target = contour_depth(frame.depth, target_px)
     initial = cam.pixels_to_palm(object_px, z_object, palm)
