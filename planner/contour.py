@@ -120,32 +120,31 @@ def first_self_intersection(contour: np.ndarray) -> tuple[int, int] | None:
     stop = np.searchsorted(xs, xmax[order], side="right")
     counts = stop - np.arange(n) - 1
     counts = np.maximum(counts, 0)
-    total = int(counts.sum())
-    if total == 0:
+    if int(counts.sum()) == 0:
         return None
-    first = np.repeat(np.arange(n), counts)
-    offsets = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
-    second = first + 1 + offsets
-    i = order[first]
-    j = order[second]
-    gap = np.abs(i - j)
-    keep = (gap != 1) & (gap != n - 1)
-    i, j = i[keep], j[keep]
-    if i.size == 0:
-        return None
-    ymin_i = np.minimum(a[i, 1], b[i, 1])
-    ymax_i = np.maximum(a[i, 1], b[i, 1])
-    ymin_j = np.minimum(a[j, 1], b[j, 1])
-    ymax_j = np.maximum(a[j, 1], b[j, 1])
-    keep = (ymin_i <= ymax_j) & (ymin_j <= ymax_i)
-    i, j = i[keep], j[keep]
-    if i.size == 0:
-        return None
-    hit = _segments_intersect(a[i], b[i], a[j], b[j])
-    if not np.any(hit):
-        return None
-    k = int(np.argmax(hit))
-    return (int(min(i[k], j[k])), int(max(i[k], j[k])))
+    ymin = np.minimum(a[:, 1], b[:, 1])
+    ymax = np.maximum(a[:, 1], b[:, 1])
+    # Candidate pairs in blocks of sorted edges, so memory stays bounded.
+    ends = np.cumsum(counts)
+    lo = 0
+    while lo < n:
+        hi = int(np.searchsorted(ends, ends[lo] - counts[lo] + _CHUNK, side="right"))
+        hi = min(n, max(hi, lo + 1))
+        c = counts[lo:hi]
+        first = np.repeat(np.arange(lo, hi), c)
+        offsets = np.arange(first.size) - np.repeat(np.cumsum(c) - c, c)
+        i = order[first]
+        j = order[first + 1 + offsets]
+        gap = np.abs(i - j)
+        keep = (gap != 1) & (gap != n - 1) & (ymin[i] <= ymax[j]) & (ymin[j] <= ymax[i])
+        i, j = i[keep], j[keep]
+        if i.size:
+            hit = _segments_intersect(a[i], b[i], a[j], b[j])
+            if np.any(hit):
+                k = int(np.argmax(hit))
+                return (int(min(i[k], j[k])), int(max(i[k], j[k])))
+        lo = hi
+    return None
 
 
 def _segments_intersect(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.ndarray):
