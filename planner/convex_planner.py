@@ -34,7 +34,7 @@ from planner.cascade import (
 )
 from planner.convex import DEFAULT_MARGIN_WEIGHT, EVALUATION_METHODS, evaluate_candidates
 from planner.prepared import PreparedTask
-from planner.selection import build_in_order
+from planner.selection import build_in_order, unique_grasps
 from planner.stagelog import StageLog
 from planner.task import PlanResult, Task
 
@@ -115,7 +115,7 @@ def _stages(
     if triples is None:
         return finish(reason)
     samples = RegionSamples.build(prep, regions, opt.samples_per_region)
-    arrays = contact_grasps(prep, regions, triples, hand, opt, samples)
+    arrays = unique_grasps(contact_grasps(prep, regions, triples, hand, opt, samples))
     log.count("accurate grasps", len(arrays))
     log.lap("accurate grasps")
     if len(arrays) == 0:

@@ -161,6 +161,31 @@ def target_contacts(
     return pts, np.where(hit, beta, np.nan)
 
 
+def unique_grasps(arrays: GraspArrays) -> GraspArrays:
+    """Drop repeated grasps: the same three contacts (to ``DUPLICATE_MM``) found again.
+
+    Overlapping regions hold the same contour points, so one grasp can be reached through
+    several region triples; of the copies the one whose contacts lie nearest to their
+    regions' centres is kept.
+
+    Parameters
+    ----------
+    arrays : GraspArrays
+
+    Returns
+    -------
+    GraspArrays
+        One candidate per distinct grasp, in the order of first appearance.
+    """
+    if len(arrays) < 2:
+        return arrays
+    keys = np.round(arrays.contacts.reshape(len(arrays), 6) / DUPLICATE_MM).astype(np.int64)
+    order = np.argsort(arrays.centre_offset, kind="stable")
+    rows = np.ascontiguousarray(keys[order]).view(np.dtype((np.void, 6 * 8))).ravel()
+    _, first = np.unique(rows, return_index=True)
+    return arrays.subset(np.sort(order[first]))
+
+
 def lexicographic_order(
     prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand, resolution: float | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -312,6 +337,7 @@ def rank_and_build(
     """
     if len(arrays) == 0 or max_grasps < 1:
         return [], 0
+    arrays = unique_grasps(arrays)
     res = prep.spacing_initial if resolution is None else float(resolution)
     tier = max_grasps if tier is None else int(tier)
     level = np.floor(arrays.distance / res)
