@@ -63,12 +63,17 @@ def run(
         Per-task figures and the suite summary.
     """
     rows = {}
+    tasks = canonical_tasks()
+    warm_until = time.perf_counter() + 1.0  # let the CPU clock settle before timing
+    while time.perf_counter() < warm_until:
+        for task in tasks.values():
+            plan(task)
     report("canonical tasks (times are medians; ratio = exhaustive / heuristic)")
     report(
         f"{'task':16s} {'heur ms':>8s} {'exh ms':>8s} {'speed-up':>9s} "
         f"{'heur mm':>8s} {'exh mm':>8s} {'fraction':>9s} {'literal':>9s}"
     )
-    for name, task in canonical_tasks().items():
+    for name, task in tasks.items():
         t_h, h = _median_time(lambda task=task: plan(task), repeats)
         t_e, e = _median_time(lambda task=task: plan(task, method="exhaustive"), exhaustive_repeats)
         lit = plan(task, variant="literal")
