@@ -54,23 +54,20 @@ from functools import cache
 import numpy as np
 
 from hand import BarrettHand
+from planner.accurate import NO_ACCURATE, RegionSamples, accurate_grasps
 from planner.candidates import Triples, interval_triples, literal_triples
 from planner.contour import fit_line
 from planner.prepared import PreparedTask, prepare_task
 from planner.regions import Regions, find_regions
 from planner.selection import (
     GraspArrays,
-    friction_angles,
-    interpolate_on_contour,
     rank_and_build,
-    separated,
 )
 from planner.stagelog import StageLog
 from planner.task import PlanResult, Task
 
 VARIANTS = ("robust", "literal")
 MAX_TURN_DEG = 120.0
-F1_SAMPLES_PER_F3 = 3
 BATCH_TRIPLES = 32
 HALF_PI = 0.5 * np.pi
 
@@ -117,7 +114,7 @@ class HeuristicOptions:
     samples_per_region : int
         F3 directions sampled in F3's region in the accurate stage: evenly spaced
         points of the region plus its point farthest from the target. F1's region is
-        sampled with ``F1_SAMPLES_PER_F3`` times as many points (every point of a
+        sampled with ``planner.accurate.F1_SAMPLES_PER_F3`` times as many points (every point of a
         finger-width region at the default resolution).
     curvature_turn_deg : float
         Curvature threshold, expressed as the turning angle of a corner: a region is
@@ -182,244 +179,6 @@ def check_turn(turn_deg: object) -> float:
 def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
     """Arc length of each initial region, mm, shape (R,)."""
     return np.array([max(1, idx.size - 1) * prep.spacing_initial for idx in regions.initial_idx])
-
-
-def _padded(index_lists: list[np.ndarray]) -> np.ndarray:
-    """Index lists as one (R, L) array padded with -1."""
-    size = max((r.size for r in index_lists), default=0)
-    out = np.full((len(index_lists), size), -1, dtype=np.int64)
-    for i, r in enumerate(index_lists):
-        out[i, : r.size] = r
-    return out
-
-
-def _sampled(full: np.ndarray, width: int, peak: np.ndarray) -> np.ndarray:
-    """Each row of a padded index array sampled to ``width`` evenly spaced entries plus
-    the entry where ``peak`` (a per-point score) is largest; shorter rows kept whole."""
-    count = (full >= 0).sum(axis=1)
-    if full.shape[1] <= width:
-        return full
-    even = np.rint(np.linspace(0.0, 1.0, width)[None, :] * (count[:, None] - 1)).astype(int)
-    score = np.where(full >= 0, peak[np.maximum(full, 0)], -np.inf)
-    cols = np.column_stack([even, np.argmax(score, axis=1)])
-    rows = np.take_along_axis(full, cols, axis=1)
-    short = count <= width
-    rows[short] = -1
-    rows[short, :width] = full[short, :width]
-    return rows
-
-
-@dataclass(frozen=True)
-class RegionSamples:
-    """Initial-contour points of every region as (R, L) index arrays padded with -1.
-
-    Attributes
-    ----------
-    f3 : ndarray of int
-        F3 candidates: ``samples`` evenly spaced points plus the region's point farthest
-        from the target.
-    f1 : ndarray of int
-        F1 candidates: the same with ``F1_SAMPLES_PER_F3`` times as many points.
-    full : ndarray of int
-        Every point, in contour order (F2's polyline).
-    """
-
-    f3: np.ndarray
-    f1: np.ndarray
-    full: np.ndarray
-
-    @classmethod
-    def build(cls, prep: PreparedTask, regions: Regions, samples: int | None) -> RegionSamples:
-        """Sample every region once for the accurate stage (every point if None)."""
-        peak = prep.distance_initial
-        full = _padded(regions.initial_idx)
-        if samples is None:
-            return cls(f3=full, f1=full, full=full)
-        return cls(
-            f3=_sampled(full, samples, peak),
-            f1=_sampled(full, F1_SAMPLES_PER_F3 * samples, peak),
-            full=full,
-        )
-
-
-def accurate_grasps(
-    prep: PreparedTask,
-    regions: Regions,
-    triples: Triples,
-    hand: BarrettHand,
-    samples: int | RegionSamples,
-    *,
-    contact_lines: bool = False,
-) -> tuple[GraspArrays, np.ndarray]:
-    """Stage 4: exact spread, convergence point and contacts inside each triple's regions.
-
-    For each triple, every sampled initial point of F3's region gives ``theta_c`` (its
-    polar angle about the palm centre; F3's contact is that point) and every point of
-    F1's region lying clockwise of F3 gives ``phi`` and ``y(phi)`` by
-    :meth:`hand.BarrettHand.solve_spread`. F2's direction ``theta_c + phi`` from the
-    convergence point must lie inside the polar interval, about the convergence point,
-    of F2's region; F2's contact is the outermost intersection of its path with that
-    region. Grasps with ``phi < 90 deg`` fail vector closure and are dropped.
-
-    Parameters
-    ----------
-    prep : PreparedTask
-    regions : Regions
-    triples : Triples
-    hand : BarrettHand
-    samples : int or RegionSamples
-        F3 directions sampled evenly in F3's region, plus the region's point farthest
-        from the target; F1's region is sampled the same way with
-        ``F1_SAMPLES_PER_F3 * samples`` points (every point of a finger-width region).
-        A :class:`RegionSamples` built once may be passed instead.
-    contact_lines : bool
-        False (the paper): normals and curvature from the best-fit line of each region.
-        True: from the finger-width stretch centred on each contact, as the exhaustive
-        baseline evaluates them.
-
-    Returns
-    -------
-    arrays : GraspArrays
-        With ``beta``, ``normals`` and total ``curvature`` from the chosen lines.
-    curvature : ndarray, shape (K, 3)
-        Curvature of each finger's line, mm.
-    """
-    if not isinstance(samples, RegionSamples):
-        samples = RegionSamples.build(prep, regions, samples)
-    sampled, dense, full = samples.f3, samples.f1, samples.full
-    pts = prep.initial
-    centre = prep.centre
-    k = len(triples)
-    s3, s1 = sampled.shape[1], dense.shape[1]
-    i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s3, s1))
-    i1 = np.broadcast_to(dense[triples.f1][:, None, :], (k, s3, s1))
-    tri = np.broadcast_to(np.arange(k)[:, None, None], (k, s3, s1))
-    # F1 must lie clockwise of F3's direction (cross(e_c, p1 - centre) < 0).
-    ray = prep.rays_initial
-    rel = pts - centre
-    cross = ray[i3, 0] * rel[i1, 1] - ray[i3, 1] * rel[i1, 0]
-    ok = (i3 >= 0) & (i1 >= 0) & (cross < 0.0)
-    i3, i1, tri = i3[ok], i1[ok], tri[ok]
-    theta_c = prep.theta_initial[i3]
-    p1 = pts[i1]
-    phi, y = hand.solve_spread(theta_c, p1, centre)
-    ok = np.isfinite(phi) & (phi >= HALF_PI) & (phi < np.pi - 1e-9)
-    tri, i3, i1, theta_c, phi, y, p1 = (a[ok] for a in (tri, i3, i1, theta_c, phi, y, p1))
-    p3 = pts[i3]
-    conv = centre + y[:, None] * ray[i3]
-    # F2: its direction from the convergence point must cross F2's region.
-    reg2 = triples.f2[tri]
-    ang2 = theta_c + phi
-    u2 = np.column_stack([np.cos(ang2), np.sin(ang2)])
-    p2, edge2, t2 = _ray_polyline(conv, u2, pts, full, reg2)
-    sel = np.arange(p2.shape[0])
-    hit = np.isfinite(p2[:, 0])
-    if hit.any():
-        # Two fingertips cannot touch the contour closer than a finger width apart.
-        trio = np.stack([p1[hit], p2[hit], pts[i3[hit]]], axis=1)
-        hit[np.flatnonzero(hit)[~separated(trio, hand.finger_width)]] = False
-    sel, p2, edge2, t2 = sel[hit], p2[hit], edge2[hit], t2[hit]
-    tri, i3, i1, theta_c, phi, conv, p3, p1 = (
-        a[sel] for a in (tri, i3, i1, theta_c, phi, conv, p3, p1)
-    )
-    f1, f2, f3 = triples.f1[tri], triples.f2[tri], triples.f3[tri]
-    contacts = np.stack([p1, p2, p3], axis=1)
-    if contact_lines:
-        n = pts.shape[0]
-        vertex = np.column_stack([i1, np.where(t2 < 0.5, edge2, (edge2 + 1) % n), i3])
-        normals = prep.lines_initial.normals[vertex]
-        curvature = prep.lines_initial.curvature[vertex]
-    else:
-        regs = np.column_stack([f1, f2, f3])
-        normals = regions.normals[regs]
-        curvature = regions.curvature[regs]
-    dist = prep.distance_initial
-    distance = dist[i1] + interpolate_on_contour(dist, edge2, t2) + dist[i3]
-    centres = np.stack(
-        [regions.centre_points[f1], regions.centre_points[f2], regions.centre_points[f3]], axis=1
-    )
-    arrays = GraspArrays(
-        theta_c=np.mod(theta_c, 2.0 * np.pi),
-        phi=phi,
-        convergence=conv,
-        contacts=contacts,
-        normals=normals,
-        beta=friction_angles(contacts, normals, conv),
-        distance=distance,
-        curvature=curvature.sum(axis=1),
-        centre_offset=np.linalg.norm(contacts - centres, axis=-1).mean(axis=1),
-        regions=np.column_stack([f1, f2, f3]),
-    )
-    return arrays, curvature
-
-
-def _ray_polyline(
-    origins: np.ndarray,
-    directions: np.ndarray,
-    pts: np.ndarray,
-    rows: np.ndarray,
-    which: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Crossing of each ray with its own open polyline ``pts[rows[which[k]]]``.
-
-    ``rows`` holds one polyline of contour indices per row, padded with -1.
-
-    The polyline runs counter-clockwise as seen from the ray's origin, so
-    ``cross(u, p - origin)`` is <= 0 at its first point and > 0 at its last one when the
-    ray passes through it; a crossing segment is found by bisection on that sign (the
-    polyline's own order), and the crossing must lie in front of the origin.
-
-    Returns the points (K, 2) (NaN on a miss), the contour edge index (K,) of the hit
-    (edge i joins contour vertices i and i + 1) and the position on that edge (K,).
-    """
-    k = origins.shape[0]
-    n = pts.shape[0]
-    points = np.full((k, 2), np.nan)
-    edge = np.zeros(k, dtype=np.int64)
-    pos = np.zeros(k)
-    if k == 0 or rows.shape[1] < 2:
-        return points, edge, pos
-    width = rows.shape[1]
-    flat = rows.reshape(-1)
-    base = which * width
-    last = (rows >= 0).sum(axis=1)[which] - 1
-    px, py = pts[:, 0], pts[:, 1]
-    ox, oy = origins[:, 0], origins[:, 1]
-    ux, uy = directions[:, 0], directions[:, 1]
-
-    def cross(v, rows_k):
-        return ux[rows_k] * (py[v] - oy[rows_k]) - uy[rows_k] * (px[v] - ox[rows_k])
-
-    every = np.arange(k)
-    first_v = flat[base]
-    last_v = flat[base + np.maximum(last, 0)]
-    found = np.flatnonzero(
-        (last > 0) & (cross(first_v, every) <= 0.0) & (cross(last_v, every) > 0.0)
-    )
-    lo = np.zeros(found.size, dtype=np.int64)
-    hi = last[found]
-    fb = base[found]
-    while True:
-        open_ = hi - lo > 1
-        if not open_.any():
-            break
-        mid = (lo + hi) // 2
-        right = cross(flat[fb + mid], found) <= 0.0
-        lo = np.where(open_ & right, mid, lo)
-        hi = np.where(open_ & ~right, mid, hi)
-    va, vb = flat[fb + lo], flat[fb + hi]
-    c0, c1 = cross(va, found), cross(vb, found)
-    s = c0 / (c0 - c1)
-    hx = px[va] + s * (px[vb] - px[va])
-    hy = py[va] + s * (py[vb] - py[va])
-    ahead = (hx - ox[found]) * ux[found] + (hy - oy[found]) * uy[found] > 0.0
-    hit = found[ahead]
-    points[hit, 0] = hx[ahead]
-    points[hit, 1] = hy[ahead]
-    # Consecutive region points are consecutive contour vertices.
-    edge[hit] = va[ahead] % n
-    pos[hit] = s[ahead]
-    return points, edge, pos
 
 
 def plan_heuristic(
@@ -654,9 +413,6 @@ def contact_grasps(
     if robust:
         arrays = arrays.subset(np.all(curvature <= window_curvature_limit(prep, opt), axis=1))
     return arrays
-
-
-NO_ACCURATE = "accurate grasps: no F3 direction and F1 point puts F2's path inside F2's region"
 
 
 def _cascade(

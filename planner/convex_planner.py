@@ -24,14 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hand import BarrettHand
-from planner.cascade import (
-    NO_ACCURATE,
-    HeuristicOptions,
-    RegionSamples,
-    contact_grasps,
-    front_stages,
-    run_thresholds,
-)
+from planner.accurate import NO_ACCURATE, RegionSamples
+from planner.cascade import HeuristicOptions, contact_grasps, front_stages, run_thresholds
 from planner.convex import DEFAULT_MARGIN_WEIGHT, EVALUATION_METHODS, evaluate_candidates
 from planner.prepared import PreparedTask
 from planner.selection import build_in_order, unique_grasps

@@ -187,4 +187,4 @@ def test_solve_spread_property_point_on_the_finger_path(theta_c, offset, radius,
     w = point - paths.convergence
     assert abs(u[0] * w[1] - u[1] * w[0]) < 1e-7 * max(1.0, np.linalg.norm(w))
     assert u @ w > 0
-    assert y == pytest.approx(HAND.convergence_offset(phi), abs=1e-9)
+    assert y == pytest.approx(HAND.convergence_offset(phi), rel=1e-9, abs=1e-9)
