@@ -167,7 +167,7 @@ def test_hand_driver_protocol_is_structural():
     assert not isinstance(object(), HandDriver)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True, database=None)
 @given(
     theta_c=st.floats(-np.pi, np.pi),
     offset=st.floats(0.05, np.pi - 0.05),
