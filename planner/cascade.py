@@ -371,7 +371,7 @@ def front_stages(
     if robust:
         # A finger may sit anywhere in its region: keep regions with a flat stretch;
         # each contact's own finger-width stretch is tested after the accurate stage.
-        limit = window_curvature_limit(prep, opt)
+        limit = window_curvature_limit(prep, opt.curvature_turn_deg)
         curv = prep.lines_initial.curvature
         flat = np.array([curv[i].min() <= limit for i in regions.initial_idx])
     else:
@@ -389,10 +389,22 @@ def front_stages(
     return regions, triples, None
 
 
-def window_curvature_limit(prep: PreparedTask, opt: HeuristicOptions) -> float:
-    """Curvature threshold, mm, for the finger-width stretch centred on a contact."""
+def window_curvature_limit(prep: PreparedTask, turn_deg: float) -> float:
+    """Curvature threshold, mm, for the finger-width stretch centred on a contact.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+        Supplies the stretch length (the line-fit window of ``prep.lines_initial``).
+    turn_deg : float
+        The threshold as a corner turning angle (:func:`corner_curvature_ratio`).
+
+    Returns
+    -------
+    float
+    """
     window = 2 * prep.lines_initial.half_window * prep.spacing_initial
-    return corner_curvature_ratio(opt.curvature_turn_deg) * window
+    return corner_curvature_ratio(turn_deg) * window
 
 
 def contact_grasps(
@@ -411,7 +423,9 @@ def contact_grasps(
     robust = opt.variant == "robust"
     arrays, curvature = accurate_grasps(prep, regions, triples, hand, samples, contact_lines=robust)
     if robust:
-        arrays = arrays.subset(np.all(curvature <= window_curvature_limit(prep, opt), axis=1))
+        arrays = arrays.subset(
+            np.all(curvature <= window_curvature_limit(prep, opt.curvature_turn_deg), axis=1)
+        )
     return arrays
 
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hand import BarrettHand
-from planner.cascade import check_count, check_turn, corner_curvature_ratio
+from planner.cascade import check_count, check_turn, window_curvature_limit
 from planner.contour import cast_rays
 from planner.prepared import PreparedTask, prepare_task
 from planner.selection import (
@@ -136,8 +136,7 @@ def sample_grasps(
     lines = prep.lines_initial
     normals = lines.normals[vertex]
     curvature = lines.curvature[vertex]
-    window = 2 * lines.half_window * prep.spacing_initial
-    limit = corner_curvature_ratio(options.curvature_turn_deg) * window
+    limit = window_curvature_limit(prep, options.curvature_turn_deg)
     distance = interpolate_on_contour(prep.distance_initial, edge, t).sum(axis=1)
     arrays = GraspArrays(
         theta_c=th,
