@@ -30,9 +30,6 @@ class Regions:
     ----------
     threshold : float
         Distance threshold, mm (the mean of the target distance map by default).
-    runs : list of ndarray
-        Target-point indices of each contiguous above-threshold region (before the
-        push test), in contour order.
     pull_runs : list of ndarray
         Target-point indices of the parts eliminated because pulling would be needed.
     target_idx : list of ndarray
@@ -50,14 +47,11 @@ class Regions:
         Best-fit-line curvature of each initial region, mm (Fig. 9).
     centre_points : ndarray, shape (R, 2)
         Central point of each initial region, mm.
-    distance : ndarray, shape (R,)
-        Mean target distance over each sub-region, mm.
     primary : ndarray of bool, shape (R,)
         True for grasp regions (above the threshold), False for support regions.
     """
 
     threshold: float
-    runs: list[np.ndarray]
     pull_runs: list[np.ndarray]
     target_idx: list[np.ndarray]
     initial_idx: list[np.ndarray]
@@ -67,7 +61,6 @@ class Regions:
     normals: np.ndarray
     curvature: np.ndarray
     centre_points: np.ndarray
-    distance: np.ndarray
     primary: np.ndarray
 
     def __len__(self) -> int:
@@ -217,7 +210,6 @@ def find_regions(
     dist = prep.distance_target
     thr = float(dist.mean()) if threshold is None else float(threshold)
     above = dist > thr
-    runs = circular_runs(above)
     pull_runs = circular_runs(above & prep.pull_target)
     push_runs = circular_runs(above & ~prep.pull_target)
     per_finger = max(1, int(round(finger_width / prep.spacing_target)))
@@ -246,7 +238,6 @@ def find_regions(
     normals = np.empty((r, 2))
     curvature = np.empty(r)
     centre_points = np.empty((r, 2))
-    distance = np.empty(r)
     radius = np.hypot(*(prep.target - prep.centre).T)
     for i, idx in enumerate(target_idx):
         start[i], width[i] = angular_interval(prep.theta_target[idx])
@@ -257,7 +248,7 @@ def find_regions(
             start[i] -= 0.5 * (least - width[i])
             width[i] = least
     inside = angle_in_interval(prep.theta_initial[None, :], start[:, None], width[:, None])
-    for i, idx in enumerate(target_idx):
+    for i in range(len(target_idx)):
         mid = start[i] + 0.5 * width[i]
         ini = _associate(prep, inside[i], mid)
         initial_idx.append(ini)
@@ -272,10 +263,8 @@ def find_regions(
             curvature[i] = prep.lines_initial.curvature[ini[ini.size // 2]]
         normals[i] = normal
         centre_points[i] = pts[pts.shape[0] // 2]
-        distance[i] = float(dist[idx].mean())
     return Regions(
         threshold=thr,
-        runs=runs,
         pull_runs=pull_runs,
         target_idx=target_idx,
         initial_idx=initial_idx,
@@ -285,6 +274,5 @@ def find_regions(
         normals=normals,
         curvature=curvature,
         centre_points=centre_points,
-        distance=distance,
         primary=np.arange(r) < n_primary,
     )
