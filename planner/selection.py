@@ -233,8 +233,8 @@ def build_in_order(
     """Grasps from candidates taken in a given order, dropping blocked finger paths.
 
     A finger closing along its path must meet the initial contour first at its contact
-    (within ``contact_tolerance`` mm); candidates whose paths are blocked are dropped,
-    and so are repeats of a grasp already taken (contacts equal to ``DUPLICATE_MM``).
+    (within ``contact_tolerance`` mm); candidates whose paths are blocked are dropped.
+    Repeated grasps are expected to be removed beforehand (:func:`unique_grasps`).
 
     Parameters
     ----------
@@ -261,7 +261,6 @@ def build_in_order(
         Candidates examined and dropped because a path is blocked.
     """
     grasps: list[Grasp] = []
-    seen: set[tuple[int, ...]] = set()
     rejected = 0
     order = np.asarray(order, dtype=np.int64)
     step = max_grasps + 2
@@ -278,10 +277,6 @@ def build_in_order(
         for j in np.flatnonzero(ok):
             if len(grasps) >= max_grasps:
                 break
-            key = tuple(np.round(sub.contacts[j].ravel() / DUPLICATE_MM).astype(int))
-            if key in seen:
-                continue  # the same contacts reached through overlapping regions
-            seen.add(key)
             i = int(idx[j])
             grasps.append(
                 _grasp(
