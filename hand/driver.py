@@ -27,3 +27,12 @@ class HandDriver(Protocol):
     def positions(self) -> np.ndarray:
         """Current travel (3,) of F1, F2, F3 along their paths, mm."""
         ...
+
+    def fingertips(self) -> np.ndarray:
+        """Centres (3, 2) of the F1, F2, F3 fingertips in the palm frame, mm.
+
+        What the hand reports of where its fingers are (forward kinematics from the joint
+        encoders on the real hand); the shape controller masks these regions in the
+        camera's view, where the fingers hide the object's contour.
+        """
+        ...

@@ -163,6 +163,9 @@ def test_hand_driver_protocol_is_structural():
         def positions(self):
             return self.x
 
+        def fingertips(self):
+            return np.zeros((3, 2))
+
     assert isinstance(Dummy(), HandDriver)
     assert not isinstance(object(), HandDriver)
 
