@@ -1,0 +1,501 @@
+"""The closed shape-control loop (paper Fig. 4, phase 3): observe, correspond, step, move.
+
+Per step, :class:`ShapeController`
+
+1. **observes** the contour (mm, palm frame) through the injected observer, its only
+   view of the object (``vision.observer.ContourObserver`` tracks it in camera frames
+   and masks the fingertips; the controller never reads a simulator's truth);
+2. **corresponds** it with the target by polar angle about the palm centre
+   (:mod:`planner.control.correspondence`): the desired displacement ``e`` of the
+   ``M`` feature points, and the contour error (:func:`contour_error`) for the stopping
+   rule;
+3. takes the **Jacobian** of the chosen model (:mod:`planner.control.models`): the
+   paper's diminishing rigidity, or the adaptive Broyden-corrected one;
+4. solves the bounded **step QP** (:mod:`planner.control.step`) and moves the fingers.
+
+It stops when the error is below ``tolerance``, when the error has not improved by
+``min_improvement`` for ``patience`` steps, when the QP commands no motion (every
+useful finger at a bound, or no push helps), at the step budget, or when the hand
+reports the grasp lost; the reason is reported.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from hand import BarrettHand, HandDriver
+from planner.control.correspondence import feature_angles, polar_features
+from planner.control.error import contour_error, error_reduction
+from planner.control.jacobian import DEFAULT_BROYDEN_GAIN, contacts_on_contour
+from planner.control.models import CONTROLLERS
+from planner.control.occlusion import hidden_by_fingertips
+from planner.control.step import QP_SOLVERS, StepQP, normal_equations, solve_step_fast, step_bounds
+from planner.ranking import DEFAULT_REG_RATIO, default_stiffness
+from planner.task import Grasp, Task
+
+PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand")
+"""Timed parts of a step; ``hand`` is the driver's move (the simulator's solve)."""
+
+STOPS = ("tolerance", "stalled", "no-step", "budget", "grasp-lost")
+
+
+@dataclass(frozen=True)
+class ControlOptions:
+    """Options of the shape controllers (defaults documented, not tuned to a test).
+
+    Parameters
+    ----------
+    max_steps : int
+        Step budget (30).
+    tolerance : float
+        Stop below this contour error, mm (0.5 mm: about half a Kinect pixel at 600 mm,
+        the level of the tracking noise).
+    patience : int
+        Stop after this many steps without improving the best error (5).
+    min_improvement : float
+        Least decrease of the best error that counts as an improvement, mm (0.02).
+    gain : float
+        ``lambda``: fraction of the desired displacement aimed at per step (0.5).
+    max_step : float
+        Largest displacement of a finger per step, mm (2 mm).
+    retract : bool
+        Whether fingers may move back (False: no finger pulls away from its contact).
+    reg : float, optional
+        Ridge ``rho`` of the step QP, mm; the convex ranking's ``1e-3 / k`` if None.
+    k : float, optional
+        Diminishing-rigidity decay, 1/mm; the convex ranking's ``ln 2 / finger_width``.
+    features : int
+        Number of polar feature rays (180, 2 deg apart: about 1.5 mm on a sponge).
+    broyden_gain : float
+        Gain of the adaptive controller's Broyden update
+        (:data:`planner.control.jacobian.DEFAULT_BROYDEN_GAIN`, 0.5).
+    qp : {"fast", "cvxpy"}
+        Step solver: the exact active-set enumeration or cvxpy + Clarabel (DPP).
+    min_command : float
+        A step whose largest finger displacement is below this is no step, mm (1e-3).
+    mask_margin : float
+        Clearance around a fingertip within which features count as hidden, mm (2).
+    hand : BarrettHand
+        Stroke and finger width (the driver's ``stroke`` and ``fingertip_radius`` win
+        when it has them).
+    """
+
+    max_steps: int = 30
+    tolerance: float = 0.5
+    patience: int = 5
+    min_improvement: float = 0.02
+    gain: float = 0.5
+    max_step: float = 2.0
+    retract: bool = False
+    reg: float | None = None
+    k: float | None = None
+    features: int = 180
+    broyden_gain: float = DEFAULT_BROYDEN_GAIN
+    qp: str = "fast"
+    min_command: float = 1e-3
+    mask_margin: float = 2.0
+    hand: BarrettHand = field(default_factory=BarrettHand)
+
+    def __post_init__(self) -> None:
+        if int(self.max_steps) < 1 or int(self.patience) < 1:
+            raise ValueError(
+                f"max_steps and patience must be >= 1, received {self.max_steps!r} and "
+                f"{self.patience!r}"
+            )
+        positive = ("tolerance", "gain", "max_step", "min_command")
+        for name in positive:
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be > 0, received {value!r}")
+        for name in ("min_improvement", "mask_margin"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be >= 0, received {value!r}")
+        if self.gain > 1.0:
+            raise ValueError(f"gain must lie in (0, 1], received {self.gain!r}")
+        if not (0.0 < self.broyden_gain <= 1.0):
+            raise ValueError(f"broyden_gain must lie in (0, 1], received {self.broyden_gain!r}")
+        if self.qp not in QP_SOLVERS:
+            raise ValueError(f"qp must be one of {QP_SOLVERS}, received {self.qp!r}")
+        if self.k is not None and not (np.isfinite(self.k) and self.k > 0):
+            raise ValueError(f"k must be > 0 (1/mm), received {self.k!r}")
+        if self.reg is not None and not (np.isfinite(self.reg) and self.reg >= 0):
+            raise ValueError(f"reg must be >= 0 (mm), received {self.reg!r}")
+        if self.qp == "cvxpy" and self.reg == 0:
+            raise ValueError("the cvxpy step needs reg > 0 (a Cholesky factor of the Hessian)")
+        feature_angles(self.features)
+        if not isinstance(self.hand, BarrettHand):
+            raise ValueError(f"hand must be a BarrettHand, received {type(self.hand).__name__}")
+
+    @property
+    def stiffness(self) -> float:
+        """``k`` in use, 1/mm."""
+        return default_stiffness(self.hand.finger_width) if self.k is None else float(self.k)
+
+    @property
+    def ridge(self) -> float:
+        """``rho`` in use, mm."""
+        return DEFAULT_REG_RATIO / self.stiffness if self.reg is None else float(self.reg)
+
+
+@dataclass(frozen=True)
+class ControlResult:
+    """Outcome of a closed loop: one row per observation (index 0: before any move).
+
+    Attributes
+    ----------
+    controller : str
+        ``"diminishing-rigidity"`` or ``"adaptive"``.
+    errors : ndarray, shape (S + 1,)
+        Contour error of the observed contour against the target, mm.
+    travels : ndarray, shape (S + 1, 3)
+        Finger travels reported by the hand, mm.
+    commands : ndarray, shape (S, 3)
+        Commanded finger displacements, mm.
+    status : list of tuple of str or None
+        Contact state of each finger per observation (``"open" | "stick" | "slip"``)
+        when the driver reports ``contact_states()``, else None.
+    normal_force, tangential_force : ndarray, shape (S + 1, 3)
+        Contact forces, N (NaN when the driver does not report them).
+    timings : dict of str to ndarray, shape (S,)
+        Seconds per step in each of :data:`PARTS` (tracking: the observation after
+        the move).
+    contours : list of ndarray, shape (M, 2)
+        Observed contours, mm.
+    fingertips : ndarray, shape (S + 1, 3, 2)
+        Fingertip centres reported by the hand, mm.
+    stop : str
+        One of :data:`STOPS`.
+    reason : str
+        The stopping reason in words.
+    """
+
+    controller: str
+    errors: np.ndarray
+    travels: np.ndarray
+    commands: np.ndarray
+    status: list[tuple[str, ...] | None]
+    normal_force: np.ndarray
+    tangential_force: np.ndarray
+    timings: dict[str, np.ndarray]
+    contours: list[np.ndarray]
+    fingertips: np.ndarray
+    stop: str
+    reason: str
+
+    @property
+    def steps(self) -> int:
+        """Number of moves made."""
+        return int(self.commands.shape[0])
+
+    @property
+    def final_contour(self) -> np.ndarray:
+        """The last observed contour (M, 2), mm."""
+        return self.contours[-1]
+
+    @property
+    def initial_error(self) -> float:
+        """Observed error before the first move, mm."""
+        return float(self.errors[0])
+
+    @property
+    def final_error(self) -> float:
+        """Observed error after the last move, mm."""
+        return float(self.errors[-1])
+
+    @property
+    def reduction(self) -> float:
+        """``1 - final_error / initial_error`` (observed errors)."""
+        return error_reduction(self.initial_error, self.final_error)
+
+    @property
+    def step_time(self) -> np.ndarray:
+        """Controller time per step (S,), s: tracking + correspondence + Jacobian + QP."""
+        return sum(self.timings[p] for p in PARTS if p != "hand") + np.zeros(self.steps)
+
+
+@dataclass(frozen=True)
+class ControlStep:
+    """One observation of the loop, passed to the ``callback`` of :meth:`ShapeController.run`.
+
+    Attributes
+    ----------
+    step : int
+        0 before any move, then the number of moves made.
+    error : float
+        Observed contour error, mm.
+    travel : ndarray, shape (3,)
+        Finger travels, mm.
+    command : ndarray, shape (3,)
+        Displacement commanded to reach this observation (zeros at step 0), mm.
+    status : tuple of str or None
+        Contact states, when the driver reports them.
+    """
+
+    step: int
+    error: float
+    travel: np.ndarray
+    command: np.ndarray
+    status: tuple[str, ...] | None
+
+
+def _contact_report(
+    driver: Any,
+) -> tuple[tuple[str, ...] | None, np.ndarray, np.ndarray, bool, str]:
+    """Status, normal and tangential forces, lost flag and reason, from the driver if given."""
+    report = getattr(driver, "contact_states", None)
+    if report is None:
+        return None, np.full(3, np.nan), np.full(3, np.nan), False, ""
+    state = report()
+    status = getattr(state, "status", None)
+    normal = getattr(state, "normal_force", None)
+    tangential = getattr(state, "tangential_force", None)
+    return (
+        None if status is None else tuple(str(s) for s in status),
+        np.full(3, np.nan) if normal is None else np.asarray(normal, dtype=np.float64),
+        np.full(3, np.nan) if tangential is None else np.asarray(tangential, dtype=np.float64),
+        bool(getattr(state, "lost", False)),
+        str(getattr(state, "reason", "") or ""),
+    )
+
+
+class ShapeController:
+    """Closed-loop shape control of a grasped object (paper Fig. 4, phase 3).
+
+    Parameters
+    ----------
+    hand_driver : hand.HandDriver
+        The hand, already configured for the grasp (``configure(theta_c, phi)``), its
+        fingertips at their start positions on the grasp's finger paths.
+    observer : callable
+        ``observer(fingertips (3, 2) mm, radius mm) -> contour (N, 2) mm`` in the palm
+        frame: the controller's only view of the object (e.g.
+        ``vision.observer.ContourObserver``).
+    task : planner.Task
+        Target contour and palm centre (the polar pole), mm.
+    grasp : planner.Grasp
+        The grasp: its push directions are the finger paths' directions.
+    controller : {"diminishing-rigidity", "adaptive"}
+        The model of the step's Jacobian.
+    **options
+        Fields of :class:`ControlOptions`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown controller or option, a driver without the
+        :class:`hand.HandDriver` calls, an observer that is not callable, or a task or
+        grasp of the wrong type.
+    """
+
+    def __init__(
+        self,
+        hand_driver: HandDriver,
+        observer: Callable[[np.ndarray, float], np.ndarray],
+        task: Task,
+        grasp: Grasp,
+        controller: str = "diminishing-rigidity",
+        **options: Any,
+    ) -> None:
+        if controller not in CONTROLLERS:
+            raise ValueError(
+                f"controller must be one of {tuple(CONTROLLERS)}, received {controller!r}"
+            )
+        known = {f.name for f in fields(ControlOptions)}
+        unknown = sorted(set(options) - known)
+        if unknown:
+            raise ValueError(f"unknown control options {unknown}; known: {sorted(known)}")
+        if not isinstance(hand_driver, HandDriver):
+            raise ValueError(
+                f"hand_driver must implement hand.HandDriver, received {type(hand_driver).__name__}"
+            )
+        if not callable(observer):
+            raise ValueError("observer must be callable: observer(fingertips, radius) -> contour")
+        if not isinstance(task, Task) or not isinstance(grasp, Grasp):
+            raise ValueError(
+                f"task and grasp must be planner.Task and planner.Grasp, received "
+                f"{type(task).__name__} and {type(grasp).__name__}"
+            )
+        self.options = ControlOptions(**options)
+        self.driver = hand_driver
+        self.observer = observer
+        self.task = task
+        self.grasp = grasp
+        opt = self.options
+        self.model = (
+            CONTROLLERS[controller](opt.stiffness, opt.broyden_gain)
+            if controller == "adaptive"
+            else CONTROLLERS[controller](opt.stiffness)
+        )
+        self.angles = feature_angles(opt.features)
+        self.goal = polar_features(task.target, task.centre, self.angles)
+        self.push = grasp.push_directions
+        self.stroke = float(getattr(hand_driver, "stroke", opt.hand.stroke))
+        self.radius = float(getattr(hand_driver, "fingertip_radius", 0.5 * opt.hand.finger_width))
+        self._qp = StepQP() if opt.qp == "cvxpy" else None
+
+    def _verdict(self, lost: bool, why: str, error: float) -> tuple[str, str] | None:
+        """Stop code and reason for a lost grasp or an error within tolerance, else None."""
+        if lost:
+            return "grasp-lost", f"the hand reports the grasp lost: {why or 'no reason given'}"
+        if error < self.options.tolerance:
+            return (
+                "tolerance",
+                f"error {error:.3f} mm below the tolerance {self.options.tolerance} mm",
+            )
+        return None
+
+    def _observe(self, tips: np.ndarray) -> np.ndarray:
+        contour = np.asarray(self.observer(tips, self.radius), dtype=np.float64)
+        if contour.ndim != 2 or contour.shape[1] != 2 or contour.shape[0] < 3:
+            raise ValueError(
+                f"the observer must return an (N, 2) contour, returned {contour.shape}"
+            )
+        return contour
+
+    def step_command(
+        self, features: np.ndarray, tips: np.ndarray, contour: np.ndarray, travel: np.ndarray
+    ) -> tuple[np.ndarray, dict[str, float]]:
+        """The next finger displacements for the current observation.
+
+        Parameters
+        ----------
+        features : ndarray, shape (M, 2)
+            Current feature points, mm.
+        tips : ndarray, shape (3, 2)
+            Fingertip centres, mm.
+        contour : ndarray, shape (N, 2)
+            Observed contour, mm.
+        travel : ndarray, shape (3,)
+            Finger travels, mm.
+
+        Returns
+        -------
+        command : ndarray, shape (3,)
+            Displacements, mm, within the step's bounds.
+        seconds : dict of str to float
+            Time of the ``jacobian`` and ``qp`` parts.
+        """
+        opt = self.options
+        t0 = time.perf_counter()
+        jac = self.model.jacobian(features, contacts_on_contour(contour, tips), self.push)
+        t1 = time.perf_counter()
+        hessian, rhs = normal_equations(jac, self.goal - features, features, opt.gain, opt.ridge)
+        lo, hi = step_bounds(travel, self.stroke, opt.max_step, opt.retract)
+        if self._qp is None:
+            command = solve_step_fast(hessian, rhs, lo, hi)
+        else:
+            command = self._qp.solve(hessian, rhs, lo, hi)
+        t2 = time.perf_counter()
+        return command, {"jacobian": t1 - t0, "qp": t2 - t1}
+
+    def run(self, callback: Callable[[ControlStep], None] | None = None) -> ControlResult:
+        """Run the loop until a stopping rule fires.
+
+        Parameters
+        ----------
+        callback : callable, optional
+            Called with a :class:`ControlStep` after every observation (step 0 first).
+
+        Returns
+        -------
+        ControlResult
+        """
+        opt, driver = self.options, self.driver
+        tips = np.asarray(driver.fingertips(), dtype=np.float64)
+        contour = self._observe(tips)
+        features = polar_features(contour, self.task.centre, self.angles)
+        rows = {
+            "errors": [contour_error(contour, self.task.target)],
+            "travels": [np.asarray(driver.positions(), dtype=np.float64)],
+            "contours": [contour],
+            "fingertips": [tips],
+        }
+        status, normal, tangential, lost, why = _contact_report(driver)
+        rows.update(status=[status], normal=[normal], tangential=[tangential])
+        commands: list[np.ndarray] = []
+        timing: dict[str, list[float]] = {p: [] for p in PARTS}
+        if callback is not None:
+            callback(ControlStep(0, rows["errors"][0], rows["travels"][0], np.zeros(3), status))
+        best, best_step = rows["errors"][0], 0
+        stop, reason = "budget", f"step budget of {opt.max_steps} steps used"
+        for step in range(1, opt.max_steps + 2):
+            verdict = self._verdict(lost, why, rows["errors"][-1])
+            if verdict is not None:
+                stop, reason = verdict
+                break
+            if step > opt.max_steps:
+                break
+            command, seconds = self.step_command(features, tips, contour, rows["travels"][-1])
+            if np.abs(command).max() < opt.min_command:
+                stop = "no-step"
+                reason = (
+                    "the step QP commands no motion: every finger that could help is at a "
+                    "bound, or no push reduces the error"
+                )
+                break
+            t0 = time.perf_counter()
+            driver.move(command)
+            t1 = time.perf_counter()
+            new_tips = np.asarray(driver.fingertips(), dtype=np.float64)
+            contour = self._observe(new_tips)
+            t2 = time.perf_counter()
+            new_features = polar_features(contour, self.task.centre, self.angles, features)
+            seen = ~(
+                hidden_by_fingertips(features, tips, self.radius, opt.mask_margin)
+                | hidden_by_fingertips(new_features, new_tips, self.radius, opt.mask_margin)
+            )
+            self.model.observe(new_features - features, command, seen)
+            error = contour_error(contour, self.task.target)
+            t3 = time.perf_counter()
+            features, tips = new_features, new_tips
+            status, normal, tangential, lost, why = _contact_report(driver)
+            commands.append(command)
+            for key, value in (
+                ("errors", error),
+                ("travels", np.asarray(driver.positions(), dtype=np.float64)),
+                ("contours", contour),
+                ("fingertips", tips),
+                ("status", status),
+                ("normal", normal),
+                ("tangential", tangential),
+            ):
+                rows[key].append(value)
+            for part, value in (
+                ("tracking", t2 - t1),
+                ("correspondence", t3 - t2),
+                ("jacobian", seconds["jacobian"]),
+                ("qp", seconds["qp"]),
+                ("hand", t1 - t0),
+            ):
+                timing[part].append(value)
+            if callback is not None:
+                callback(ControlStep(step, error, rows["travels"][-1], command, status))
+            if error < best - opt.min_improvement:
+                best, best_step = error, step
+            elif step - best_step >= opt.patience:
+                stop = "stalled"
+                reason = (
+                    f"no improvement of the best error ({best:.3f} mm, step {best_step}) by "
+                    f"{opt.min_improvement} mm for {opt.patience} steps"
+                )
+                break
+        return ControlResult(
+            controller=self.model.name,
+            errors=np.asarray(rows["errors"]),
+            travels=np.asarray(rows["travels"]),
+            commands=np.asarray(commands).reshape(-1, 3),
+            status=rows["status"],
+            normal_force=np.asarray(rows["normal"]),
+            tangential_force=np.asarray(rows["tangential"]),
+            timings={p: np.asarray(v) for p, v in timing.items()},
+            contours=rows["contours"],
+            fingertips=np.asarray(rows["fingertips"]),
+            stop=stop,
+            reason=reason,
+        )

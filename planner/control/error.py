@@ -1,0 +1,77 @@
+"""The contour error of the project: symmetric mean distance between two contours.
+
+One definition, used by the shape controller (on the observed contour) and by the
+simulated workcell (``experiments.sim`` re-exports it, on the true contour).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from planner.contour import check_contour, nearest_on_contour
+from planner.ranking import arc_weights
+
+
+def _mean_distance_to(points: np.ndarray, polyline: np.ndarray) -> float:
+    """Arc-length weighted mean distance from a contour's vertices to another polygon."""
+    w = arc_weights(points)
+    return float(np.dot(w, nearest_on_contour(points, polyline)[0]) / w.sum())
+
+
+def contour_error(a: Any, b: Any) -> float:
+    """Symmetric mean distance between two closed contours, mm.
+
+    Each contour's vertices are measured to the other contour's polygon (its edges, not
+    only its vertices); each mean is weighted by the arc length that every vertex stands
+    for (half of its two edges), so that the value approximates the mean over the
+    contour's length and does not depend on how densely either contour is sampled. The
+    two means are averaged.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (N, 2) and (M, 2)
+        Closed contours in the same units (mm, palm frame).
+
+    Returns
+    -------
+    float
+        ``(mean_a d(., b) + mean_b d(., a)) / 2``, in the contours' units; 0 for
+        identical polygons.
+
+    Raises
+    ------
+    ValueError
+        When either contour is malformed (see :func:`planner.contour.check_contour`).
+    """
+    ca = check_contour(a, name="a")
+    cb = check_contour(b, name="b")
+    return 0.5 * (_mean_distance_to(ca, cb) + _mean_distance_to(cb, ca))
+
+
+def error_reduction(e_initial: float, e_final: float) -> float:
+    """Fraction of the contour error removed, ``1 - e_final / e_initial``.
+
+    Parameters
+    ----------
+    e_initial, e_final : float
+        Contour errors before and after, mm (``e_initial > 0``).
+
+    Returns
+    -------
+    float
+        1 when the final contour matches the target, 0 when nothing changed, negative
+        when the error grew.
+
+    Raises
+    ------
+    ValueError
+        When ``e_initial`` is not positive or either value is not finite.
+    """
+    e0, e1 = float(e_initial), float(e_final)
+    if not (np.isfinite(e0) and e0 > 0.0):
+        raise ValueError(f"e_initial must be a positive finite error (mm), received {e_initial!r}")
+    if not (np.isfinite(e1) and e1 >= 0.0):
+        raise ValueError(f"e_final must be a finite error >= 0 (mm), received {e_final!r}")
+    return 1.0 - e1 / e0
