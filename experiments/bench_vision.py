@@ -24,6 +24,7 @@ import cv2
 import numpy as np
 
 from vision import (
+    SceneLayout,
     detect_contour,
     ellipse,
     fill_contour,
@@ -70,7 +71,7 @@ def bench_frames():
         (rounded_rectangle(80.0, 55.0, 20.0, angle=1.1), "yellow"),
     ]
     return [
-        render_scene(obj, target, colour=colour, seed=k, target_rotation=0.5)
+        render_scene(obj, target, layout=SceneLayout(colour=colour, target_rotation=0.5), seed=k)
         for k, (obj, colour) in enumerate(objects)
     ]
 

@@ -13,11 +13,13 @@ import numpy as np
 from planner import Task
 from planner.contour import check_contour
 from vision.frame import Frame
-from vision.scene import ellipse, render_scene, rounded_rectangle, silhouette
+from vision.scene import SceneLayout, ellipse, render_scene, rounded_rectangle, silhouette
 
 __all__ = [
     "DATA",
+    "DEMO_LAYOUT",
     "canonical_tasks",
+    "demo_frame",
     "ellipse",
     "heart",
     "kimia_contour",
@@ -26,6 +28,13 @@ __all__ = [
 ]
 
 DATA = Path(__file__).parent / "data" / "kimia99"
+
+#: The demo's scene geometry: the sponge's top face at 600 mm, the target card 150 mm
+#: farther with the target turned by 30 degrees, the default Kinect and noise model.
+#: Frames of the same bench (e.g. with fingertips drawn) use
+#: ``dataclasses.replace(DEMO_LAYOUT, fingertips=...)``; ``DEMO_LAYOUT.view()`` maps
+#: their pixels to the palm frame and back.
+DEMO_LAYOUT = SceneLayout(object_depth=600.0, target_depth=750.0, target_rotation=np.radians(30.0))
 
 
 def heart(size: float = 90.0, n: int = 400) -> np.ndarray:
@@ -124,10 +133,5 @@ def demo_frame(seed: int = 0) -> Frame:
         With ground-truth masks and the object and target seeds.
     """
     return render_scene(
-        rounded_rectangle(100.0, 70.0, 5.0),
-        heart(88.0),
-        seed=seed,
-        object_depth=600.0,
-        target_depth=750.0,
-        target_rotation=np.radians(30.0),
+        rounded_rectangle(100.0, 70.0, 5.0), heart(88.0), layout=DEMO_LAYOUT, seed=seed
     )

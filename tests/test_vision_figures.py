@@ -7,7 +7,14 @@ import pytest
 
 from experiments import bench_vision
 from experiments.vision_figures import plot_aligned_task, plot_logpolar
-from vision import define_task, detect_contour, random_blob, render_scene, rounded_rectangle
+from vision import (
+    SceneLayout,
+    define_task,
+    detect_contour,
+    random_blob,
+    render_scene,
+    rounded_rectangle,
+)
 
 
 @pytest.fixture(scope="module")
@@ -16,8 +23,7 @@ def frame():
         rounded_rectangle(110.0, 70.0, 14.0, angle=0.3),
         random_blob(45.0, seed=3, roughness=0.3) @ np.diag([1.3, 0.8]),
         seed=1,
-        target_rotation=math.radians(30.0),
-        target_depth=800.0,
+        layout=SceneLayout(target_rotation=math.radians(30.0), target_depth=800.0),
     )
 
 

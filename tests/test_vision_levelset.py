@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vision import fast_level_set
+from vision.levelset import fast_level_set
 
 
 def _disc_image(h=80, w=90, centre=(44.0, 38.0), radius=22.0, noise=6.0, seed=0):

@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-from vision import LogPolar
+from vision.logpolar import LogPolar
 
 
 def test_points_round_trip_exactly():

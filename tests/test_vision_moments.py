@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from planner.contour import contains
-from vision import contour_moments, ellipse, fill_contour, mask_moments, random_blob
+from vision import contour_moments, ellipse, fill_contour, random_blob
+from vision.moments import mask_moments
 
 
 def test_ellipse_moments_known_answer():

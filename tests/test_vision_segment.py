@@ -10,6 +10,7 @@ import experiments
 from planner.contour import nearest_on_contour, signed_area
 from vision import (
     SPONGE_COLOURS,
+    SceneLayout,
     detect_contour,
     ellipse,
     fill_contour,
@@ -60,10 +61,12 @@ def _scene(k):
     return render_scene(
         obj + rng.uniform(-8.0, 8.0, 2),
         ellipse(50.0, 28.0),
-        colour=colour,
         seed=k,
-        object_depth=rng.uniform(550.0, 700.0),
-        target_rotation=rng.uniform(0.0, np.pi),
+        layout=SceneLayout(
+            colour=colour,
+            object_depth=rng.uniform(550.0, 700.0),
+            target_rotation=rng.uniform(0.0, np.pi),
+        ),
     )
 
 
@@ -79,26 +82,28 @@ def test_detect_on_kimia_silhouettes(cls):
     rng = np.random.default_rng(cls)
     shape = silhouette(KIMIA / f"trainimage{cls}_1.png", 200.0, angle=rng.uniform(0, 2 * np.pi))
     colour = list(SPONGE_COLOURS)[cls % len(SPONGE_COLOURS)]
-    frame = render_scene(shape, ellipse(50.0, 28.0), colour=colour, seed=cls)
+    frame = render_scene(shape, ellipse(50.0, 28.0), layout=SceneLayout(colour=colour), seed=cls)
     check_accuracy(detect_contour(frame.rgb, frame.object_seed), frame)
 
 
 @pytest.mark.parametrize("push", [(3.0, 0.0), (0.0, -4.0), (3.0, 3.0), (-5.0, 2.0)])
 def test_track_after_a_push_of_a_few_millimetres(push):
     obj = random_blob(50.0, seed=7, roughness=0.2)
-    first = render_scene(obj, seed=1, colour="orange")
+    first = render_scene(obj, seed=1, layout=SceneLayout(colour="orange"))
     previous = detect_contour(first.rgb, first.object_seed)
     # pushed and squeezed a little by the fingers
-    moved = render_scene(obj * [0.97, 1.02] + push, seed=2, colour="orange")
+    moved = render_scene(obj * [0.97, 1.02] + push, seed=2, layout=SceneLayout(colour="orange"))
     check_accuracy(track_contour(moved.rgb, previous), moved)
 
 
 def test_track_a_sequence_without_drift():
     obj = rounded_rectangle(100.0, 65.0, 12.0, angle=0.3)
-    frame = render_scene(obj, seed=0, colour="green")
+    frame = render_scene(obj, seed=0, layout=SceneLayout(colour="green"))
     contour = detect_contour(frame.rgb, frame.object_seed)
     for step in range(1, 8):
-        frame = render_scene(obj + [1.5 * step, -step], seed=step, colour="green")
+        frame = render_scene(
+            obj + [1.5 * step, -step], seed=step, layout=SceneLayout(colour="green")
+        )
         contour = track_contour(frame.rgb, contour)
         check_accuracy(contour, frame)
 

@@ -9,6 +9,7 @@ from planner.contour import nearest_on_contour
 from planner.task import Task
 from vision import (
     Frame,
+    SceneLayout,
     align_target,
     contour_depth,
     contour_moments,
@@ -34,9 +35,9 @@ def test_define_task_recovers_a_known_placement(turn_deg):
         OBJECT,
         TARGET,
         seed=4,
-        object_depth=600.0,
-        target_depth=800.0,
-        target_rotation=math.radians(turn_deg),
+        layout=SceneLayout(
+            object_depth=600.0, target_depth=800.0, target_rotation=math.radians(turn_deg)
+        ),
     )
     task, det = define_task(frame, return_details=True)
     assert isinstance(task, Task)
@@ -117,3 +118,11 @@ def test_define_task_checks_the_palm_centre(palm):
 
     with pytest.raises(ValueError, match="palm_centre_px"):
         define_task(demo_frame(), palm_centre_px=palm)
+
+
+def test_task_details_view_maps_the_detected_object_to_the_task():
+    frame = render_scene(OBJECT, TARGET, seed=1)
+    task, det = define_task(frame, return_details=True)
+    assert np.allclose(det.view.palm_from_pixels(det.object_px), task.initial)
+    assert np.allclose(det.view.pixels_from_palm(task.initial), det.object_px)
+    assert det.view.depth == det.object_depth

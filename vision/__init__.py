@@ -1,52 +1,52 @@
-"""Vision front end: Kinect model, log-polar fast level set, contours, task definition."""
+"""Vision front end: Kinect model, contour detection and tracking, task definition, scenes.
 
-from vision.camera import KinectCamera
+The package exports what a user of the pipeline needs: the camera and its palm-frame
+mapping (:class:`KinectCamera`, :class:`PalmView`), frames and their I/O, contour
+detection and tracking, the definition of the task from a frame, and the synthetic
+scene renderer with its shapes. The building blocks (the log-polar transform in
+``vision.logpolar``, the fast level set in ``vision.levelset``, image moments in
+``vision.moments``) are public in their own modules.
+"""
+
+from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.io import load_frame, read_depth, read_rgb, save_frame
-from vision.levelset import LevelSetResult, RegionModel, fast_level_set
-from vision.logpolar import LogPolar
-from vision.moments import ShapeMoments, contour_moments, fill_contour, mask_moments
+from vision.moments import ShapeMoments, contour_moments, fill_contour
 from vision.scene import (
+    FINGERTIP_COLOUR,
+    FINGERTIP_HEIGHT,
     SPONGE_COLOURS,
-    demo_scene,
+    SceneLayout,
+    SensorModel,
     ellipse,
     random_blob,
     render_scene,
     rounded_rectangle,
     silhouette,
 )
-from vision.segment import (
-    DetectionDetails,
-    check_image,
-    colour_features,
-    detect_contour,
-    track_contour,
-)
+from vision.segment import DetectionDetails, detect_contour, track_contour
 from vision.task import TaskDetails, align_target, contour_depth, define_task
 
 __all__ = [
+    "FINGERTIP_COLOUR",
+    "FINGERTIP_HEIGHT",
     "SPONGE_COLOURS",
     "DetectionDetails",
     "Frame",
     "KinectCamera",
-    "LevelSetResult",
-    "LogPolar",
-    "RegionModel",
+    "PalmView",
+    "SceneLayout",
+    "SensorModel",
     "ShapeMoments",
     "TaskDetails",
     "align_target",
-    "check_image",
-    "colour_features",
     "contour_depth",
     "contour_moments",
     "define_task",
-    "demo_scene",
     "detect_contour",
     "ellipse",
-    "fast_level_set",
     "fill_contour",
     "load_frame",
-    "mask_moments",
     "random_blob",
     "read_depth",
     "read_rgb",

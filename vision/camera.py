@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["KinectCamera", "PalmView"]
+
 
 @dataclass(frozen=True)
 class KinectCamera:
@@ -168,6 +170,81 @@ class KinectCamera:
         pts = self.deproject(pixels, z_mm)[:, :2]
         origin = self.deproject(np.asarray([palm_centre_px], dtype=np.float64), z_mm)[0, :2]
         return pts - origin
+
+    def palm_to_pixels(
+        self, points_mm: np.ndarray, z_mm: float, palm_centre_px: tuple[float, float]
+    ) -> np.ndarray:
+        """Palm-frame points in millimetres on the plane at ``z_mm`` to pixels.
+
+        The inverse of :meth:`pixels_to_palm`.
+
+        Parameters
+        ----------
+        points_mm : ndarray, shape (N, 2)
+            Points in millimetres in the palm frame.
+        z_mm : float
+            Depth of the plane in millimetres.
+        palm_centre_px : tuple of float
+            Pixel of the palm centre.
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            ``(x, y) = (column, row)`` in pixels.
+        """
+        pts = _check_points(points_mm, 2, "points_mm")
+        origin = self.deproject(np.asarray([palm_centre_px], dtype=np.float64), z_mm)[0]
+        return self.project(np.column_stack([pts + origin[:2], np.full(len(pts), origin[2])]))
+
+
+@dataclass(frozen=True)
+class PalmView:
+    """The mapping between the palm frame (mm) and the pixels of one camera view.
+
+    The palm frame keeps the image orientation (x right, y down); its origin is the
+    palm centre's pixel deprojected to the plane at ``depth``, the plane of the object's
+    top face. :func:`vision.render_scene` draws the object and fingertips through it
+    (``SceneLayout.view``) and :func:`vision.define_task` measures the object through
+    it (``TaskDetails.view``).
+
+    Attributes
+    ----------
+    camera : KinectCamera
+        The camera model.
+    palm_centre_px : tuple of float
+        Pixel ``(x, y)`` of the palm centre.
+    depth : float
+        Depth of the plane in mm (the sponge's top face).
+    """
+
+    camera: KinectCamera
+    palm_centre_px: tuple[float, float]
+    depth: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.camera, KinectCamera):
+            raise ValueError(f"camera must be a KinectCamera, received {type(self.camera)}")
+        p = np.asarray(self.palm_centre_px, dtype=np.float64)
+        if p.shape != (2,) or not np.all(np.isfinite(p)):
+            raise ValueError(
+                f"palm_centre_px must be a finite (x, y) pair, received {self.palm_centre_px!r}"
+            )
+        _check_depth(self.depth)
+        object.__setattr__(self, "palm_centre_px", (float(p[0]), float(p[1])))
+        object.__setattr__(self, "depth", float(self.depth))
+
+    @property
+    def mm_per_px(self) -> float:
+        """``gamma(depth)`` of eq. (3): millimetres per pixel on the plane."""
+        return float(self.camera.mm_per_px(self.depth))
+
+    def pixels_from_palm(self, points_mm: np.ndarray) -> np.ndarray:
+        """Palm-frame points (N, 2) in mm to pixels (N, 2) ``(x, y) = (column, row)``."""
+        return self.camera.palm_to_pixels(points_mm, self.depth, self.palm_centre_px)
+
+    def palm_from_pixels(self, pixels: np.ndarray) -> np.ndarray:
+        """Pixels (N, 2) ``(x, y)`` to palm-frame points (N, 2) in mm on the plane."""
+        return self.camera.pixels_to_palm(pixels, self.depth, self.palm_centre_px)
 
 
 def _check_depth(z: float | np.ndarray) -> np.ndarray:

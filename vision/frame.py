@@ -8,6 +8,8 @@ import numpy as np
 
 from vision.camera import KinectCamera
 
+__all__ = ["Frame"]
+
 
 @dataclass(frozen=True)
 class Frame:

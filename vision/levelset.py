@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["LevelSetResult", "RegionModel", "discriminant", "fast_level_set"]
+
 # frozen cells (image border, samples outside the image) hold +-4: they act as exterior /
 # interior neighbours but never enter a list
 _FROZEN_OUT = np.int8(4)

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+__all__ = ["LogPolar"]
+
 TWO_PI = 2.0 * math.pi
 
 

@@ -18,6 +18,8 @@ import numpy as np
 
 from planner.contour import check_contour
 
+__all__ = ["ShapeMoments", "contour_moments", "fill_contour", "mask_moments"]
+
 
 @dataclass(frozen=True)
 class ShapeMoments:

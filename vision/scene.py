@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import colorsys
 import math
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -31,13 +32,16 @@ import numpy as np
 from scipy.special import ndtri
 
 from planner.contour import check_contour, resample
-from vision.camera import KinectCamera
+from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.moments import contour_moments, fill_contour
 
 __all__ = [
+    "FINGERTIP_COLOUR",
+    "FINGERTIP_HEIGHT",
     "SPONGE_COLOURS",
-    "demo_scene",
+    "SceneLayout",
+    "SensorModel",
     "ellipse",
     "random_blob",
     "render_scene",
@@ -66,7 +70,14 @@ _PALM_RADIUS_MM = 70.0
 _SUPERSAMPLE = 4
 
 # label values of the depth map
-_L_TABLE, _L_PALM, _L_FINGER, _L_CARD, _L_CLUTTER, _L_OBJECT = range(6)
+_L_TABLE, _L_PALM, _L_FINGER, _L_CARD, _L_CLUTTER, _L_OBJECT, _L_TIP = range(7)
+_TIP_POINTS = 64
+
+#: Colour of the drawn fingertips, BGR: a metallic grey, unsaturated unlike every
+#: sponge colour and lighter than the palm.
+FINGERTIP_COLOUR: tuple[int, int, int] = (182, 180, 176)
+#: How much nearer the camera than the sponge's top face the fingertips read, mm.
+FINGERTIP_HEIGHT: float = 5.0
 
 
 # --------------------------------------------------------------------------- shapes
@@ -325,40 +336,53 @@ def _pole(mask: np.ndarray, box) -> tuple[float, float]:
 # --------------------------------------------------------------------------- scene
 
 
-def render_scene(
-    object_mm: np.ndarray,
-    target_mm: np.ndarray | None = None,
-    *,
-    camera: KinectCamera | None = None,
-    object_depth: float = 600.0,
-    palm_depth: float | None = None,
-    target_depth: float | None = None,
-    palm_centre_px: tuple[float, float] | None = None,
-    target_centre_px: tuple[float, float] | None = None,
-    target_rotation: float = 0.0,
-    target_style: str = "filled",
-    colour: str | tuple[int, int, int] = "red",
-    seed: int = 0,
-    layout_seed: int | None = None,
-    noise_sigma: float = 6.0,
-    blur: float = 1.0,
-    clutter: bool = True,
-    light: float = 0.25,
-    texture: float = 1.0,
-    depth_holes: float = 0.002,
-) -> Frame:
-    """Render an RGB-D frame of a sponge on the palm and a target card (paper Fig. 1b).
+@dataclass(frozen=True)
+class SensorModel:
+    """The camera and its defects: what turns a drawn scene into a sensor reading.
 
-    Parameters
+    Attributes
     ----------
-    object_mm : array_like, shape (N, 2)
-        Object contour in mm, palm frame (x right, y down, origin at the palm centre).
-    target_mm : array_like, shape (M, 2), optional
-        Target shape in mm, in its own frame (it is centred on its centroid).
-    camera : KinectCamera, optional
-        Camera model (default Kinect, 640 x 480).
+    camera : KinectCamera
+        Pinhole model (default Kinect, 640 x 480).
+    noise_sigma : float
+        Standard deviation of the colour sensor noise, grey levels (0: none).
+    blur : float
+        Standard deviation of the optical blur, pixels (0: none).
+    light : float
+        Strength of the uneven illumination, a gradient and vignetting (0: uniform;
+        0.25: +-25 % across the view).
+    depth_holes : float
+        Fraction of depth pixels without a reading (NaN), in ``[0, 1)``.
+
+    The depth noise is the Kinect v1's, ``sigma_z = 2.85e-3 z^2`` (z in metres) at the
+    object's depth, in whole millimetres.
+    """
+
+    camera: KinectCamera = field(default_factory=KinectCamera)
+    noise_sigma: float = 6.0
+    blur: float = 1.0
+    light: float = 0.25
+    depth_holes: float = 0.002
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.camera, KinectCamera):
+            raise ValueError(f"camera must be a KinectCamera, received {type(self.camera)}")
+        for name in ("noise_sigma", "blur", "light"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be finite and >= 0, received {value}")
+        if not (0.0 <= self.depth_holes < 1.0):
+            raise ValueError(f"depth_holes must be in [0, 1), received {self.depth_holes}")
+
+
+@dataclass(frozen=True, eq=False)
+class SceneLayout:
+    """Where things lie in the scene: depths, the palm, the target card, colours, clutter.
+
+    Attributes
+    ----------
     object_depth : float
-        Depth of the sponge's top face, mm.
+        Depth of the sponge's top face, mm; the plane of the palm frame.
     palm_depth : float, optional
         Depth of the palm, mm (default 30 mm below the sponge's top face).
     target_depth : float, optional
@@ -373,119 +397,173 @@ def render_scene(
         Target printed as a filled dark shape, or as a 3 px dark outline.
     colour : str or tuple of int
         Sponge colour: a key of :data:`SPONGE_COLOURS` or a BGR triple.
+    clutter : bool
+        Whether to add the three Barrett fingers (at a random spread) and objects on
+        the table.
+    texture : float
+        Strength of the sponge texture (0: flat colour).
+    fingertips : ndarray, shape (K, 2), optional
+        Fingertip centres in mm, palm frame (the frame of the object contour). Drawn as
+        filled round tips in metallic grey (:data:`FINGERTIP_COLOUR`) over the sponge,
+        which they occlude, and in the depth map :data:`FINGERTIP_HEIGHT` mm nearer the
+        camera than the sponge's top face. When given, the randomly spread clutter
+        fingers are not drawn; the other clutter stays where it would be.
+    fingertip_radius : float
+        Radius of the drawn tips, mm (default 11.5, half the BH8-262 finger width,
+        ``hand.BarrettHand().finger_width / 2``).
+    """
+
+    object_depth: float = 600.0
+    palm_depth: float | None = None
+    target_depth: float | None = None
+    palm_centre_px: tuple[float, float] | None = None
+    target_centre_px: tuple[float, float] | None = None
+    target_rotation: float = 0.0
+    target_style: str = "filled"
+    colour: str | tuple[int, int, int] = "red"
+    clutter: bool = True
+    texture: float = 1.0
+    fingertips: np.ndarray | None = None
+    fingertip_radius: float = 0.5 * _FINGER_WIDTH_MM
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.object_depth) and self.object_depth > 0):
+            raise ValueError(f"object_depth must be positive mm, received {self.object_depth}")
+        if self.target_style not in ("filled", "outline"):
+            raise ValueError(
+                f"target_style must be 'filled' or 'outline', received {self.target_style!r}"
+            )
+        _sponge_colour(self.colour)
+        if self.fingertips is not None:
+            tips = np.array(self.fingertips, dtype=np.float64)
+            if tips.ndim != 2 or tips.shape[1] != 2 or not np.all(np.isfinite(tips)):
+                raise ValueError(
+                    f"fingertips must be a finite (K, 2) array of mm, received shape {tips.shape}"
+                )
+            tips.flags.writeable = False
+            object.__setattr__(self, "fingertips", tips)
+        if not (math.isfinite(self.fingertip_radius) and self.fingertip_radius > 0):
+            raise ValueError(
+                f"fingertip_radius must be positive mm, received {self.fingertip_radius}"
+            )
+
+    def palm_centre(self, camera: KinectCamera) -> tuple[float, float]:
+        """The palm centre's pixel in an image of ``camera`` (the default is camera-relative)."""
+        if self.palm_centre_px is None:
+            return (0.4 * camera.width, 0.5 * camera.height)
+        return tuple(map(float, self.palm_centre_px))
+
+    def view(self, camera: KinectCamera | None = None) -> PalmView:
+        """The palm-frame mm <-> pixel mapping of frames rendered with this layout.
+
+        Parameters
+        ----------
+        camera : KinectCamera, optional
+            The sensor's camera (default Kinect, as :class:`SensorModel`'s).
+
+        Returns
+        -------
+        PalmView
+            Palm centre pixel and the sponge's top-face depth: the plane on which
+            :func:`render_scene` draws the object and the fingertips.
+        """
+        cam = KinectCamera() if camera is None else camera
+        return PalmView(cam, self.palm_centre(cam), float(self.object_depth))
+
+
+@dataclass(frozen=True)
+class _Depths:
+    """Depths of the scene's planes, mm."""
+
+    object: float
+    palm: float
+    target: float
+    table: float
+
+    @classmethod
+    def of(cls, layout: SceneLayout) -> _Depths:
+        z_object = float(layout.object_depth)
+        z_palm = z_object + 30.0 if layout.palm_depth is None else float(layout.palm_depth)
+        z_target = z_object + 100.0 if layout.target_depth is None else float(layout.target_depth)
+        return cls(z_object, z_palm, z_target, z_palm + 150.0)
+
+
+def render_scene(
+    object_mm: np.ndarray,
+    target_mm: np.ndarray | None = None,
+    *,
+    layout: SceneLayout | None = None,
+    sensor: SensorModel | None = None,
+    seed: int = 0,
+    layout_seed: int | None = None,
+) -> Frame:
+    """Render an RGB-D frame of a sponge on the palm and a target card (paper Fig. 1b).
+
+    Parameters
+    ----------
+    object_mm : array_like, shape (N, 2)
+        Object contour in mm, palm frame (x right, y down, origin at the palm centre).
+    target_mm : array_like, shape (M, 2), optional
+        Target shape in mm, in its own frame (it is centred on its centroid).
+    layout : SceneLayout, optional
+        Depths, palm centre, target placement, colours, clutter, fingertips (defaults:
+        ``SceneLayout()``).
+    sensor : SensorModel, optional
+        Camera and its defects (defaults: ``SensorModel()``).
     seed : int
         Seed of the sensor noise (colour and depth), and of the layout unless
         ``layout_seed`` is given.
     layout_seed : int, optional
         Seed of the layout: finger spread, clutter and light direction. Keep it fixed
-        over a sequence of frames (the control loop) so that only the object and the
-        noise change.
-    noise_sigma : float
-        Standard deviation of the sensor noise, grey levels.
-    blur : float
-        Standard deviation of the optical blur, pixels (0: none).
-    clutter : bool
-        Whether to add the fingers and objects on the table.
-    light : float
-        Strength of the uneven illumination (0: uniform; 0.25: +-25 % across the view).
-    texture : float
-        Strength of the sponge texture (0: flat colour).
-    depth_holes : float
-        Fraction of depth pixels without a reading (NaN).
+        over a sequence of frames (the control loop) so that only the object, the
+        fingertips and the noise change.
 
     Returns
     -------
     Frame
-        BGR image, depth (mm), seeds, palm centre, and ground-truth masks and contours.
+        BGR image, depth (mm), seeds, palm centre, and ground-truth masks and contours
+        (the object's mask is its whole true shape, fingertips or not). Pixels map to
+        the palm frame by ``layout.view(sensor.camera)``.
     """
-    cam = KinectCamera() if camera is None else camera
+    lay = SceneLayout() if layout is None else layout
+    sen = SensorModel() if sensor is None else sensor
+    cam = sen.camera
     w, h = cam.width, cam.height
     rng = np.random.default_rng([seed, 0])  # sensor noise
-    layout = np.random.default_rng([seed if layout_seed is None else layout_seed, 1])
+    layout_rng = np.random.default_rng([seed if layout_seed is None else layout_seed, 1])
     obj_mm = check_contour(object_mm, name="object_mm")
-    if not (math.isfinite(object_depth) and object_depth > 0):
-        raise ValueError(f"object_depth must be positive mm, received {object_depth}")
-    z_palm = object_depth + 30.0 if palm_depth is None else float(palm_depth)
-    z_target = object_depth + 100.0 if target_depth is None else float(target_depth)
-    z_table = z_palm + 150.0
-    palm_c = (0.4 * w, 0.5 * h) if palm_centre_px is None else tuple(map(float, palm_centre_px))
-    sponge = _sponge_colour(colour)
-    if target_style not in ("filled", "outline"):
-        raise ValueError(f"target_style must be 'filled' or 'outline', received {target_style!r}")
-
-    origin = cam.deproject(np.array([palm_c]), object_depth)[0]
-    obj3 = np.column_stack([obj_mm + origin[:2], np.full(len(obj_mm), object_depth)])
-    object_px = cam.project(obj3)
+    z = _Depths.of(lay)
+    view = lay.view(cam)
+    palm_c = view.palm_centre_px
+    object_px = view.pixels_from_palm(obj_mm)
 
     canvas = np.empty((h, w, 3), dtype=np.uint8)
     canvas[:] = _TABLE
     labels = np.zeros((h, w), dtype=np.uint8)
-    palm_r = _PALM_RADIUS_MM / cam.mm_per_px(z_palm)
-    cv2.circle(
-        canvas, _fixed(np.array([palm_c]))[0, 0], int(palm_r * 16), _PALM, -1, cv2.LINE_AA, 4
-    )
-    cv2.circle(
-        labels, _fixed(np.array([palm_c]))[0, 0], int(palm_r * 16), _L_PALM, -1, cv2.LINE_8, 4
-    )
-
+    palm_r = _PALM_RADIUS_MM / cam.mm_per_px(z.palm)
+    _draw_palm(canvas, labels, palm_c, palm_r)
     keep_out = [_box_of(object_px, w, h, pad=12)]
-    if clutter:
-        _draw_fingers(canvas, labels, layout, palm_c, palm_r, cam.mm_per_px(z_palm))
-
+    if lay.clutter:
+        spread = _finger_spread(layout_rng)
+        if lay.fingertips is None:
+            _draw_fingers(canvas, labels, spread, palm_c, palm_r, cam.mm_per_px(z.palm))
     target_px = None
     if target_mm is not None:
-        tgt = check_contour(target_mm, name="target_mm")
-        tgt = _rotate(tgt - contour_moments(tgt).centroid, target_rotation)
-        tc = (0.82 * w, 0.5 * h) if target_centre_px is None else tuple(target_centre_px)
-        t_origin = cam.deproject(np.array([tc]), z_target)[0]
-        target_px = cam.project(np.column_stack([tgt + t_origin[:2], np.full(len(tgt), z_target)]))
-        lo, hi = target_px.min(axis=0), target_px.max(axis=0)
-        pad = 0.15 * float((hi - lo).max()) + 10.0
-        card = np.array(
-            [
-                [lo[0] - pad, lo[1] - pad],
-                [hi[0] + pad, lo[1] - pad],
-                [hi[0] + pad, hi[1] + pad],
-                [lo[0] - pad, hi[1] + pad],
-            ]
-        )
-        _draw(canvas, labels, card, _CARD, _L_CARD)
-        keep_out.append(_box_of(card, w, h, pad=6))
-
-    if clutter:
-        _draw_clutter(canvas, labels, layout, keep_out, w, h)
-
-    if target_px is not None:
-        tbox = _box_of(target_px, w, h)
-        if tbox is not None:
-            cover = _coverage(target_px, tbox)
-            if target_style == "outline":
-                inner = _coverage(_offset_polygon(target_px, 3.0), tbox)
-                cover = np.clip(cover - inner, 0.0, 1.0)
-            _blend(canvas, tbox, cover, np.asarray(_INK, np.float32))
-
+        target_px = _target_pixels(target_mm, lay, cam, z.target)
+        keep_out.append(_draw_card(canvas, labels, target_px))
+    if lay.clutter:
+        _draw_clutter(canvas, labels, layout_rng, keep_out, w, h)
+    tbox = None if target_px is None else _box_of(target_px, w, h)
+    if tbox is not None:
+        _draw_target(canvas, target_px, tbox, lay.target_style)
     object_mask = fill_contour(object_px, (h, w))
     obox = _box_of(object_px, w, h)
     if obox is not None:
-        x0, y0, x1, y1 = obox
-        tile = _sponge_tile()
-        anchor = np.round(object_px.mean(axis=0)).astype(int)
-        ys = (np.arange(y0, y1) - anchor[1]) % tile.shape[0]
-        xs = (np.arange(x0, x1) - anchor[0]) % tile.shape[1]
-        tex = 1.0 + np.float32(texture) * (tile[np.ix_(ys, xs)] - 1.0)
-        colour_map = tex[..., None] * np.asarray(sponge, np.float32)
-        _blend(canvas, obox, _coverage(object_px, obox), colour_map)
-        labels[y0:y1, x0:x1][object_mask[y0:y1, x0:x1]] = _L_OBJECT
-
-    rgb = canvas
-    if light > 0:
-        rgb = cv2.multiply(rgb, _light_field(layout, h, w, light), dtype=cv2.CV_8U)
-    if blur > 0:
-        rgb = cv2.GaussianBlur(rgb, (0, 0), blur)
-    if noise_sigma > 0:
-        rgb = cv2.add(rgb, _noise_int16(rng, rgb.shape, noise_sigma), dtype=cv2.CV_8U)
-
-    depth = _depth_map(labels, rng, object_depth, z_palm, z_target, z_table, depth_holes)
+        _draw_sponge(canvas, labels, object_px, object_mask, obox, lay)
+    if lay.fingertips is not None:
+        _draw_fingertips(canvas, labels, view, lay.fingertips, lay.fingertip_radius)
+    rgb = _sensor_image(canvas, sen, layout_rng, rng)
+    depth = _depth_map(labels, rng, z, sen.depth_holes)
     target_mask = None if target_px is None else fill_contour(target_px, (h, w))
     return Frame(
         rgb=rgb,
@@ -503,30 +581,89 @@ def render_scene(
     )
 
 
-def demo_scene(seed: int = 0) -> Frame:
-    """The demonstration frame: a red kitchen sponge on the palm and a target card.
+def _draw_palm(canvas, labels, palm_c, palm_r) -> None:
+    """The grey disc of the palm."""
+    centre = _fixed(np.array([palm_c]))[0, 0]
+    cv2.circle(canvas, centre, int(palm_r * 16), _PALM, -1, cv2.LINE_AA, 4)
+    cv2.circle(labels, centre, int(palm_r * 16), _L_PALM, -1, cv2.LINE_8, 4)
 
-    Parameters
-    ----------
-    seed : int
-        Seed of the layout and noise.
 
-    Returns
-    -------
-    Frame
-        A 110 x 70 mm rounded sponge at 600 mm, and an elongated blob printed on a card
-        150 mm farther, turned by 30 degrees.
-    """
-    sponge = rounded_rectangle(110.0, 70.0, 14.0, angle=0.3)
-    target = random_blob(45.0, seed=3, roughness=0.3) @ np.diag([1.3, 0.8])
-    return render_scene(
-        sponge,
-        target,
-        seed=seed,
-        object_depth=600.0,
-        target_depth=750.0,
-        target_rotation=math.radians(30.0),
+def _target_pixels(target_mm, layout: SceneLayout, cam: KinectCamera, z_target) -> np.ndarray:
+    """The target shape turned about its centroid and projected onto the card, pixels."""
+    tgt = check_contour(target_mm, name="target_mm")
+    tgt = _rotate(tgt - contour_moments(tgt).centroid, layout.target_rotation)
+    w, h = cam.width, cam.height
+    tc = (0.82 * w, 0.5 * h) if layout.target_centre_px is None else tuple(layout.target_centre_px)
+    t_origin = cam.deproject(np.array([tc]), z_target)[0]
+    return cam.project(np.column_stack([tgt + t_origin[:2], np.full(len(tgt), z_target)]))
+
+
+def _draw_card(canvas, labels, target_px) -> tuple[int, int, int, int] | None:
+    """The white card around the target; returns the box clutter must keep out of."""
+    lo, hi = target_px.min(axis=0), target_px.max(axis=0)
+    pad = 0.15 * float((hi - lo).max()) + 10.0
+    card = np.array(
+        [
+            [lo[0] - pad, lo[1] - pad],
+            [hi[0] + pad, lo[1] - pad],
+            [hi[0] + pad, hi[1] + pad],
+            [lo[0] - pad, hi[1] + pad],
+        ]
     )
+    _draw(canvas, labels, card, _CARD, _L_CARD)
+    return _box_of(card, w=canvas.shape[1], h=canvas.shape[0], pad=6)
+
+
+def _draw_target(canvas, target_px, tbox, style: str) -> None:
+    """The printed target, filled or as a 3 px outline, anti-aliased by coverage."""
+    cover = _coverage(target_px, tbox)
+    if style == "outline":
+        inner = _coverage(_offset_polygon(target_px, 3.0), tbox)
+        cover = np.clip(cover - inner, 0.0, 1.0)
+    _blend(canvas, tbox, cover, np.asarray(_INK, np.float32))
+
+
+def _draw_sponge(canvas, labels, object_px, object_mask, obox, layout: SceneLayout) -> None:
+    """The textured sponge, anti-aliased by coverage; its pixels labelled as the object."""
+    x0, y0, x1, y1 = obox
+    tile = _sponge_tile()
+    anchor = np.round(object_px.mean(axis=0)).astype(int)
+    ys = (np.arange(y0, y1) - anchor[1]) % tile.shape[0]
+    xs = (np.arange(x0, x1) - anchor[0]) % tile.shape[1]
+    tex = 1.0 + np.float32(layout.texture) * (tile[np.ix_(ys, xs)] - 1.0)
+    colour_map = tex[..., None] * np.asarray(_sponge_colour(layout.colour), np.float32)
+    _blend(canvas, obox, _coverage(object_px, obox), colour_map)
+    labels[y0:y1, x0:x1][object_mask[y0:y1, x0:x1]] = _L_OBJECT
+
+
+def _draw_fingertips(canvas, labels, view: PalmView, tips_mm, radius: float) -> None:
+    """Round metallic tips at the given palm-frame centres, over the sponge."""
+    h, w = labels.shape
+    t = np.linspace(0.0, 2.0 * np.pi, _TIP_POINTS, endpoint=False)
+    disc = radius * np.column_stack([np.cos(t), np.sin(t)])
+    colour = np.asarray(FINGERTIP_COLOUR, np.float32)
+    for centre in tips_mm:
+        tip_px = view.pixels_from_palm(disc + centre)
+        box = _box_of(tip_px, w, h)
+        if box is None:
+            continue
+        x0, y0, x1, y1 = box
+        _blend(canvas, box, _coverage(tip_px, box), colour)
+        inside = fill_contour(tip_px - np.array([x0, y0], dtype=np.float64), (y1 - y0, x1 - x0))
+        labels[y0:y1, x0:x1][inside] = _L_TIP
+
+
+def _sensor_image(canvas, sensor: SensorModel, layout_rng, rng) -> np.ndarray:
+    """Uneven light, optical blur and sensor noise applied to the whole drawn frame."""
+    rgb = canvas
+    h, w = canvas.shape[:2]
+    if sensor.light > 0:
+        rgb = cv2.multiply(rgb, _light_field(layout_rng, h, w, sensor.light), dtype=cv2.CV_8U)
+    if sensor.blur > 0:
+        rgb = cv2.GaussianBlur(rgb, (0, 0), sensor.blur)
+    if sensor.noise_sigma > 0:
+        rgb = cv2.add(rgb, _noise_int16(rng, rgb.shape, sensor.noise_sigma), dtype=cv2.CV_8U)
+    return rgb
 
 
 def _sponge_colour(colour) -> tuple[float, float, float]:
@@ -550,12 +687,18 @@ def _offset_polygon(points: np.ndarray, distance: float) -> np.ndarray:
     return c + distance * np.column_stack([-t[:, 1], t[:, 0]])
 
 
-def _draw_fingers(canvas, labels, rng, palm_c, palm_r, mm_per_px) -> None:
-    """The three Barrett fingers around the palm: F3 fixed, F1 / F2 at a random spread."""
-    width = _FINGER_WIDTH_MM / mm_per_px
-    length = _FINGER_LENGTH_MM / mm_per_px
+def _finger_spread(rng) -> tuple[float, float]:
+    """Direction of F3 and the spread of F1 / F2 of the clutter fingers, radians."""
     base = rng.uniform(0.0, 2.0 * np.pi)
     spread = rng.uniform(np.radians(100.0), np.radians(160.0))
+    return float(base), float(spread)
+
+
+def _draw_fingers(canvas, labels, spread, palm_c, palm_r, mm_per_px) -> None:
+    """The three Barrett fingers around the palm: F3 at ``base``, F1 / F2 at +-``spread``."""
+    width = _FINGER_WIDTH_MM / mm_per_px
+    length = _FINGER_LENGTH_MM / mm_per_px
+    base, spread = spread
     for angle in (base, base + spread, base - spread):
         d = np.array([math.cos(angle), math.sin(angle)])
         n = np.array([-d[1], d[0]])
@@ -632,14 +775,25 @@ def _draw_clutter(canvas, labels, rng, keep_out, w, h, count: int = 5) -> None:
         placed += 1
 
 
-def _depth_map(labels, rng, z_object, z_palm, z_target, z_table, holes) -> np.ndarray:
+def _depth_map(labels, rng, z: _Depths, holes) -> np.ndarray:
+    """Depth of each label's plane, with the Kinect's noise and missing readings, mm."""
     lut = np.rint(
-        np.array([z_table, z_palm, z_palm - 35.0, z_target, z_table - 20.0, z_object])
+        np.array(
+            [
+                z.table,
+                z.palm,
+                z.palm - 35.0,
+                z.target,
+                z.table - 20.0,
+                z.object,
+                z.object - FINGERTIP_HEIGHT,
+            ]
+        )
     ).astype(np.float32)
     depth = lut[labels]
     # Kinect v1 noise sigma_z = 2.85e-3 z^2 (z in metres), taken at the object's depth;
     # readings come in whole millimetres
-    sigma = max(round(2.85e-6 * z_object * z_object, 1), 0.1)
+    sigma = max(round(2.85e-6 * z.object * z.object, 1), 0.1)
     depth += _noise_int16(rng, depth.shape, sigma)
     if holes > 0:
         depth[_noise(rng, depth.shape) > float(ndtri(1.0 - holes))] = np.nan

@@ -13,14 +13,14 @@ between the two contours is kept.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
 from planner.contour import nearest_on_contour
 from planner.task import Task
-from vision.camera import KinectCamera
+from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.moments import ShapeMoments, contour_moments, fill_contour
 from vision.segment import detect_contour
@@ -47,6 +47,8 @@ class TaskDetails:
         Moments of the two contours in mm (target before alignment).
     palm_centre_px : tuple of float
         Origin of the palm frame, pixels.
+    camera : KinectCamera
+        Camera model the contours were measured with.
     """
 
     object_px: np.ndarray
@@ -58,6 +60,12 @@ class TaskDetails:
     object_moments: ShapeMoments
     target_moments: ShapeMoments
     palm_centre_px: tuple[float, float]
+    camera: KinectCamera = field(default_factory=KinectCamera)
+
+    @property
+    def view(self) -> PalmView:
+        """The palm-frame mm <-> pixel mapping of the object's plane (its depth)."""
+        return PalmView(self.camera, self.palm_centre_px, self.object_depth)
 
 
 def contour_depth(
@@ -233,8 +241,8 @@ def define_task(
         )
     z_object = contour_depth(frame.depth, object_px)
     z_target = contour_depth(frame.depth, target_px)
-    initial = cam.pixels_to_palm(object_px, z_object, palm)
-    target_mm = cam.pixels_to_palm(target_px, z_target, palm)
+    initial = PalmView(cam, palm, z_object).palm_from_pixels(object_px)
+    target_mm = PalmView(cam, palm, z_target).palm_from_pixels(target_px)
     aligned, rotation = align_target(initial, target_mm)
     task = Task(initial=initial, target=aligned, centre=(0.0, 0.0))
     if not return_details:
@@ -249,5 +257,6 @@ def define_task(
         object_moments=contour_moments(initial),
         target_moments=contour_moments(target_mm),
         palm_centre_px=(float(palm[0]), float(palm[1])),
+        camera=cam,
     )
     return task, details
