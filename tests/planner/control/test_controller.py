@@ -1,0 +1,182 @@
+"""ShapeController on a kinematic stand-in: reduction, stopping rules, bounds, determinism."""
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from experiments.scenarios import canonical_tasks
+from planner import Task, plan
+from planner.control import ControlResult, ShapeController, contour_error
+from planner.control.correspondence import polar_features
+from planner.control.jacobian import contacts_on_contour, dr_jacobian
+from planner.ranking import default_stiffness
+from tests.planner.control.fakes import LinearHand, ReportingHand
+from vision.scene import ellipse
+
+K = default_stiffness(23.0)
+
+
+@cache
+def _heart():
+    task = canonical_tasks()["sponge-heart"]
+    return task, plan(task).best
+
+
+def _run(hand, controller="diminishing-rigidity", **options):
+    task, grasp = _heart()
+    return ShapeController(hand, hand.observer, task, grasp, controller=controller, **options).run()
+
+
+@pytest.mark.parametrize("controller", ["diminishing-rigidity", "adaptive"])
+def test_both_controllers_reduce_the_error_of_a_matching_model(controller):
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    result = _run(hand, controller)
+    assert isinstance(result, ControlResult)
+    assert result.reduction > 0.4
+    # the observed error is the contour error of what the observer returned
+    assert result.final_error == pytest.approx(contour_error(hand.contour(), task.target))
+    assert result.errors.shape == (result.steps + 1,)
+    assert result.travels.shape == (result.steps + 1, 3)
+    assert set(result.timings) == {"tracking", "correspondence", "jacobian", "qp", "hand"}
+    assert all(v.shape == (result.steps,) for v in result.timings.values())
+    assert result.stop in ("tolerance", "stalled", "no-step", "budget")
+
+
+def test_travels_stay_in_the_stroke_and_steps_in_their_limit():
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    result = _run(hand, max_step=1.5)
+    assert np.all(result.commands >= 0.0)
+    assert np.all(result.commands <= 1.5 + 1e-12)
+    assert np.all((result.travels >= 0.0) & (result.travels <= hand.stroke + 1e-12))
+    assert np.allclose(np.cumsum(result.commands, axis=0), result.travels[1:])
+
+
+def test_adaptive_model_predicts_the_observed_motion_better_than_its_prior():
+    # the fingers drag the whole contour along (a loose support): half the motion is rigid,
+    # which the diminishing-rigidity prior does not know
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K, rigid=0.5)
+    start = hand.fingertips()
+    ctrl = ShapeController(hand, hand.observer, task, grasp, controller="adaptive", max_steps=25)
+    result = ctrl.run()
+    dr = _run(LinearHand(task, grasp, K, rigid=0.5), "diminishing-rigidity", max_steps=25)
+    assert result.final_error <= dr.final_error + 1e-9
+    prior = dr_jacobian(
+        polar_features(hand.x0, task.centre, ctrl.angles),
+        contacts_on_contour(hand.x0, start),
+        grasp.push_directions,
+        K,
+    )
+    dq = hand.moves[-1]
+    before = hand.x0 + (hand.A @ (hand.q - dq)).reshape(-1, 2)
+    motion = (
+        polar_features(hand.contour(), task.centre, ctrl.angles)
+        - polar_features(before, task.centre, ctrl.angles)
+    ).ravel()
+    learnt_miss = np.linalg.norm(ctrl.model.model @ dq - motion)
+    prior_miss = np.linalg.norm(prior @ dq - motion)
+    assert learnt_miss < 0.8 * prior_miss
+
+
+def test_stops_at_once_when_the_target_is_reached():
+    task = Task(ellipse(40, 30), ellipse(40, 30))
+    grasp = plan(canonical_tasks()["cross-ellipse"]).best
+    hand = LinearHand(task, grasp, K)
+    result = ShapeController(hand, hand.observer, task, grasp).run()
+    assert result.stop == "tolerance" and result.steps == 0 and hand.moves == []
+
+
+def test_stops_at_the_step_budget():
+    task, grasp = _heart()
+    result = _run(LinearHand(task, grasp, K), max_steps=2, tolerance=1e-6)
+    assert result.stop == "budget" and result.steps == 2
+    assert "budget" in result.reason
+
+
+def test_stops_when_nothing_moves():
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    hand.A[:] = 0.0
+    result = _run(hand, patience=3)
+    assert result.stop == "stalled" and result.steps == 3
+    assert "no improvement" in result.reason
+
+
+def test_stops_when_no_push_helps():
+    # a target larger all round: every feature would have to be pulled out
+    task = Task(ellipse(40, 30), ellipse(48, 38))
+    grasp = plan(canonical_tasks()["cross-ellipse"]).best
+    hand = LinearHand(task, grasp, K)
+    result = ShapeController(hand, hand.observer, task, grasp).run()
+    assert result.stop == "no-step" and result.steps == 0
+
+
+def test_stops_when_the_hand_reports_the_grasp_lost():
+    task, grasp = _heart()
+    hand = ReportingHand(task, grasp, K, lose_after=2)
+    result = _run(hand, tolerance=1e-6)
+    assert result.stop == "grasp-lost" and result.steps == 2
+    assert "F1 slipped" in result.reason
+    assert result.status[0] == ("stick", "stick", "stick")
+    assert result.status[-1] == ("slip", "stick", "stick")
+    assert np.allclose(result.normal_force[-1], [1, 2, 3])
+
+
+def test_driver_without_contact_reports_gives_nan_forces():
+    task, grasp = _heart()
+    result = _run(LinearHand(task, grasp, K), max_steps=1)
+    assert result.status == [None, None]
+    assert np.isnan(result.normal_force).all()
+
+
+def test_cvxpy_and_fast_steps_give_the_same_loop():
+    task, grasp = _heart()
+    a = _run(LinearHand(task, grasp, K), "adaptive", max_steps=6, qp="fast")
+    b = _run(LinearHand(task, grasp, K), "adaptive", max_steps=6, qp="cvxpy")
+    assert a.steps == b.steps
+    assert np.abs(a.commands - b.commands).max() < 1e-6
+
+
+def test_runs_are_bit_identical():
+    task, grasp = _heart()
+    a = _run(LinearHand(task, grasp, K, rigid=0.3), "adaptive", max_steps=8)
+    b = _run(LinearHand(task, grasp, K, rigid=0.3), "adaptive", max_steps=8)
+    assert np.array_equal(a.commands, b.commands)
+    assert np.array_equal(a.errors, b.errors)
+    assert a.reason == b.reason
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"controller": "pid"}, "controller must be one of"),
+        ({"speed": 3}, "unknown control options"),
+        ({"gain": 1.5}, "gain"),
+        ({"max_step": 0.0}, "max_step"),
+        ({"qp": "osqp"}, "qp must be"),
+        ({"features": 4}, "at least 8"),
+        ({"qp": "cvxpy", "reg": 0.0}, "reg > 0"),
+    ],
+)
+def test_bad_options(kwargs, match):
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    with pytest.raises(ValueError, match=match):
+        ShapeController(hand, hand.observer, task, grasp, **kwargs)
+
+
+def test_bad_collaborators():
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    with pytest.raises(ValueError, match="HandDriver"):
+        ShapeController(object(), hand.observer, task, grasp)
+    with pytest.raises(ValueError, match="callable"):
+        ShapeController(hand, None, task, grasp)
+    with pytest.raises(ValueError, match="planner.Task"):
+        ShapeController(hand, hand.observer, "heart", grasp)
+    bad = ShapeController(hand, lambda tips, r: np.zeros(3), task, grasp)
+    with pytest.raises(ValueError, match="observer must return"):
+        bad.run()
