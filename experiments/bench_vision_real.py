@@ -1,0 +1,313 @@
+"""Vision front end on real photographs: ``shapegrasp bench vision --real DIR``.
+
+Runs ``vision.detect_contour`` (and ``track_contour`` on video) on a folder of real
+images with ground-truth masks, side by side with three peers on the same images:
+
+- ``cv2.grabCut`` given the true bounding box grown by 10 % (5 iterations), the
+  interactive-segmentation reference, which is told far more than our single seed;
+- scikit-image's ``morphological_chan_vese`` (200 iterations, initial disk at the seed of
+  a quarter of the true box's smaller side), when scikit-image is installed;
+- a seeded flood fill (``cv2.floodFill``, fixed range of 24 grey levels per channel).
+
+Two folder layouts are read (nothing is copied; the data's licences forbid it):
+
+- GrabCut style: ``images/NAME.(jpg|png|bmp)`` and ``masks/NAME.png`` (0 background,
+  255 object, any other value an unknown band left out of the scores);
+- DAVIS style: one sub-folder per sequence holding ``NNNNN.jpg`` frames and ``NNNNN.png``
+  masks (non-zero object), or one such sequence folder itself. Tracking starts from the
+  ground-truth contour of the first frame; grabCut tracks with its box from its own
+  previous result.
+
+The seed of each image is the mask's interior point farthest from its boundary. Scores:
+intersection over union outside the unknown band, and the boundary error, the mean over
+both boundaries of each boundary pixel's distance to the other boundary (px).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from vision import detect_contour, fill_contour, read_rgb, track_contour
+
+__all__ = [
+    "GRABCUT_GROUPS",
+    "Score",
+    "boundary_error",
+    "grabcut_segment",
+    "flood_fill_segment",
+    "iou",
+    "run_real",
+    "seed_of",
+]
+
+IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp")
+
+GRABCUT_GROUPS = {
+    "plain background": (
+        "227092", "86016", "banana1", "book", "ceramic", "doll", "elefant", "fullmoon",
+        "sheep", "stone1", "teddy",
+    ),
+    "textured background": ("banana2", "banana3", "music", "scissors", "stone2"),
+}
+"""Subsets of the GrabCut set named in the vision issue (the rest are natural scenes)."""
+
+
+@dataclass(frozen=True)
+class Score:
+    """One method on one image: IoU, boundary error (px) and time (s); NaN when it failed."""
+
+    iou: float
+    boundary: float
+    seconds: float
+    error: str = ""
+
+
+def _read_mask(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(object, known) boolean masks from a ground-truth mask image."""
+    m = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if m is None:
+        raise ValueError(f"cannot read mask {path}")
+    if np.isin(m, (0, 255)).all() or len(np.unique(m)) <= 2:
+        return m > 0, np.ones(m.shape, dtype=bool)
+    return m == 255, (m == 0) | (m == 255)
+
+
+def seed_of(mask: np.ndarray) -> tuple[float, float]:
+    """The interior pixel ``(x, y)`` of ``mask`` farthest from its boundary."""
+    if not mask.any():
+        raise ValueError("the ground-truth mask holds no object pixel")
+    dist = cv2.distanceTransform(np.pad(mask, 1).astype(np.uint8), cv2.DIST_L2, 5)[1:-1, 1:-1]
+    y, x = np.unravel_index(int(np.argmax(dist)), dist.shape)
+    return float(x), float(y)
+
+
+def iou(pred: np.ndarray, truth: np.ndarray, known: np.ndarray) -> float:
+    """Intersection over union of two boolean masks over the ``known`` pixels."""
+    p, t = pred & known, truth & known
+    union = np.count_nonzero(p | t)
+    return float(np.count_nonzero(p & t) / union) if union else 1.0
+
+
+def _boundary(mask: np.ndarray) -> np.ndarray:
+    m = mask.astype(np.uint8)
+    return (m - cv2.erode(m, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT)) > 0
+
+
+def boundary_error(pred: np.ndarray, truth: np.ndarray) -> float:
+    """Mean distance (px) between the boundaries of two masks, averaged both ways."""
+    bp, bt = _boundary(pred), _boundary(truth)
+    if not bp.any() or not bt.any():
+        return float("nan")
+    to_t = cv2.distanceTransform((~bt).astype(np.uint8), cv2.DIST_L2, 5)
+    to_p = cv2.distanceTransform((~bp).astype(np.uint8), cv2.DIST_L2, 5)
+    return float(0.5 * (to_t[bp].mean() + to_p[bt].mean()))
+
+
+def _box(mask: np.ndarray, grow: float, shape: tuple[int, ...]) -> tuple[int, int, int, int]:
+    """Bounding box ``(x, y, w, h)`` of ``mask`` grown by ``grow`` about its centre."""
+    ys, xs = np.nonzero(mask)
+    cx, cy = (xs.min() + xs.max()) / 2.0, (ys.min() + ys.max()) / 2.0
+    hw = (xs.max() - xs.min() + 1) * (1.0 + grow) / 2.0
+    hh = (ys.max() - ys.min() + 1) * (1.0 + grow) / 2.0
+    x0, y0 = max(int(cx - hw), 0), max(int(cy - hh), 0)
+    x1, y1 = min(int(np.ceil(cx + hw)), shape[1] - 1), min(int(np.ceil(cy + hh)), shape[0] - 1)
+    return x0, y0, max(x1 - x0, 1), max(y1 - y0, 1)
+
+
+def grabcut_segment(image: np.ndarray, box_mask: np.ndarray, iterations: int = 5) -> np.ndarray:
+    """``cv2.grabCut`` initialised with the box of ``box_mask`` grown by 10 %."""
+    mask = np.zeros(image.shape[:2], np.uint8)
+    bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
+    cv2.grabCut(image, mask, _box(box_mask, 0.1, image.shape), bgd, fgd, iterations,
+                cv2.GC_INIT_WITH_RECT)
+    return (mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)
+
+
+def flood_fill_segment(image: np.ndarray, seed: tuple[float, float], tol: int = 24) -> np.ndarray:
+    """Seeded flood fill with a fixed colour range of ``tol`` grey levels per channel."""
+    h, w = image.shape[:2]
+    mask = np.zeros((h + 2, w + 2), np.uint8)
+    flags = 4 | cv2.FLOODFILL_FIXED_RANGE | cv2.FLOODFILL_MASK_ONLY | (255 << 8)
+    cv2.floodFill(image.copy(), mask, (int(seed[0]), int(seed[1])), (0, 0, 0),
+                  (tol,) * 3, (tol,) * 3, flags)
+    return mask[1:-1, 1:-1] > 0
+
+
+def _chan_vese(image: np.ndarray, seed: tuple[float, float], truth: np.ndarray) -> np.ndarray:
+    from skimage.segmentation import morphological_chan_vese
+
+    x, y, w, h = _box(truth, 0.0, image.shape)
+    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY).astype(np.float64) / 255.0
+    yy, xx = np.mgrid[: grey.shape[0], : grey.shape[1]]
+    init = (xx - seed[0]) ** 2 + (yy - seed[1]) ** 2 <= (min(w, h) / 4.0) ** 2
+    out = morphological_chan_vese(grey, 200, init_level_set=init.astype(np.int8))
+    return out.astype(bool)
+
+
+def _timed(fn: Callable[[], np.ndarray], truth, known) -> Score:
+    t0 = time.perf_counter()
+    try:
+        pred = fn()
+    except ValueError as exc:
+        return Score(0.0, float("nan"), time.perf_counter() - t0, str(exc).splitlines()[0])
+    seconds = time.perf_counter() - t0
+    return Score(iou(pred, truth, known), boundary_error(pred, truth), seconds)
+
+
+def _ours(image: np.ndarray, seed: tuple[float, float]) -> np.ndarray:
+    return fill_contour(detect_contour(image, seed), image.shape[:2])
+
+
+def _methods(with_skimage: bool) -> tuple[str, ...]:
+    return ("ours", "grabCut", "MCV", "flood") if with_skimage else ("ours", "grabCut", "flood")
+
+
+def _has_skimage() -> bool:
+    try:
+        import skimage  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _pairs(folder: Path) -> list[tuple[str, Path, Path]]:
+    masks = folder / "masks"
+    out = []
+    for img in sorted((folder / "images").iterdir()):
+        if img.suffix.lower() in IMAGE_SUFFIXES and (masks / f"{img.stem}.png").exists():
+            out.append((img.stem, img, masks / f"{img.stem}.png"))
+    return out
+
+
+def _sequences(folder: Path) -> dict[str, list[tuple[Path, Path]]]:
+    def frames(d: Path) -> list[tuple[Path, Path]]:
+        return [(j, j.with_suffix(".png")) for j in sorted(d.glob("*.jpg"))
+                if j.with_suffix(".png").exists()]
+
+    if frames(folder):
+        return {folder.name: frames(folder)}
+    return {d.name: frames(d) for d in sorted(folder.iterdir()) if d.is_dir() and frames(d)}
+
+
+def _median(values) -> float:
+    v = np.asarray([x for x in values if np.isfinite(x)], dtype=np.float64)
+    return float(np.median(v)) if v.size else float("nan")
+
+
+def _report_images(scores: dict[str, dict[str, Score]], methods: tuple[str, ...]) -> None:
+    print(f"{'image':<14}" + "".join(f"{m + ' IoU':>12}{m + ' ms':>11}" for m in methods)
+          + f"{'ours bnd px':>13}")
+    for name, row in scores.items():
+        cells = "".join(f"{row[m].iou:12.3f}{1e3 * row[m].seconds:11.1f}" for m in methods)
+        note = f"  ({row['ours'].error})" if row["ours"].error else ""
+        print(f"{name:<14}{cells}{row['ours'].boundary:13.2f}{note}")
+    groups = {"all": tuple(scores)}
+    for label, names in GRABCUT_GROUPS.items():
+        if set(names) <= set(scores):
+            groups[label] = names
+    if len(groups) == 3:
+        groups["plain + textured"] = groups["plain background"] + groups["textured background"]
+    print("\nmedians")
+    for label, names in groups.items():
+        cells = "  ".join(
+            f"{m} IoU {_median(scores[n][m].iou for n in names):.3f} "
+            f"{1e3 * _median(scores[n][m].seconds for n in names):.0f} ms"
+            for m in methods
+        )
+        print(f"  {label:<20} n={len(names):<3} {cells}")
+    both = [n for n in scores if scores[n]["ours"].iou >= 0.8 and scores[n]["grabCut"].iou >= 0.8]
+    if both:
+        print(f"  boundary error where ours and grabCut both reach IoU >= 0.8 ({len(both)}): "
+              f"ours {np.mean([scores[n]['ours'].boundary for n in both]):.2f} px, grabCut "
+              f"{np.mean([scores[n]['grabCut'].boundary for n in both]):.2f} px")
+
+
+def run_images(folder: Path) -> dict[str, dict[str, Score]]:
+    """Detection on a GrabCut-style folder; prints the per-image table and medians."""
+    pairs = _pairs(folder)
+    if not pairs:
+        raise ValueError(f"{folder} holds no images/NAME + masks/NAME.png pairs")
+    methods = _methods(_has_skimage())
+    scores: dict[str, dict[str, Score]] = {}
+    for name, img_path, mask_path in pairs:
+        image = read_rgb(img_path)
+        truth, known = _read_mask(mask_path)
+        seed = seed_of(truth)
+        row = {
+            "ours": _timed(lambda image=image, seed=seed: _ours(image, seed), truth, known),
+            "grabCut": _timed(lambda image=image, t=truth: grabcut_segment(image, t), truth,
+                              known),
+            "flood": _timed(lambda image=image, s=seed: flood_fill_segment(image, s), truth,
+                            known),
+        }
+        if "MCV" in methods:
+            row["MCV"] = _timed(lambda i=image, s=seed, t=truth: _chan_vese(i, s, t), truth, known)
+        scores[name] = row
+    _report_images(scores, methods)
+    return scores
+
+
+def _contour_of(mask: np.ndarray) -> np.ndarray:
+    found, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    c = max(found, key=cv2.contourArea).reshape(-1, 2).astype(np.float64)
+    return c[::-1] if c.shape[0] > 2 and _signed_area(c) < 0 else c
+
+
+def _signed_area(c: np.ndarray) -> float:
+    x, y = c[:, 0], c[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def _track_sequence(frames: list[tuple[Path, Path]]) -> dict[str, list[float]]:
+    truth0, _ = _read_mask(frames[0][1])
+    contour, gc_prev = _contour_of(truth0), truth0
+    out: dict[str, list[float]] = {"ours": [], "grabCut": [], "ours ms": [], "grabCut ms": []}
+    for img_path, mask_path in frames[1:]:
+        image = read_rgb(img_path)
+        truth, known = _read_mask(mask_path)
+        t0 = time.perf_counter()
+        try:
+            contour = track_contour(image, contour)
+            pred = fill_contour(contour, image.shape[:2])
+        except ValueError:
+            pred = np.zeros(image.shape[:2], bool)
+        out["ours ms"].append(1e3 * (time.perf_counter() - t0))
+        out["ours"].append(iou(pred, truth, known))
+        t0 = time.perf_counter()
+        gc = grabcut_segment(image, gc_prev) if gc_prev.any() else gc_prev
+        out["grabCut ms"].append(1e3 * (time.perf_counter() - t0))
+        out["grabCut"].append(iou(gc, truth, known))
+        gc_prev = gc
+    return out
+
+
+def run_video(folder: Path) -> dict[str, dict[str, list[float]]]:
+    """Tracking on a DAVIS-style folder; prints the mean IoU per sequence."""
+    seqs = _sequences(folder)
+    if not seqs:
+        raise ValueError(f"{folder} holds no sequence of NNNNN.jpg frames with NNNNN.png masks")
+    results = {}
+    print(f"{'sequence':<12}{'frames':>7}{'ours IoU':>10}{'grabCut IoU':>13}{'ours ms':>9}"
+          f"{'grabCut ms':>12}")
+    for name, frames in seqs.items():
+        r = _track_sequence(frames)
+        results[name] = r
+        print(f"{name:<12}{len(frames):>7}{np.mean(r['ours']):10.3f}{np.mean(r['grabCut']):13.3f}"
+              f"{np.median(r['ours ms']):9.1f}{np.median(r['grabCut ms']):12.1f}")
+    return results
+
+
+def run_real(folder: str | Path) -> dict:
+    """Benchmark on a real-image folder: detection (GrabCut style) or tracking (DAVIS style)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ValueError(f"--real expects a folder, received {str(folder)!r}")
+    if (folder / "images").is_dir() and (folder / "masks").is_dir():
+        return run_images(folder)
+    return run_video(folder)
