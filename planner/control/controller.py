@@ -35,8 +35,8 @@ from planner.control.jacobian import DEFAULT_BROYDEN_GAIN, contacts_on_contour
 from planner.control.models import CONTROLLERS
 from planner.control.occlusion import hidden_by_fingertips
 from planner.control.step import QP_SOLVERS, StepQP, normal_equations, solve_step_fast, step_bounds
-from planner.ranking import DEFAULT_REG_RATIO, default_stiffness
-from planner.task import Grasp, Task
+from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness
+from planner.types import Grasp, Task
 
 PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand")
 """Timed parts of a step; ``hand`` is the driver's move (the simulator's solve)."""

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from planner.contour import radial_hits
+from planner.geometry import radial_hits
 
 
 def feature_angles(count: int) -> np.ndarray:

@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from planner.contour import check_contour, nearest_on_contour
-from planner.ranking import arc_weights
+from planner.convex.reshaping import arc_weights
+from planner.geometry import check_contour, nearest_on_contour
 
 
 def _mean_distance_to(points: np.ndarray, polyline: np.ndarray) -> float:
@@ -43,7 +43,7 @@ def contour_error(a: Any, b: Any) -> float:
     Raises
     ------
     ValueError
-        When either contour is malformed (see :func:`planner.contour.check_contour`).
+        When either contour is malformed (see :func:`planner.geometry.check_contour`).
     """
     ca = check_contour(a, name="a")
     cb = check_contour(b, name="b")

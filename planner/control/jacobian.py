@@ -8,15 +8,16 @@
   model from each observed feature motion.
 
 Rows ``2j`` and ``2j + 1`` of a Jacobian are the x and y motion of feature ``j`` per mm
-of each finger's travel (the layout of :func:`planner.ranking.diminishing_rigidity_jacobian`).
+of each finger's travel (the layout of
+:func:`planner.convex.reshaping.diminishing_rigidity_jacobian`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from planner.contour import nearest_on_contour
-from planner.ranking import diminishing_rigidity_jacobian
+from planner.convex.reshaping import diminishing_rigidity_jacobian
+from planner.geometry import nearest_on_contour
 
 # Broyden gain of the adaptive controller: the fraction of the last secant mismatch
 # folded into the model. 1 is the classical ("good") Broyden update, which trusts one
@@ -58,7 +59,7 @@ def dr_jacobian(
     push : ndarray, shape (3, 2)
         Unit push directions of the fingers.
     k : float
-        Influence decay rate, 1/mm (:func:`planner.ranking.default_stiffness`, the
+        Influence decay rate, 1/mm (:func:`planner.convex.reshaping.default_stiffness`, the
         convex ranking's ``k``).
 
     Returns

@@ -14,7 +14,7 @@ box ``[lo, hi]``.
 Two solvers, which agree to 1e-6 mm (tests):
 
 * ``"fast"``: exact, the project's active-set enumeration
-  (:func:`planner.ranking.box_least_squares`) after the change of variables
+  (:func:`planner.convex.reshaping.box_least_squares`) after the change of variables
   ``d = lo + (hi - lo) z``, ``0 <= z <= 1``;
 * ``"cvxpy"``: a cvxpy problem with Parameters (DPP), compiled once per
   :class:`StepQP` and re-solved by Clarabel at every step. cvxpy is imported on
@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from planner.ranking import arc_weights, box_least_squares
+from planner.convex.reshaping import arc_weights, box_least_squares
 
 QP_SOLVERS = ("fast", "cvxpy")
 
@@ -176,7 +176,7 @@ class StepQP:
         ValueError
             When ``H`` is not positive definite or Clarabel returns no solution.
         """
-        from planner.forceclosure import solve_clarabel
+        from planner.convex.forceclosure import solve_clarabel
 
         try:
             chol = np.linalg.cholesky(hessian)

@@ -9,8 +9,8 @@ contacts and advance along the grasp's push directions.
 
 import numpy as np
 
-from planner.contour import resample
-from planner.ranking import diminishing_rigidity_jacobian
+from planner.convex.reshaping import diminishing_rigidity_jacobian
+from planner.geometry import resample
 
 
 class SimpleState:

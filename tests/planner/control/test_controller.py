@@ -10,7 +10,7 @@ from planner import Task, plan
 from planner.control import ControlResult, ShapeController, contour_error
 from planner.control.correspondence import polar_features
 from planner.control.jacobian import contacts_on_contour, dr_jacobian
-from planner.ranking import default_stiffness
+from planner.convex.reshaping import default_stiffness
 from tests.planner.control.fakes import LinearHand, ReportingHand
 from vision.scene import ellipse
 

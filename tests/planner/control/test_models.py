@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from planner.contour import resample
 from planner.control import Adaptive, DiminishingRigidity, contour_error, error_reduction
 from planner.control.correspondence import feature_angles, polar_features
 from planner.control.jacobian import broyden_update, contacts_on_contour, dr_jacobian
 from planner.control.occlusion import hidden_by_fingertips, mask_fingertips
-from planner.ranking import default_stiffness
+from planner.convex.reshaping import default_stiffness
+from planner.geometry import resample
 from vision.scene import ellipse, rounded_rectangle
 
 
@@ -129,7 +129,7 @@ def test_features_keep_their_rays_while_the_shape_changes():
         d = pts - centre
         assert np.allclose(np.arctan2(d[:, 1], d[:, 0]) % (2 * np.pi), angles, atol=1e-9)
         # every feature lies on the contour
-        from planner.contour import nearest_on_contour
+        from planner.geometry import nearest_on_contour
 
         assert nearest_on_contour(pts, shape)[0].max() < 1e-9
 
