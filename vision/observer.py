@@ -17,6 +17,7 @@ calls at every step (``observer(fingertips, radius) -> contour``). It
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -63,6 +64,9 @@ class ContourObserver:
         Per frame, the rays hidden by the fingertips.
     images : list of ndarray
         The frames' BGR images (only with ``record``).
+    frame_seconds : float
+        Time the last call spent waiting for the frame source (a renderer's or a
+        camera's time, not the observer's); the controller reports it apart.
     """
 
     def __init__(
@@ -95,6 +99,7 @@ class ContourObserver:
         self.contours_px: list[np.ndarray] = []
         self.hidden: list[np.ndarray] = []
         self.images: list[np.ndarray] = []
+        self.frame_seconds = 0.0
 
     def __call__(self, fingertips: np.ndarray, radius: float) -> np.ndarray:
         """Observe the contour in the latest frame.
@@ -117,7 +122,9 @@ class ContourObserver:
         ValueError
             When the source gives no frame or tracking loses the object.
         """
+        start = time.perf_counter()
         frame = self.source()
+        self.frame_seconds = time.perf_counter() - start
         if not isinstance(frame, Frame):
             raise ValueError(f"the frame source returned {type(frame).__name__}, not a Frame")
         px = track_contour(frame.rgb, self._px, **self.track_options)

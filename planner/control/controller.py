@@ -38,8 +38,11 @@ from planner.control.step import QP_SOLVERS, StepQP, normal_equations, solve_ste
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness
 from planner.types import Grasp, Task
 
-PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand")
-"""Timed parts of a step; ``hand`` is the driver's move (the simulator's solve)."""
+PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand", "frame")
+"""Timed parts of a step. ``hand`` is the driver's move (a simulator's solve) and
+``frame`` the observer's wait for its frame source (a renderer or camera, when the
+observer reports it as ``frame_seconds``); both are reported apart from the
+controller's own time."""
 
 STOPS = ("tolerance", "stalled", "no-step", "budget", "grasp-lost")
 
@@ -164,7 +167,7 @@ class ControlResult:
         Contact forces, N (NaN when the driver does not report them).
     timings : dict of str to ndarray, shape (S,)
         Seconds per step in each of :data:`PARTS` (tracking: the observation after
-        the move).
+        the move, without the wait for its frame).
     contours : list of ndarray, shape (M, 2)
         Observed contours, mm.
     fingertips : ndarray, shape (S + 1, 3, 2)
@@ -216,7 +219,8 @@ class ControlResult:
     @property
     def step_time(self) -> np.ndarray:
         """Controller time per step (S,), s: tracking + correspondence + Jacobian + QP."""
-        return sum(self.timings[p] for p in PARTS if p != "hand") + np.zeros(self.steps)
+        own = ("tracking", "correspondence", "jacobian", "qp")
+        return sum(self.timings[p] for p in own) + np.zeros(self.steps)
 
 
 @dataclass(frozen=True)
@@ -445,6 +449,7 @@ class ShapeController:
             new_tips = np.asarray(driver.fingertips(), dtype=np.float64)
             contour = self._observe(new_tips)
             t2 = time.perf_counter()
+            waited = float(getattr(self.observer, "frame_seconds", 0.0))
             new_features = polar_features(contour, self.task.centre, self.angles, features)
             seen = ~(
                 hidden_by_fingertips(features, tips, self.radius, opt.mask_margin)
@@ -467,11 +472,12 @@ class ShapeController:
             ):
                 rows[key].append(value)
             for part, value in (
-                ("tracking", t2 - t1),
+                ("tracking", t2 - t1 - waited),
                 ("correspondence", t3 - t2),
                 ("jacobian", seconds["jacobian"]),
                 ("qp", seconds["qp"]),
                 ("hand", t1 - t0),
+                ("frame", waited),
             ):
                 timing[part].append(value)
             if callback is not None:

@@ -39,7 +39,7 @@ def test_both_controllers_reduce_the_error_of_a_matching_model(controller):
     assert result.final_error == pytest.approx(contour_error(hand.contour(), task.target))
     assert result.errors.shape == (result.steps + 1,)
     assert result.travels.shape == (result.steps + 1, 3)
-    assert set(result.timings) == {"tracking", "correspondence", "jacobian", "qp", "hand"}
+    assert set(result.timings) == {"tracking", "correspondence", "jacobian", "qp", "hand", "frame"}
     assert all(v.shape == (result.steps,) for v in result.timings.values())
     assert result.stop in ("tolerance", "stalled", "no-step", "budget")
 
