@@ -71,3 +71,45 @@ class ReportingHand(LinearHand):
         lost = self.lose_after is not None and len(self.moves) >= self.lose_after
         status = ("slip", "stick", "stick") if lost else ("stick", "stick", "stick")
         return SimpleState(status, lost, "F1 slipped off the object" if lost else "")
+
+
+class _State:
+    def __init__(self, hand):
+        self._hand = hand
+
+    @property
+    def contour(self):
+        return self._hand.contour()
+
+    lost = False
+
+
+class FakeCell:
+    """A workcell stand-in: a LinearHand, frames rendered at the demo's Kinect geometry."""
+
+    def __init__(self, task, grasp, seed=0, mesh_size=4.0, rigid=0.0):
+        import dataclasses
+
+        from experiments.scenarios import DEMO_LAYOUT
+        from planner.convex.reshaping import default_stiffness
+
+        self.hand = ReportingHand(task, grasp, default_stiffness(23.0), rigid=rigid)
+        self.state = _State(self.hand)
+        self._layout = DEMO_LAYOUT
+        self._replace = dataclasses.replace
+        self.view = DEMO_LAYOUT.view()
+        self._seed = seed
+        self._frames = 0
+
+    def render(self):
+        from vision import render_scene
+
+        self._frames += 1
+        layout = self._replace(self._layout, fingertips=self.hand.fingertips())
+        return render_scene(
+            self.hand.contour(),
+            None,
+            layout=layout,
+            seed=1000 * self._seed + self._frames,
+            layout_seed=self._seed,
+        )

@@ -1,0 +1,568 @@
+"""The whole system on the simulated workcell: frame -> vision -> task -> grasp -> closed loop.
+
+:func:`run_control` renders the scene (the demo's RGB-D frame for ``task="demo"``, whose
+task vision defines; a canonical scenario's task otherwise), selects a grasp with the
+chosen planner, builds an :class:`experiments.sim.Workcell` for it and runs a
+:class:`planner.control.ShapeController` that sees the sponge only through the
+workcell's rendered frames (:class:`vision.observer.ContourObserver`). The simulator's
+true contour is read by this module alone, to score the loop and the tracking.
+
+:func:`write_outputs` writes ``control.csv``, the Fig. 12-style picture, the error curve
+and the animated GIF; :func:`command` is the ``shapegrasp control`` command.
+"""
+
+from __future__ import annotations
+
+import csv
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from experiments.figures import FINGERS, INITIAL, TARGET, _closed, _frame, _pyplot, _save
+from planner import Grasp, Task, plan
+from planner.control import ControlResult, ControlStep, ShapeController, contour_error
+from planner.control.controller import STOPS
+from planner.geometry import nearest_on_contour
+from vision.camera import PalmView
+from vision.observer import ContourObserver
+
+FINAL = "#7b2d8e"  # purple, Fig. 12's final contour
+CONTROLLER_NAMES = ("diminishing-rigidity", "adaptive")
+METHOD_NAMES = ("heuristic", "convex", "exhaustive")
+
+
+@dataclass
+class ControlRun:
+    """A closed loop on the workcell with the truth the controller did not see.
+
+    Attributes
+    ----------
+    name : str
+        ``"demo"`` or the scenario's name.
+    task : planner.Task
+    grasp : planner.Grasp
+    result : planner.control.ControlResult
+        What the controller measured and did.
+    true_errors : ndarray, shape (S + 1,)
+        Contour error of the simulator's contour against the target, mm, per step.
+    true_contours : list of ndarray
+        The simulator's contour per step, mm.
+    tracking_px : ndarray, shape (S + 1,)
+        Mean distance, pixels, from the observed contour's visible points (away from the
+        fingertips) to the simulator's contour, per step.
+    images : list of ndarray
+        The rendered BGR frames the controller saw.
+    tracked_px : list of ndarray
+        The tracked contour of each frame, pixels.
+    view : vision.PalmView
+        The frames' pixel <-> palm-mm mapping.
+    radius : float
+        Fingertip radius, mm.
+    lost : bool
+        Whether the simulator reports the grasp lost at the end.
+    files : dict of str to Path
+        Outputs written by :func:`write_outputs`.
+    """
+
+    name: str
+    task: Task
+    grasp: Grasp
+    result: ControlResult
+    true_errors: np.ndarray
+    true_contours: list[np.ndarray]
+    tracking_px: np.ndarray
+    images: list[np.ndarray]
+    tracked_px: list[np.ndarray]
+    view: PalmView
+    radius: float
+    lost: bool
+    files: dict[str, Path] = field(default_factory=dict)
+
+    @property
+    def reduction(self) -> float:
+        """True error reduction ``1 - e_final / e_initial`` on the simulator."""
+        return float(1.0 - self.true_errors[-1] / self.true_errors[0])
+
+
+def resolve_task(task: str | Task, seed: int = 0) -> tuple[str, Task]:
+    """The task of a name: ``"demo"`` (defined by vision on the demo frame) or a scenario.
+
+    Parameters
+    ----------
+    task : str or planner.Task
+        ``"demo"``, a key of :func:`experiments.scenarios.canonical_tasks`, or a Task.
+    seed : int
+        Seed of the demo frame's rendering.
+
+    Returns
+    -------
+    name : str
+    task : planner.Task
+
+    Raises
+    ------
+    ValueError
+        For an unknown name.
+    """
+    from experiments.scenarios import canonical_tasks, demo_frame
+
+    if isinstance(task, Task):
+        return "task", task
+    if task == "demo":
+        from vision import define_task
+
+        return "demo", define_task(demo_frame(seed=seed))
+    tasks = canonical_tasks()
+    if task not in tasks:
+        raise ValueError(f"task must be 'demo' or one of {sorted(tasks)}, received {task!r}")
+    return task, tasks[task]
+
+
+def poor_grasp(task: Task) -> Grasp:
+    """A grasp built to do badly: contacts where the target needs the least pushing.
+
+    The exhaustive baseline's last-ranked grasp: it passes every Barrett, curvature,
+    friction-cone and push-only constraint of the planner, but its contacts have the
+    smallest summed distance to the target of all such grasps.
+
+    Parameters
+    ----------
+    task : planner.Task
+
+    Returns
+    -------
+    planner.Grasp
+
+    Raises
+    ------
+    ValueError
+        When the exhaustive baseline finds no grasp at all.
+    """
+    result = plan(task, method="exhaustive", max_grasps=1_000_000)
+    if not result.grasps:
+        raise ValueError(f"no grasp passes the constraints: {result.reason}")
+    return min(result.grasps, key=lambda g: g.distance)
+
+
+def _workcell(task: Task, grasp: Grasp, seed: int, mesh_size: float):
+    from experiments.sim import Workcell
+
+    return Workcell(task, grasp, mesh_size=mesh_size, seed=seed)
+
+
+def _visible_gap_px(contour: np.ndarray, hidden: np.ndarray, truth: np.ndarray, view) -> float:
+    gap = nearest_on_contour(contour[~hidden], truth)[0]
+    return float(gap.mean() / view.mm_per_px) if gap.size else float("nan")
+
+
+def run_control(
+    task: str | Task = "demo",
+    method: str = "heuristic",
+    controller: str = "diminishing-rigidity",
+    steps: int = 30,
+    out: str | Path | None = None,
+    progress: Callable[[ControlStep, float], None] | None = None,
+    *,
+    seed: int = 0,
+    grasp: Grasp | None = None,
+    mesh_size: float = 4.0,
+    cell_factory: Callable[..., Any] | None = None,
+    **options: Any,
+) -> ControlRun:
+    """Run the whole system once: rendered frame -> vision -> task -> grasp -> closed loop.
+
+    Parameters
+    ----------
+    task : str or planner.Task
+        ``"demo"`` (the demo frame, task by :func:`vision.define_task`), a canonical
+        scenario's name, or a Task.
+    method : {"heuristic", "convex", "exhaustive"}
+        Planner that selects the grasp (ignored when ``grasp`` is given).
+    controller : {"diminishing-rigidity", "adaptive"}
+    steps : int
+        Step budget of the loop.
+    out : str or Path, optional
+        Folder for :func:`write_outputs` (nothing written if None).
+    progress : callable, optional
+        ``progress(step, true_error_mm)`` after every observation.
+    seed : int
+        Seed of the demo frame and of the workcell's sensor noise.
+    grasp : planner.Grasp, optional
+        Use this grasp instead of planning one.
+    mesh_size : float
+        Target edge length of the workcell's mesh, mm.
+    cell_factory : callable, optional
+        ``cell_factory(task, grasp, seed=..., mesh_size=...)`` building the workcell
+        (default :class:`experiments.sim.Workcell`); it must offer ``hand``,
+        ``render()``, ``view`` and ``state.contour`` as the workcell does.
+    **options
+        :class:`planner.control.ControlOptions` fields (``max_steps`` is ``steps``).
+
+    Returns
+    -------
+    ControlRun
+
+    Raises
+    ------
+    ValueError
+        For an unknown task, method or controller, or when no grasp is found.
+    """
+    if method not in METHOD_NAMES:
+        raise ValueError(f"method must be one of {METHOD_NAMES}, received {method!r}")
+    name, the_task = resolve_task(task, seed)
+    if grasp is None:
+        planned = plan(the_task, method=method)
+        if planned.best is None:
+            raise ValueError(f"the {method} planner found no grasp: {planned.reason}")
+        grasp = planned.best
+    make = _workcell if cell_factory is None else cell_factory
+    cell = make(the_task, grasp, seed=seed, mesh_size=mesh_size)
+    observer = ContourObserver(
+        cell.render, cell.view, the_task.initial, centre=the_task.centre, record=True
+    )
+    truth: list[np.ndarray] = []
+
+    def watch(step: ControlStep) -> None:
+        truth.append(np.array(cell.state.contour, dtype=np.float64))
+        if progress is not None:
+            progress(step, contour_error(truth[-1], the_task.target))
+
+    ctrl = ShapeController(
+        cell.hand, observer, the_task, grasp, controller=controller, max_steps=steps, **options
+    )
+    result = ctrl.run(callback=watch)
+    run = ControlRun(
+        name=name,
+        task=the_task,
+        grasp=grasp,
+        result=result,
+        true_errors=np.array([contour_error(c, the_task.target) for c in truth]),
+        true_contours=truth,
+        tracking_px=np.array(
+            [
+                _visible_gap_px(c, h, t, cell.view)
+                for c, h, t in zip(result.contours, observer.hidden, truth, strict=True)
+            ]
+        ),
+        images=observer.images,
+        tracked_px=observer.contours_px,
+        view=cell.view,
+        radius=ctrl.radius,
+        lost=bool(getattr(cell.state, "lost", False)),
+    )
+    if out is not None:
+        write_outputs(run, out)
+    return run
+
+
+# --------------------------------------------------------------------------- outputs
+
+
+def write_csv(run: ControlRun, path: str | Path) -> Path:
+    """``control.csv``: one row per observation (step 0 before any move).
+
+    Columns: step, error_mm (observed by the controller), true_error_mm (simulator),
+    travel_f1..f3 and command_f1..f3 (mm), contact_f1..f3 (open/stick/slip),
+    normal_f1..f3 and tangential_f1..f3 (N), tracking_px.
+
+    Parameters
+    ----------
+    run : ControlRun
+    path : str or Path
+
+    Returns
+    -------
+    Path
+    """
+    r = run.result
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fingers = ("f1", "f2", "f3")
+    header = ["step", "error_mm", "true_error_mm"]
+    for prefix in ("travel", "command", "contact", "normal", "tangential"):
+        header += [f"{prefix}_{f}" for f in fingers]
+    header.append("tracking_px")
+    commands = np.vstack([np.zeros(3), r.commands])
+    with out.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(header)
+        for i in range(r.steps + 1):
+            status = r.status[i] or ("",) * 3
+            writer.writerow(
+                [i, f"{r.errors[i]:.4f}", f"{run.true_errors[i]:.4f}"]
+                + [f"{v:.4f}" for v in r.travels[i]]
+                + [f"{v:.4f}" for v in commands[i]]
+                + list(status)
+                + [f"{v:.4f}" for v in r.normal_force[i]]
+                + [f"{v:.4f}" for v in r.tangential_force[i]]
+                + [f"{run.tracking_px[i]:.3f}"]
+            )
+    return out
+
+
+def plot_contours(run: ControlRun, path: str | Path) -> Path:
+    """Fig. 12-style picture: initial (blue), target (gold), final (purple), fingertips.
+
+    Parameters
+    ----------
+    run : ControlRun
+    path : str or Path
+        PNG file.
+
+    Returns
+    -------
+    Path
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.2, 5.2))
+    ax.plot(*_closed(run.task.initial).T, color=INITIAL, lw=1.6, label="initial")
+    ax.plot(*_closed(run.task.target).T, color=TARGET, lw=1.6, label="target")
+    ax.plot(*_closed(run.true_contours[-1]).T, color=FINAL, lw=1.8, label="final (simulator)")
+    ax.plot(
+        *_closed(run.result.final_contour).T, color=FINAL, lw=0.9, ls="--", label="final (tracked)"
+    )
+    for f, (tip, colour) in enumerate(zip(run.result.fingertips[-1], FINGERS, strict=True)):
+        ax.add_patch(plt.Circle(tip, run.radius, color=colour, alpha=0.45, lw=0))
+        ax.plot(*run.grasp.contacts[f], "o", color=colour, ms=4, label=f"F{f + 1} contact")
+    r = run.result
+    _frame(
+        ax,
+        f"{run.name}, {r.controller}: error {run.true_errors[0]:.2f} -> "
+        f"{run.true_errors[-1]:.2f} mm ({100 * run.reduction:.0f} %), {r.steps} steps",
+    )
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return _save(fig, path)
+
+
+def plot_errors(run: ControlRun, path: str | Path) -> Path:
+    """Error versus step: the simulator's true error and the controller's observed one.
+
+    Parameters
+    ----------
+    run : ControlRun
+    path : str or Path
+        PNG file.
+
+    Returns
+    -------
+    Path
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    steps = np.arange(run.result.steps + 1)
+    ax.plot(steps, run.true_errors, "-o", ms=3, color=FINAL, label="true (simulator)")
+    ax.plot(steps, run.result.errors, "--", color="0.4", label="observed (tracked)")
+    ax.set_xlabel("step")
+    ax.set_ylabel("contour error [mm]")
+    ax.set_ylim(bottom=0.0)
+    ax.grid(alpha=0.3)
+    ax.set_title(f"{run.result.controller}: stop = {run.result.stop}", fontsize=10)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def write_gif(run: ControlRun, path: str | Path, *, frame_ms: int = 250, zoom: int = 2) -> Path:
+    """Animated GIF of the rendered frames with the tracked contour (green) over them.
+
+    The frames are cropped to the object (40 px around every tracked contour) and
+    enlarged ``zoom`` times.
+
+    Parameters
+    ----------
+    run : ControlRun
+    path : str or Path
+        GIF file.
+    frame_ms : int
+        Duration of each frame, ms.
+    zoom : int
+        Enlargement of the crop.
+
+    Returns
+    -------
+    Path
+    """
+    import cv2
+    from PIL import Image
+
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    h, w = run.images[0].shape[:2]
+    every = np.vstack(run.tracked_px)
+    x0, y0 = np.clip(np.floor(every.min(axis=0) - 40), 0, None).astype(int)
+    x1, y1 = np.minimum(np.ceil(every.max(axis=0) + 40), [w, h]).astype(int)
+    pictures = []
+    for i, (image, contour) in enumerate(zip(run.images, run.tracked_px, strict=True)):
+        crop = image[y0:y1, x0:x1]
+        canvas = cv2.resize(crop, None, fx=zoom, fy=zoom, interpolation=cv2.INTER_NEAREST)
+        pts = np.round((contour - [x0, y0]) * zoom * 4).astype(np.int32).reshape(-1, 1, 2)
+        cv2.polylines(canvas, [pts], True, (40, 255, 40), 2, cv2.LINE_AA, 2)
+        cv2.putText(
+            canvas,
+            f"step {i}  error {run.true_errors[i]:.2f} mm",
+            (8, 20),
+            cv2.FONT_HERSHEY_SIMPLEX,
+            0.55,
+            (255, 255, 255),
+            1,
+            cv2.LINE_AA,
+        )
+        pictures.append(Image.fromarray(canvas[:, :, ::-1]).convert("P", palette=Image.ADAPTIVE))
+    pictures[0].save(
+        out, save_all=True, append_images=pictures[1:], duration=frame_ms, loop=0, optimize=False
+    )
+    return out
+
+
+def write_outputs(run: ControlRun, out: str | Path) -> dict[str, Path]:
+    """Write the CSV, the Fig. 12-style picture, the error curve and the GIF into a folder.
+
+    Parameters
+    ----------
+    run : ControlRun
+    out : str or Path
+        Folder (created).
+
+    Returns
+    -------
+    dict of str to Path
+        ``csv``, ``contours``, ``errors``, ``gif``; also stored in ``run.files``.
+    """
+    folder = Path(out)
+    run.files = {
+        "csv": write_csv(run, folder / "control.csv"),
+        "contours": plot_contours(run, folder / "control_contours.png"),
+        "errors": plot_errors(run, folder / "control_errors.png"),
+        "gif": write_gif(run, folder / "control.gif"),
+    }
+    return run.files
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def format_step(step: ControlStep, true_error: float) -> str:
+    """One line per step: error (true and observed) and finger travels.
+
+    Parameters
+    ----------
+    step : planner.control.ControlStep
+    true_error : float
+        The simulator's error, mm.
+
+    Returns
+    -------
+    str
+    """
+    travel = " ".join(f"{t:6.2f}" for t in step.travel)
+    state = "" if step.status is None else "  " + "/".join(step.status)
+    return (
+        f"step {step.step:3d}  error {true_error:6.2f} mm (observed {step.error:6.2f})  "
+        f"travel [mm] {travel}{state}"
+    )
+
+
+def reporter(total: int, stream: TextIO | None = None) -> tuple[Callable[..., None], Callable]:
+    """A progress callback for :func:`run_control` and its closer.
+
+    One line per step on a terminal, a tqdm progress bar otherwise (a pipe, a log).
+
+    Parameters
+    ----------
+    total : int
+        Step budget (the bar's length).
+    stream : file, optional
+        Where to write (``sys.stdout``).
+
+    Returns
+    -------
+    callback : callable
+        ``callback(step, true_error)``.
+    close : callable
+        Ends the bar (no-op for lines).
+    """
+    out = sys.stdout if stream is None else stream
+    if out.isatty():
+        return (lambda step, err: print(format_step(step, err), file=out)), (lambda: None)
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, file=out, unit="step", leave=True, dynamic_ncols=False, ncols=80)
+
+    def advance(step: ControlStep, err: float) -> None:
+        if step.step > 0:
+            bar.update(1)
+        bar.set_postfix_str(f"error {err:.2f} mm")
+
+    return advance, bar.close
+
+
+def summary(run: ControlRun) -> list[str]:
+    """Summary lines: initial and final error, reduction, steps, stopping reason.
+
+    Parameters
+    ----------
+    run : ControlRun
+
+    Returns
+    -------
+    list of str
+    """
+    r = run.result
+    own = 1e3 * float(np.median(r.step_time)) if r.steps else float("nan")
+    lines = [
+        f"task {run.name}, controller {r.controller}, grasp contacts (mm) "
+        + "; ".join(f"F{i + 1} ({c[0]:.1f}, {c[1]:.1f})" for i, c in enumerate(run.grasp.contacts)),
+        f"error {run.true_errors[0]:.2f} -> {run.true_errors[-1]:.2f} mm on the simulator "
+        f"(reduction {100 * run.reduction:.1f} %); observed {r.initial_error:.2f} -> "
+        f"{r.final_error:.2f} mm",
+        f"steps {r.steps}, stop: {r.stop} ({r.reason})",
+        f"controller step median {own:.1f} ms (simulator excluded); tracking error "
+        f"{np.nanmean(run.tracking_px):.2f} px mean away from the fingertips",
+    ]
+    lines += [f"wrote {p}" for p in run.files.values()]
+    return lines
+
+
+def command(
+    task: str = "demo",
+    method: str = "heuristic",
+    controller: str = "diminishing-rigidity",
+    steps: int = 30,
+    out: str | Path | None = "shapegrasp-out/control",
+    seed: int = 0,
+    stream: TextIO | None = None,
+) -> int:
+    """``shapegrasp control``: run the loop, print steps and a summary, write the outputs.
+
+    Parameters
+    ----------
+    task : str
+        ``"demo"`` or a canonical scenario's name.
+    method : {"heuristic", "convex", "exhaustive"}
+    controller : {"diminishing-rigidity", "adaptive"}
+    steps : int
+        Step budget.
+    out : str or Path, optional
+        Output folder (None: write nothing).
+    seed : int
+        Seed of the rendering and the workcell's noise.
+    stream : file, optional
+        Where to print (``sys.stdout``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 when the error went down and the grasp held, 1 otherwise.
+    """
+    outstream = sys.stdout if stream is None else stream
+    callback, close = reporter(steps, outstream)
+    try:
+        run = run_control(task, method, controller, steps, out, callback, seed=seed)
+    finally:
+        close()
+    for line in summary(run):
+        print(line, file=outstream)
+    return 0 if run.reduction > 0 and run.result.stop != STOPS[-1] else 1

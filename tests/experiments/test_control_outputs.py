@@ -1,0 +1,84 @@
+"""experiments.control on a workcell stand-in: the CSV, figures, GIF and command output.
+
+The stand-in (tests/planner/control/fakes.py: a linear contour model, frames rendered at
+the demo's Kinect geometry) keeps this test at a few seconds; the closed loop on the
+finite-element workcell is tests/experiments/test_control_loop.py.
+"""
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+from experiments import control
+from tests.planner.control.fakes import FakeCell
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("control")
+    seen = []
+    result = control.run_control(
+        "sponge-heart",
+        steps=4,
+        out=out,
+        progress=lambda step, err: seen.append((step.step, err)),
+        cell_factory=FakeCell,
+    )
+    result.seen = seen
+    return result
+
+
+def test_outputs_are_written(run):
+    assert set(run.files) == {"csv", "contours", "errors", "gif"}
+    for path in run.files.values():
+        assert path.is_file() and path.stat().st_size > 200
+    from PIL import Image
+
+    with Image.open(run.files["gif"]) as gif:
+        assert gif.n_frames == run.result.steps + 1
+
+
+def test_csv_has_one_row_per_observation(run):
+    with run.files["csv"].open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == run.result.steps + 1
+    for key in ("step", "error_mm", "travel_f1", "travel_f2", "travel_f3", "contact_f1"):
+        assert key in rows[0]
+    assert [int(r["step"]) for r in rows] == list(range(run.result.steps + 1))
+    assert np.allclose([float(r["travel_f3"]) for r in rows], run.result.travels[:, 2], atol=1e-4)
+    assert rows[-1]["contact_f1"] == "stick"
+
+
+def test_truth_is_recorded_beside_what_the_controller_saw(run):
+    assert run.true_errors.shape == run.result.errors.shape
+    assert run.reduction > 0.0
+    assert np.all(run.tracking_px < 1.5)
+    assert [s for s, _ in run.seen] == list(range(run.result.steps + 1))
+    assert run.seen[-1][1] == pytest.approx(run.true_errors[-1])
+
+
+def test_step_lines_and_summary(run):
+    text = io.StringIO()
+    callback, close = control.reporter(4, text)
+    callback(control.ControlStep(1, 3.0, np.ones(3), np.ones(3), ("stick",) * 3), 2.5)
+    close()
+    assert "error" in text.getvalue()
+    line = control.format_step(control.ControlStep(2, 3.0, np.ones(3), np.ones(3), None), 2.5)
+    assert line.startswith("step   2") and "2.50 mm" in line
+    lines = control.summary(run)
+    assert any("reduction" in s for s in lines) and any("stop:" in s for s in lines)
+
+
+def test_poor_grasp_passes_the_constraints_but_asks_little(run):
+    poor = control.poor_grasp(run.task)
+    assert poor.distance < 0.5 * run.grasp.distance
+    assert np.all(poor.beta < np.pi / 4)
+
+
+def test_bad_names():
+    with pytest.raises(ValueError, match="task must be"):
+        control.resolve_task("teapot")
+    with pytest.raises(ValueError, match="method must be"):
+        control.run_control("sponge-heart", method="magic", cell_factory=FakeCell)
