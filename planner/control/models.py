@@ -84,20 +84,9 @@ class Adaptive(DiminishingRigidity):
         self.model: np.ndarray | None = None
 
     def jacobian(self, features: np.ndarray, contacts: np.ndarray, push: np.ndarray) -> np.ndarray:
-        """The learnt Jacobian; the diminishing-rigidity one before the first step.
+        """The learnt Jacobian (2M, 3); the diminishing-rigidity one before the first step.
 
-        Parameters
-        ----------
-        features : ndarray, shape (M, 2)
-            Current feature points, mm.
-        contacts : ndarray, shape (3, 2)
-            Current contacts, mm.
-        push : ndarray, shape (3, 2)
-            Unit push directions.
-
-        Returns
-        -------
-        ndarray, shape (2M, 3)
+        Parameters as :meth:`DiminishingRigidity.jacobian` (used for the first model only).
         """
         if self.model is None:
             self.model = super().jacobian(features, contacts, push)
@@ -106,14 +95,8 @@ class Adaptive(DiminishingRigidity):
     def observe(self, motion: np.ndarray, command: np.ndarray, observed: np.ndarray) -> None:
         """Broyden-update the model from the step's observed feature motion.
 
-        Parameters
-        ----------
-        motion : ndarray, shape (M, 2)
-            Observed feature motion, mm.
-        command : ndarray, shape (3,)
-            Commanded finger displacements, mm (non-zero).
-        observed : ndarray of bool, shape (M,)
-            Features visible before and after the step; only their rows change.
+        Parameters as :meth:`DiminishingRigidity.observe`; only the rows of the observed
+        features change (:func:`planner.control.jacobian.broyden_update`).
         """
         if self.model is not None:
             self.model = broyden_update(self.model, motion, command, self.gain, observed)
