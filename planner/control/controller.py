@@ -15,8 +15,10 @@ Per step, :class:`ShapeController`
 
 It stops when the error is below ``tolerance``, when the error has not improved by
 ``min_improvement`` for ``patience`` steps, when the QP commands no motion (every
-useful finger at a bound, or no push helps), at the step budget, or when the hand
-reports the grasp lost; the reason is reported.
+useful finger at a bound, or no push helps), at the step budget, when the hand
+reports the grasp lost, or when the hand fails a move (a ``ValueError`` or
+``RuntimeError`` of ``move``: the step is still observed and recorded, so that the
+result keeps what happened); the reason is reported.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand", "frame")
 observer reports it as ``frame_seconds``); both are reported apart from the
 controller's own time."""
 
-STOPS = ("tolerance", "stalled", "no-step", "budget", "grasp-lost")
+STOPS = ("tolerance", "stalled", "no-step", "budget", "grasp-lost", "hand-error")
 
 
 @dataclass(frozen=True)
@@ -444,8 +446,13 @@ class ShapeController:
                 )
                 break
             t0 = time.perf_counter()
-            driver.move(command)
+            failure = None
+            try:
+                driver.move(command)
+            except (ValueError, RuntimeError) as exc:  # a refused or failed move
+                failure = f"the hand could not complete the move {np.round(command, 3)}: {exc}"
             t1 = time.perf_counter()
+            travel = np.asarray(driver.positions(), dtype=np.float64)
             new_tips = np.asarray(driver.fingertips(), dtype=np.float64)
             contour = self._observe(new_tips)
             t2 = time.perf_counter()
@@ -455,7 +462,9 @@ class ShapeController:
                 hidden_by_fingertips(features, tips, self.radius, opt.mask_margin)
                 | hidden_by_fingertips(new_features, new_tips, self.radius, opt.mask_margin)
             )
-            self.model.observe(new_features - features, command, seen)
+            moved = travel - rows["travels"][-1]  # what the hand did, not what was asked
+            if np.abs(moved).max() > 0.0:
+                self.model.observe(new_features - features, moved, seen)
             error = contour_error(contour, self.task.target)
             t3 = time.perf_counter()
             features, tips = new_features, new_tips
@@ -463,7 +472,7 @@ class ShapeController:
             commands.append(command)
             for key, value in (
                 ("errors", error),
-                ("travels", np.asarray(driver.positions(), dtype=np.float64)),
+                ("travels", travel),
                 ("contours", contour),
                 ("fingertips", tips),
                 ("status", status),
@@ -482,6 +491,9 @@ class ShapeController:
                 timing[part].append(value)
             if callback is not None:
                 callback(ControlStep(step, error, rows["travels"][-1], command, status))
+            if failure is not None:
+                stop, reason = "hand-error", failure
+                break
             if error < best - opt.min_improvement:
                 best, best_step = error, step
             elif step - best_step >= opt.patience:

@@ -180,3 +180,23 @@ def test_bad_collaborators():
     bad = ShapeController(hand, lambda tips, r: np.zeros(3), task, grasp)
     with pytest.raises(ValueError, match="observer must return"):
         bad.run()
+
+
+class _FailingHand(LinearHand):
+    def move(self, displacements):
+        if len(self.moves) == 2:
+            half = 0.5 * np.asarray(displacements, float)
+            super().move(half)
+            raise RuntimeError("no equilibrium at the smallest increment")
+        super().move(displacements)
+
+
+def test_a_failed_move_stops_the_loop_and_keeps_what_happened():
+    task, grasp = _heart()
+    hand = _FailingHand(task, grasp, K)
+    result = _run(hand, "adaptive", tolerance=1e-6)
+    assert result.stop == "hand-error" and result.steps == 3
+    assert "no equilibrium" in result.reason
+    # the recorded travel is what the hand reports (half of the last command)
+    assert np.allclose(result.travels[-1], hand.q)
+    assert np.allclose(result.travels[-1] - result.travels[-2], 0.5 * result.commands[-1])
