@@ -24,15 +24,15 @@ from typing import Any
 import numpy as np
 
 from hand import BarrettHand
-from planner.contour import cast_rays, inward_normals
-from planner.convex import evaluate_candidates
-from planner.forceclosure import (
+from planner.convex.evaluate import evaluate_candidates
+from planner.convex.forceclosure import (
     MARGIN_TOL,
     build_force_closure,
     force_closure,
     force_closure_batch,
     solve_force_closure,
 )
+from planner.geometry import cast_rays, inward_normals
 
 BLOCK = 200
 

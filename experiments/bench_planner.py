@@ -15,7 +15,7 @@ import numpy as np
 
 from experiments.scenarios import canonical_tasks, kimia_contour, kimia_names, rounded_rectangle
 from planner import Task, plan
-from planner.selection import lexicographic_order
+from planner.heuristic.ranking import lexicographic_order
 
 
 def _median_time(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
@@ -180,17 +180,17 @@ def run_convex_comparison(report: Callable[[str], None] = print, *, repeats: int
         same = (
             c.best is not None
             and h.best is not None
-            and c.details["threshold"] == h.details["threshold"]
+            and c.details.threshold == h.details.threshold
             and sorted(c.best.regions) == sorted(h.best.regions)
         )
         tau, shared = float("nan"), 0
         if "evaluation" in c.details:
-            ev, arrays = c.details["evaluation"], c.details["candidates"]
+            ev, arrays = c.details.evaluation, c.details.candidates
             keep = ev.hand_feasible & np.all(arrays.beta < hand.friction_angle, axis=1)
             shared = int(keep.sum())
             if shared >= 2:
                 sub = arrays.subset(keep)
-                heur_order, _, _ = lexicographic_order(c.details["prepared"], sub, hand)
+                heur_order, _, _ = lexicographic_order(c.details.prepared, sub, hand)
                 heur_rank = np.empty(shared)
                 heur_rank[heur_order] = np.arange(shared)
                 conv_order = np.lexsort((-ev.hand_margin[keep], -ev.score[keep]))

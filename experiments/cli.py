@@ -69,7 +69,7 @@ def print_result(result, out=print) -> None:
         out(
             f"best grasp ({result.method}): theta_c = {np.degrees(g.theta_c):.1f} deg, "
             f"phi = {np.degrees(g.phi):.1f} deg, y(phi) = "
-            f"{np.linalg.norm(g.convergence - result.details['prepared'].centre):.1f} mm"
+            f"{np.linalg.norm(g.convergence - result.details.prepared.centre):.1f} mm"
         )
         for f, name in enumerate(("F1", "F2", "F3")):
             x, y = g.contacts[f]

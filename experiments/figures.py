@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from planner import PlanResult
+from planner.heuristic.regions import Regions
 from planner.prepared import PreparedTask
-from planner.regions import Regions
 
 INITIAL = "#1f5fbf"  # blue
 TARGET = "#d4a017"  # gold
@@ -45,7 +45,7 @@ def plot_distance_map(result: PlanResult, path: str | Path) -> Path:
     Parameters
     ----------
     result : PlanResult
-        A heuristic planning result (``details["prepared"]`` is used).
+        A heuristic planning result (``details.prepared`` is used).
     path : str or Path
         Output PNG file.
 
@@ -55,7 +55,7 @@ def plot_distance_map(result: PlanResult, path: str | Path) -> Path:
         The file written.
     """
     plt = _pyplot()
-    prep: PreparedTask = result.details["prepared"]
+    prep: PreparedTask = result.details.prepared
     dist = prep.distance_target
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
     a.plot(*_closed(prep.initial).T, color=INITIAL, lw=1.5, label="initial")
@@ -81,7 +81,7 @@ def plot_regions(result: PlanResult, path: str | Path) -> Path:
     Parameters
     ----------
     result : PlanResult
-        A heuristic planning result (``details["regions"]`` is used).
+        A heuristic planning result (``details.regions`` is used).
     path : str or Path
         Output PNG file.
 
@@ -91,8 +91,8 @@ def plot_regions(result: PlanResult, path: str | Path) -> Path:
         The file written.
     """
     plt = _pyplot()
-    prep: PreparedTask = result.details["prepared"]
-    regions: Regions = result.details["regions"]
+    prep: PreparedTask = result.details.prepared
+    regions: Regions = result.details.regions
     cmap = plt.get_cmap("tab20")
     fig = plt.figure(figsize=(11, 4.8))
     a = fig.add_subplot(1, 2, 1, projection="polar")
@@ -155,7 +155,7 @@ def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None
         The file written.
     """
     plt = _pyplot()
-    prep: PreparedTask = result.details["prepared"]
+    prep: PreparedTask = result.details.prepared
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     ax.plot(*_closed(prep.initial).T, color=INITIAL, lw=2, label="initial")
     ax.plot(*_closed(prep.target).T, color=TARGET, lw=2, label="target")

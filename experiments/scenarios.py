@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from planner import Task
-from planner.contour import check_contour
+from planner.geometry import check_contour
 from vision.frame import Frame
 from vision.scene import SceneLayout, ellipse, render_scene, rounded_rectangle, silhouette
 

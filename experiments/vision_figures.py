@@ -17,7 +17,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from planner.task import Task
+from planner.types import Task
 from vision.segment import DetectionDetails, detect_contour
 
 __all__ = ["plot_aligned_task", "plot_logpolar"]

@@ -8,7 +8,7 @@ criteria of the heuristic cascade: curvature of the finger-width stretch around 
 contact (same threshold), friction angle against the normal of that stretch's best-fit
 line (``beta < alpha``), no contact where the target lies farther from the palm centre
 than the object (the fingers can only push, as the cascade's region elimination), and
-the same distance-first ranking (:mod:`planner.selection`).
+the same distance-first ranking (:mod:`planner.heuristic.ranking`).
 """
 
 from __future__ import annotations
@@ -18,26 +18,29 @@ from dataclasses import dataclass
 import numpy as np
 
 from hand import BarrettHand
-from planner.cascade import check_count, check_turn, window_curvature_limit
-from planner.contour import cast_rays
-from planner.prepared import PreparedTask, prepare_task
-from planner.selection import (
-    GraspArrays,
+from planner.geometry import cast_rays
+from planner.heuristic.options import check_turn, window_curvature_limit
+from planner.heuristic.ranking import (
     friction_angles,
     interpolate_on_contour,
     rank_and_build,
     separated,
 )
-from planner.stagelog import StageLog
-from planner.task import PlanResult, Task
+from planner.pipeline import Stage, StageFailure, StageLog
+from planner.prepared import PreparedTask, prepare_task
+from planner.types import GraspArrays, PlanDetails, PlanResult, Task
+from planner.validation import PlannerError, check_count
+
+__all__ = ["ExhaustiveOptions", "plan_exhaustive", "sample_grasps"]
 
 _EMPTY = {
-    "sampled grasps": "no sampled finger path meets the initial contour",
-    "push only": "every sampled grasp has a contact where the target lies outside the object "
-    "(pulling needed)",
-    "vector closure": "every sampled grasp has phi < 90 deg",
-    "curvature": "every sampled grasp has a contact on a stretch more curved than the threshold",
-    "friction cones": "no sampled grasp has every beta < alpha",
+    Stage.SAMPLED_GRASPS: "no sampled finger path meets the initial contour",
+    Stage.PUSH_ONLY: "every sampled grasp has a contact where the target lies outside the "
+    "object (pulling needed)",
+    Stage.VECTOR_CLOSURE: "every sampled grasp has phi < 90 deg",
+    Stage.CURVATURE: "every sampled grasp has a contact on a stretch more curved than the "
+    "threshold",
+    Stage.FRICTION_CONES: "no sampled grasp has every beta < alpha",
 }
 
 
@@ -72,12 +75,12 @@ class ExhaustiveOptions:
         check_count("max_grasps", self.max_grasps, 1)
         check_turn(self.curvature_turn_deg)
         if not (self.theta_step_deg > 0 and self.phi_step_deg > 0):
-            raise ValueError(
+            raise PlannerError(
                 f"sampling steps must be positive, received {self.theta_step_deg}, "
                 f"{self.phi_step_deg}"
             )
         if not (0.0 <= self.phi_min_deg <= self.phi_max_deg <= 180.0):
-            raise ValueError(
+            raise PlannerError(
                 f"need 0 <= phi_min_deg <= phi_max_deg <= 180, received "
                 f"[{self.phi_min_deg}, {self.phi_max_deg}]"
             )
@@ -180,34 +183,45 @@ def plan_exhaustive(
     opt = options or ExhaustiveOptions()
     log = StageLog()
     prep = prepared if prepared is not None else prepare_task(task, hand, points=opt.points)
-    log.lap("prepare")
+    log.lap(Stage.PREPARE)
+    details = PlanDetails(prepared=prep)
+    try:
+        grasps = _sample_and_rank(prep, hand, opt, log)
+    except StageFailure as failure:
+        return log.result("exhaustive", details, failure)
+    return log.result("exhaustive", details, None, grasps)
+
+
+def _sample_and_rank(
+    prep: PreparedTask, hand: BarrettHand, opt: ExhaustiveOptions, log: StageLog
+) -> list:
+    """Sampling, the cascade's filters on every sample, and the ranking."""
     far = float(prep.distance_target.max())
     if far <= prep.spacing_target:
-        reason = f"the target already matches the object (largest gap {far:.2f} mm)"
-        return log.result("exhaustive", {"prepared": prep}, reason)
+        raise StageFailure(
+            Stage.PREPARE, f"the target already matches the object (largest gap {far:.2f} mm)"
+        )
     arrays, flat, push = sample_grasps(prep, hand, opt)
-    log.count("sampled grasps", len(arrays))
-    log.lap("sampling")
+    log.count(Stage.SAMPLED_GRASPS, len(arrays))
+    log.lap(Stage.SAMPLING)
     arrays, flat = arrays.subset(push), flat[push]
-    log.count("push only", len(arrays))
+    log.count(Stage.PUSH_ONLY, len(arrays))
     closure = arrays.phi >= 0.5 * np.pi
     arrays, flat = arrays.subset(closure), flat[closure]
-    log.count("vector closure", len(arrays))
+    log.count(Stage.VECTOR_CLOSURE, len(arrays))
     arrays = arrays.subset(flat)
-    log.count("curvature", len(arrays))
-    log.lap("curvature")
+    log.count(Stage.CURVATURE, len(arrays))
+    log.lap(Stage.CURVATURE)
     arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
-    log.count("friction cones", len(arrays))
-    log.lap("friction cones")
-    reason = None
-    grasps = []
+    log.count(Stage.FRICTION_CONES, len(arrays))
+    log.lap(Stage.FRICTION_CONES)
     if len(arrays) == 0:
         stage = next(name for name, n in log.funnel.items() if n == 0)
-        reason = f"{stage}: {_EMPTY[stage]}"
-    else:
-        grasps, _ = rank_and_build(prep, arrays, hand, max_grasps=opt.max_grasps)
-        log.count("ranking", len(grasps))
-        if not grasps:
-            reason = "ranking: no sampled grasp survived"
-    log.lap("ranking")
-    return log.result("exhaustive", {"prepared": prep}, reason, grasps)
+        log.lap(Stage.RANKING)
+        raise StageFailure(stage, _EMPTY[stage])
+    grasps, _ = rank_and_build(prep, arrays, hand, max_grasps=opt.max_grasps)
+    log.count(Stage.RANKING, len(grasps))
+    log.lap(Stage.RANKING)
+    if not grasps:
+        raise StageFailure(Stage.RANKING, "no sampled grasp survived")
+    return grasps

@@ -1,6 +1,6 @@
 """Per-task geometry computed once and shared by every planner.
 
-Both contours of a :class:`~planner.task.Task` are resampled to points equally spaced by
+Both contours of a :class:`~planner.types.Task` are resampled to points equally spaced by
 arc length, and the maps that the heuristic cascade, the exhaustive baseline and the
 convex planner all read are computed once: the initial-to-target distance projected on
 the target contour (paper III-D, Fig. 6), the same distance on the initial contour, the
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hand import BarrettHand
-from planner.contour import (
+from planner.geometry import (
     arc_lengths,
     fit_line,
     nearest_on_contour,
@@ -24,7 +24,7 @@ from planner.contour import (
     radial_hits,
     resample,
 )
-from planner.task import Task
+from planner.types import Task
 
 
 @dataclass(frozen=True)

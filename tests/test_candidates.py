@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from planner.candidates import algorithm1, all_triples, interval_triples, literal_triples
+from planner.heuristic.algorithm1 import algorithm1, all_triples, interval_triples, literal_triples
 
 D = np.radians
 

@@ -6,8 +6,8 @@ import pytest
 
 from experiments.scenarios import canonical_tasks, ellipse, heart, kimia_contour, rounded_rectangle
 from hand import BarrettHand
-from planner import Task, plan
-from planner.contour import nearest_on_contour, polar_from_cartesian, radial_hits
+from planner import Stage, Task, plan
+from planner.geometry import nearest_on_contour, polar_from_cartesian, radial_hits
 from tests.helpers import lp_force_closure
 
 HAND = BarrettHand()
@@ -65,7 +65,7 @@ def test_every_grasp_valid_on_kimia_targets(name):
 
 def test_ranking_is_distance_first():
     result = plan(TASKS["round-heart"])
-    res = result.details["prepared"].spacing_initial
+    res = result.details.prepared.spacing_initial
     levels = [np.floor(g.distance / res) for g in result.grasps]
     assert levels == sorted(levels, reverse=True)
 
@@ -163,8 +163,8 @@ def test_funnel_and_timings_follow_the_stages():
 def test_reason_names_the_stage_that_removed_the_last_candidate():
     result = plan(TASKS["sponge-heart"], variant="literal")
     if result.best is None:
-        stage = result.reason.split(":")[0]
-        assert stage in result.funnel or stage == "regions"
+        stage = result.failed_stage
+        assert stage in result.funnel or stage is Stage.REGIONS
         assert result.funnel[stage] == 0 if stage in result.funnel else True
 
 
@@ -172,7 +172,7 @@ def test_literal_variant_is_selectable_and_valid():
     found = 0
     for task in TASKS.values():
         result = plan(task, variant="literal")
-        assert result.details["variant"] == "literal"
+        assert result.details.variant == "literal"
         if result.best is not None:
             found += 1
             assert_valid(task, result.best)

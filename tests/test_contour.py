@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from planner import contour as C
+from planner import geometry as C
 
 
 def circle(r=10.0, n=360, centre=(0.0, 0.0)):
@@ -131,7 +131,7 @@ def test_cast_rays_outermost_hit():
 
 
 def test_nearest_on_contour_matches_brute_force():
-    from planner.contour import _nearest_brute
+    from planner.geometry import nearest_on_contour_brute as _nearest_brute
 
     rng = np.random.default_rng(3)
     for _ in range(20):

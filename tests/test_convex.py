@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from hand import BarrettHand
-from planner.contour import cast_rays, inward_normals
-from planner.convex import combined_score, evaluate_candidates, push_directions
-from planner.forceclosure import force_closure
+from planner.convex.evaluate import combined_score, evaluate_candidates, push_directions
+from planner.convex.forceclosure import force_closure
+from planner.geometry import cast_rays, inward_normals
 
 THETA = np.linspace(0.0, 2.0 * np.pi, 360, endpoint=False)
 

@@ -6,7 +6,7 @@ import pytest
 from experiments.scenarios import canonical_tasks, ellipse
 from hand import BarrettHand
 from planner import Task, force_closure, plan
-from planner.contour import nearest_on_contour
+from planner.geometry import nearest_on_contour
 from tests.helpers import lp_force_closure
 
 HAND = BarrettHand()
@@ -40,7 +40,7 @@ def test_convex_funnel_reports_both_force_closure_tests():
     assert funnel["force closure (free)"] <= funnel["accurate grasps"]
     assert funnel["force closure (hand)"] <= funnel["force closure (free)"]
     assert "convex evaluation" in result.timings
-    ev = result.details["evaluation"]
+    ev = result.details.evaluation
     assert len(ev) == funnel["accurate grasps"]
 
 
@@ -52,7 +52,7 @@ def test_convex_planner_reports_no_grasp_when_pulling_is_needed():
 
 def test_convex_solver_path_agrees_with_fast_path():
     task = TASKS["cross-ellipse"]
-    fast = plan(task, method="convex").details["evaluation"]
-    slow = plan(task, method="convex", evaluation="solver").details["evaluation"]
+    fast = plan(task, method="convex").details.evaluation
+    slow = plan(task, method="convex", evaluation="solver").details.evaluation
     assert np.array_equal(fast.hand_feasible, slow.hand_feasible)
     assert np.allclose(fast.fraction, slow.fraction, atol=1e-4)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hand import BarrettHand
-from planner.forceclosure import (
+from planner.convex.forceclosure import (
     INACCURATE,
     INFEASIBLE,
     MARGIN_TOL,

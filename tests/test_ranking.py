@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
-from planner.contour import arc_lengths, perimeter
-from planner.ranking import (
+from planner.convex.reshaping import (
     arc_weights,
     box_least_squares,
     contact_arc_positions,
@@ -17,6 +16,7 @@ from planner.ranking import (
     diminishing_rigidity_jacobian,
     rank_grasps,
 )
+from planner.geometry import arc_lengths, perimeter
 
 THETA = np.linspace(0.0, 2.0 * np.pi, 360, endpoint=False)
 DENTS = np.radians([90.0, 210.0, 330.0])

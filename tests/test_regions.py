@@ -6,9 +6,9 @@ import pytest
 from experiments.scenarios import canonical_tasks, ellipse
 from hand import BarrettHand
 from planner import Task
-from planner.contour import angle_in_interval, perimeter
+from planner.geometry import angle_in_interval, perimeter
+from planner.heuristic.regions import circular_runs, find_regions, subdivide
 from planner.prepared import prepare_task
-from planner.regions import circular_runs, find_regions, subdivide
 
 
 def test_circular_runs_wrap_around():

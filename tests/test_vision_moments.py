@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from planner.contour import contains
+from planner.geometry import contains
 from vision import contour_moments, ellipse, fill_contour, random_blob
 from vision.moments import mask_moments
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import experiments
-from planner.contour import nearest_on_contour, signed_area
+from planner.geometry import nearest_on_contour, signed_area
 from vision import (
     SPONGE_COLOURS,
     SceneLayout,

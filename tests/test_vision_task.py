@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from planner.contour import nearest_on_contour
-from planner.task import Task
+from planner.geometry import nearest_on_contour
+from planner.types import Task
 from vision import (
     Frame,
     SceneLayout,

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from planner.contour import check_contour
+from planner.geometry import check_contour
 
 __all__ = ["ShapeMoments", "contour_moments", "fill_contour", "mask_moments"]
 
@@ -110,7 +110,7 @@ def fill_contour(contour: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     """Binary image of a filled contour: the pixels whose centre lies inside it.
 
     Pixel ``(x, y)`` has its centre at integer coordinates; the even-odd crossing rule is
-    that of :func:`planner.contour.contains`, so sub-pixel contours rasterise without
+    that of :func:`planner.geometry.contains`, so sub-pixel contours rasterise without
     the half-pixel growth of ``cv2.fillPoly``.
 
     Parameters

@@ -31,7 +31,7 @@ import cv2
 import numpy as np
 from scipy.special import ndtri
 
-from planner.contour import check_contour, resample
+from planner.geometry import check_contour, resample
 from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.moments import contour_moments, fill_contour

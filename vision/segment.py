@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from planner.contour import check_contour, first_self_intersection, signed_area
+from planner.geometry import check_contour, first_self_intersection, signed_area
 from vision.levelset import LevelSetResult, RegionModel, discriminant, fast_level_set
 from vision.logpolar import LogPolar
 from vision.moments import fill_contour

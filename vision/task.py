@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from planner.contour import nearest_on_contour
-from planner.task import Task
+from planner.geometry import nearest_on_contour
+from planner.types import Task
 from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.moments import ShapeMoments, contour_moments, fill_contour

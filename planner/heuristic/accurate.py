@@ -13,14 +13,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from hand import BarrettHand
-from planner.candidates import Triples
+from planner.heuristic.algorithm1 import Triples
+from planner.heuristic.ranking import friction_angles, interpolate_on_contour, separated
+from planner.heuristic.regions import Regions
 from planner.prepared import PreparedTask
-from planner.regions import Regions
-from planner.selection import GraspArrays, friction_angles, interpolate_on_contour, separated
+from planner.types import GraspArrays
+
+__all__ = ["F1_SAMPLES_PER_F3", "NO_ACCURATE", "RegionSamples", "accurate_grasps"]
 
 HALF_PI = 0.5 * np.pi
 F1_SAMPLES_PER_F3 = 3
-NO_ACCURATE = "accurate grasps: no F3 direction and F1 point puts F2's path inside F2's region"
+NO_ACCURATE = "no F3 direction and F1 point puts F2's path inside F2's region"
 
 
 def _padded(index_lists: list[np.ndarray]) -> np.ndarray:

@@ -3,13 +3,13 @@
 One function, :func:`evaluate_candidates`, gives the convex planner everything it needs
 for K candidate grasps of one task, using the fast paths by default:
 
-* free-force margin (:mod:`planner.forceclosure`): do the contacts admit force closure
+* free-force margin (:mod:`planner.convex.forceclosure`): do the contacts admit force closure
   at all (any contact forces inside the friction cones);
 * hand-restricted margin: are the forces the Barrett hand actually applies (each finger
   pushing along its path toward the convergence point) an internal force strictly
   inside the friction cones, so the hand can hold the object; with its two parts, the
   vector-closure LP in the push magnitudes and the cone test ``beta_i < atan(mu)``;
-* achievable fraction of the reshaping (:mod:`planner.ranking`) and the finger
+* achievable fraction of the reshaping (:mod:`planner.convex.reshaping`) and the finger
   displacements that achieve it.
 
 The combined score (the ranking rule)
@@ -35,8 +35,8 @@ from typing import Any
 import numpy as np
 
 from hand import BarrettHand
-from planner.forceclosure import MARGIN_TOL, force_closure_batch
-from planner.ranking import DEFAULT_REG_RATIO, default_stiffness, rank_grasps
+from planner.convex.forceclosure import MARGIN_TOL, force_closure_batch
+from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness, rank_grasps
 
 EVALUATION_METHODS = ("fast", "solver")
 DEFAULT_MARGIN_WEIGHT = 0.1

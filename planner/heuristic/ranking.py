@@ -17,16 +17,16 @@ a finger closing along its path must meet the initial contour first at its conta
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
-
 import numpy as np
 
 from hand import BarrettHand
-from planner.contour import cast_rays
+from planner.geometry import cast_rays
 from planner.prepared import PreparedTask
-from planner.task import Grasp
+from planner.types import Grasp, GraspArrays
 
 DUPLICATE_MM = 0.01  # contacts closer than this make the same grasp
+#: The ranking's reason when every grasp is dropped because a finger meets the contour early.
+PATHS_BLOCKED = "every finger path meets the contour before its contact"
 
 
 def separated(contacts: np.ndarray, gap: float) -> np.ndarray:
@@ -45,61 +45,6 @@ def separated(contacts: np.ndarray, gap: float) -> np.ndarray:
     """
     d = contacts[:, [0, 0, 1], :] - contacts[:, [1, 2, 2], :]
     return np.all(np.einsum("kpd,kpd->kp", d, d) >= gap * gap, axis=1)
-
-
-@dataclass(frozen=True)
-class GraspArrays:
-    """K candidate grasps as arrays (rows F1, F2, F3 in the (K, 3, ...) arrays).
-
-    Attributes
-    ----------
-    theta_c, phi : ndarray, shape (K,)
-        F3 direction and spread angle, rad.
-    convergence : ndarray, shape (K, 2)
-        Convergence points, mm.
-    contacts : ndarray, shape (K, 3, 2)
-        Contacts on the initial contour, mm.
-    normals : ndarray, shape (K, 3, 2)
-        Inward unit normals used for the friction test.
-    beta : ndarray, shape (K, 3)
-        Angle between applied force and normal, rad.
-    distance : ndarray, shape (K,)
-        Total initial-to-target distance at the contacts, mm.
-    curvature : ndarray, shape (K,)
-        Total best-fit-line curvature, mm.
-    centre_offset : ndarray, shape (K,)
-        Mean distance of the contacts to their regions' centres, mm.
-    regions : ndarray of int, shape (K, 3)
-        Region of F1, F2, F3 (-1 without regions).
-    """
-
-    theta_c: np.ndarray
-    phi: np.ndarray
-    convergence: np.ndarray
-    contacts: np.ndarray
-    normals: np.ndarray
-    beta: np.ndarray
-    distance: np.ndarray
-    curvature: np.ndarray
-    centre_offset: np.ndarray
-    regions: np.ndarray
-
-    def __len__(self) -> int:
-        return int(self.theta_c.size)
-
-    def subset(self, keep: np.ndarray) -> GraspArrays:
-        """The candidates selected by a boolean mask or an index array."""
-        return GraspArrays(**{f.name: getattr(self, f.name)[keep] for f in fields(self)})
-
-    @staticmethod
-    def concatenate(parts: list[GraspArrays]) -> GraspArrays:
-        """All candidates of several sets, in order (at least one set)."""
-        return GraspArrays(
-            **{
-                f.name: np.concatenate([getattr(p, f.name) for p in parts])
-                for f in fields(parts[0])
-            }
-        )
 
 
 def friction_angles(

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.contour import angle_in_interval, fit_line, wrap_angle
+from planner.geometry import angle_in_interval, fit_line, wrap_angle
 from planner.prepared import PreparedTask
 
 SUBDIVISIONS = ("disjoint", "overlapping")

@@ -50,7 +50,8 @@ import numpy as np
 from scipy.optimize import lsq_linear
 from scipy.spatial import cKDTree
 
-from planner.contour import (
+from planner.convex.forceclosure import bucket_size, solve_clarabel
+from planner.geometry import (
     arc_lengths,
     cast_rays,
     check_contour,
@@ -58,7 +59,6 @@ from planner.contour import (
     perimeter,
     resample,
 )
-from planner.forceclosure import bucket_size, solve_clarabel
 
 RANKING_METHODS = ("fast", "qp", "lsq")
 DEFAULT_REG_RATIO = 1e-3
@@ -200,7 +200,7 @@ def _influence(s_points: np.ndarray, s_contacts: np.ndarray, total: float, k: fl
 
     Both positions lie in [0, total), so the shortest arc distance is
     ``min(|a - b|, total - |a - b|)`` without the modulo of
-    :func:`planner.contour.arc_distance` (this is the ranking's innermost loop).
+    :func:`planner.geometry.arc_distance` (this is the ranking's innermost loop).
     """
     diff = np.abs(s_contacts[..., None] - s_points)
     return np.exp(-k * np.minimum(diff, total - diff))

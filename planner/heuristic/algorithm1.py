@@ -16,7 +16,7 @@ from itertools import combinations
 
 import numpy as np
 
-from planner.contour import wrap_angle
+from planner.geometry import wrap_angle
 
 TWO_PI = 2.0 * np.pi
 

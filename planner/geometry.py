@@ -10,13 +10,85 @@ The functions here are pure and vectorised with numpy; none imports cv2 or matpl
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+__all__ = [
+    "TWO_PI",
+    "angle_in_interval",
+    "arc_distance",
+    "arc_lengths",
+    "best_fit_curvature",
+    "cartesian_from_polar",
+    "cast_rays",
+    "check_contour",
+    "contains",
+    "first_self_intersection",
+    "fit_line",
+    "inward_normals",
+    "nearest_on_contour",
+    "nearest_on_contour_brute",
+    "perimeter",
+    "polar_from_cartesian",
+    "radial_hits",
+    "resample",
+    "rotate",
+    "rotation_matrix",
+    "select_angle_interval",
+    "signed_area",
+    "signed_distance",
+    "tangents",
+    "wrap_angle",
+]
+
 TWO_PI = 2.0 * np.pi
 _CHUNK = 1 << 21  # pairs per block in the pairwise (points x segments) kernels
+
+
+# --------------------------------------------------------------------------- rotation
+
+
+def rotation_matrix(angle: float) -> np.ndarray:
+    """The 2D rotation by ``angle`` radians, counter-clockwise (from +x toward +y).
+
+    Parameters
+    ----------
+    angle : float
+        Rotation angle, rad.
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        ``[[cos, -sin], [sin, cos]]``; a column vector ``v`` turns to ``R @ v``.
+    """
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+def rotate(points: np.ndarray, angle: float, centre: Any = None) -> np.ndarray:
+    """Points turned by ``angle`` radians (from +x toward +y) about ``centre``.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 2)
+        Points (rows ``(x, y)``), any unit.
+    angle : float
+        Rotation angle, rad.
+    centre : array_like, shape (2,), optional
+        Centre of the rotation (default the origin).
+
+    Returns
+    -------
+    ndarray, shape (N, 2)
+    """
+    rot_t = rotation_matrix(angle).T
+    if centre is None:
+        return np.asarray(points, dtype=np.float64) @ rot_t
+    c = np.asarray(centre, dtype=np.float64)
+    return (np.asarray(points, dtype=np.float64) - c) @ rot_t + c
 
 
 # --------------------------------------------------------------------------- validation
@@ -473,8 +545,30 @@ def best_fit_curvature(contour: np.ndarray, half_window: int) -> np.ndarray:
 # --------------------------------------------------------------------------- distances
 
 
-def _nearest_brute(pts: np.ndarray, contour: np.ndarray):
-    """Exact nearest edge of ``contour`` for each point: all pairs, in blocks."""
+def nearest_on_contour_brute(
+    pts: np.ndarray, contour: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact nearest edge of ``contour`` for each point: every pair, in blocks.
+
+    The reference that :func:`nearest_on_contour` falls back to for small inputs and is
+    checked against; O(M N) time.
+
+    Parameters
+    ----------
+    pts : ndarray, shape (M, 2)
+        Query points.
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+
+    Returns
+    -------
+    dist2 : ndarray, shape (M,)
+        Squared distance to the nearest edge.
+    edge : ndarray of int, shape (M,)
+        Index of that edge (from vertex ``edge`` to ``edge + 1``).
+    t : ndarray, shape (M,)
+        Position of the nearest point along the edge, in [0, 1].
+    """
     ax, ay = contour[:, 0], contour[:, 1]
     ex = np.roll(ax, -1) - ax
     ey = np.roll(ay, -1) - ay
@@ -557,12 +651,12 @@ def nearest_on_contour(points: np.ndarray, contour: np.ndarray):
     n = contour.shape[0]
     k = min(4, n)
     if pts.shape[0] * n <= 4096 or k == n:
-        dist2, edge, tpar = _nearest_brute(pts, contour)
+        dist2, edge, tpar = nearest_on_contour_brute(pts, contour)
     else:
         dist2, edge, tpar, exact = _nearest_candidates(pts, contour, k)
         if not exact.all():
             rest = np.flatnonzero(~exact)
-            dist2[rest], edge[rest], tpar[rest] = _nearest_brute(pts[rest], contour)
+            dist2[rest], edge[rest], tpar[rest] = nearest_on_contour_brute(pts[rest], contour)
     e = np.roll(contour, -1, axis=0) - contour
     closest = contour[edge] + tpar[:, None] * e[edge]
     return np.sqrt(dist2), closest, edge, tpar

@@ -1,24 +1,34 @@
-"""Types shared by every planner: the reshaping task, a grasp, and a planning result.
+"""Types shared by every planner: the reshaping task, grasps, and a planning result.
 
 A :class:`Task` holds the initial object contour and the aligned, scaled target
 contour in millimetres in the palm frame (paper III-C, Fig. 5b). :func:`planner.plan`
-turns it into a :class:`PlanResult` of ranked :class:`Grasp` objects.
+turns it into a :class:`PlanResult` of ranked :class:`Grasp` objects, with typed
+:class:`PlanDetails`; inside the planners candidates travel as :class:`GraspArrays`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner.contour import check_contour
+from planner.geometry import check_contour, rotation_matrix
+from planner.validation import PlannerError
+
+if TYPE_CHECKING:
+    from planner.convex.evaluate import ConvexEvaluation
+    from planner.heuristic.regions import Regions
+    from planner.pipeline import Stage
+    from planner.prepared import PreparedTask
+
+__all__ = ["Grasp", "GraspArrays", "PlanDetails", "PlanResult", "Task"]
 
 
 def _check_centre(centre: Any) -> np.ndarray:
     arr = np.asarray(centre, dtype=np.float64)
     if arr.shape != (2,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"centre must be a finite (x, y) pair in mm, received {centre!r}")
+        raise PlannerError(f"centre must be a finite (x, y) pair in mm, received {centre!r}")
     return arr
 
 
@@ -35,7 +45,7 @@ class Task:
     centre : array_like, shape (2,)
         Centre of the palm in mm (the origin of the polar coordinates of III-D).
 
-    Both contours are validated by :func:`planner.contour.check_contour` and stored as
+    Both contours are validated by :func:`planner.geometry.check_contour` and stored as
     clean counter-clockwise float64 copies. Tasks compare by identity (they hold arrays).
     """
 
@@ -63,8 +73,7 @@ class Task:
         Task
             Contours and centre moved by the same rigid motion.
         """
-        c, s = np.cos(rotation), np.sin(rotation)
-        rot = np.array([[c, -s], [s, c]])
+        rot = rotation_matrix(rotation)
         t = _check_centre(translation)
         return Task(
             initial=self.initial @ rot.T + t,
@@ -139,6 +148,96 @@ class Grasp:
         return v / np.linalg.norm(v, axis=1, keepdims=True)
 
 
+@dataclass(frozen=True)
+class GraspArrays:
+    """K candidate grasps as arrays (rows F1, F2, F3 in the (K, 3, ...) arrays).
+
+    Attributes
+    ----------
+    theta_c, phi : ndarray, shape (K,)
+        F3 direction and spread angle, rad.
+    convergence : ndarray, shape (K, 2)
+        Convergence points, mm.
+    contacts : ndarray, shape (K, 3, 2)
+        Contacts on the initial contour, mm.
+    normals : ndarray, shape (K, 3, 2)
+        Inward unit normals used for the friction test.
+    beta : ndarray, shape (K, 3)
+        Angle between applied force and normal, rad.
+    distance : ndarray, shape (K,)
+        Total initial-to-target distance at the contacts, mm.
+    curvature : ndarray, shape (K,)
+        Total best-fit-line curvature, mm.
+    centre_offset : ndarray, shape (K,)
+        Mean distance of the contacts to their regions' centres, mm.
+    regions : ndarray of int, shape (K, 3)
+        Region of F1, F2, F3 (-1 without regions).
+    """
+
+    theta_c: np.ndarray
+    phi: np.ndarray
+    convergence: np.ndarray
+    contacts: np.ndarray
+    normals: np.ndarray
+    beta: np.ndarray
+    distance: np.ndarray
+    curvature: np.ndarray
+    centre_offset: np.ndarray
+    regions: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.theta_c.size)
+
+    def subset(self, keep: np.ndarray) -> GraspArrays:
+        """The candidates selected by a boolean mask or an index array."""
+        return GraspArrays(**{f.name: getattr(self, f.name)[keep] for f in fields(self)})
+
+    @staticmethod
+    def concatenate(parts: list[GraspArrays]) -> GraspArrays:
+        """All candidates of several sets, in order (at least one set)."""
+        return GraspArrays(
+            **{
+                f.name: np.concatenate([getattr(p, f.name) for p in parts])
+                for f in fields(parts[0])
+            }
+        )
+
+
+@dataclass
+class PlanDetails:
+    """Intermediate products of a planner run, for figures and reports.
+
+    Attributes
+    ----------
+    prepared : PreparedTask
+        The per-task geometry (resampled contours, distance maps, line fits).
+    regions : Regions or None
+        Grasp (and support) regions of the cascade; None for the exhaustive baseline
+        or when the run stopped before finding them.
+    variant : str or None
+        The cascade's variant (``"robust"`` or ``"literal"``); None for the baseline.
+    threshold : float or None
+        Region distance threshold that gave the result, mm.
+    attempt : int
+        Index of that threshold in the schedule (0: the paper's mean distance).
+    pruned_triples : int
+        Triples the heuristic's branch and bound skipped.
+    evaluation : ConvexEvaluation or None
+        The convex planner's evaluation of every accurate grasp.
+    candidates : GraspArrays or None
+        The grasps the convex planner evaluated.
+    """
+
+    prepared: PreparedTask
+    regions: Regions | None = None
+    variant: str | None = None
+    threshold: float | None = None
+    attempt: int = 0
+    pruned_triples: int = 0
+    evaluation: ConvexEvaluation | None = None
+    candidates: GraspArrays | None = None
+
+
 @dataclass
 class PlanResult:
     """Outcome of :func:`planner.plan`.
@@ -147,24 +246,28 @@ class PlanResult:
     ----------
     grasps : list of Grasp
         Surviving grasps, best first.
-    funnel : dict of str to int
-        Candidates left after each stage, in stage order.
-    timings : dict of str to float
+    funnel : dict of Stage to int
+        Candidates left after each stage, in stage order (keys compare equal to the
+        stage names, e.g. ``"vector closure"``).
+    timings : dict of Stage to float
         Seconds spent in each stage.
+    details : PlanDetails
+        Intermediate products (prepared task, regions, convex evaluation, ...).
+    failed_stage : Stage or None
+        The stage that removed the last candidate (None when ``grasps`` is not empty).
     reason : str or None
-        Why no grasp exists (None when ``grasps`` is not empty).
+        Why no grasp exists, in words, starting with the failed stage's name.
     method : str
         The planner that produced the result.
-    details : dict
-        Intermediate products (regions, distance map, ...) for figures and reports.
     """
 
     grasps: list[Grasp]
-    funnel: dict[str, int]
-    timings: dict[str, float]
+    funnel: dict[Stage, int]
+    timings: dict[Stage, float]
+    details: PlanDetails
+    failed_stage: Stage | None = None
     reason: str | None = None
     method: str = "heuristic"
-    details: dict[str, Any] = field(default_factory=dict)
 
     @property
     def best(self) -> Grasp | None:

@@ -1,0 +1,235 @@
+"""The two readings of the cascade, as strategy objects of one interface.
+
+:data:`LITERAL` is the paper as written: disjoint finger-width sub-regions, Algorithm 1
+on their central angles with ``tau`` = half the largest range, curvature and normals of
+each region's best-fit line. It finds nothing on many tasks where grasps exist, because
+region centres rarely satisfy the equal-angle test. :data:`ROBUST` (the default)
+differs where the literal reading is too coarse:
+
+* sub-regions are finger-width windows every half finger width (a finger may sit
+  anywhere along a region);
+* besides the grasp regions, support regions (finger-width windows over the rest of the
+  push-only target contour) may hold one of the three fingers: the Barrett equal-angle
+  constraint often leaves no triple of far-apart regions, while two fingers on them and
+  the third one holding elsewhere reshape almost as much (the exhaustive baseline's best
+  grasps are mostly of that kind);
+* Algorithm 1 accepts a triple when fingers placed anywhere inside the regions' angular
+  intervals satisfy the equal-angle constraint
+  (:func:`planner.heuristic.algorithm1.interval_triples`);
+* the curvature stage keeps regions that hold a flat finger-width stretch, and after the
+  accurate stage each contact's own finger-width stretch (centred on the contact) must
+  be flatter than the threshold; its best-fit line gives the normal for the friction
+  test, as in the exhaustive baseline;
+* when nothing survives with the paper's threshold, the threshold is lowered to
+  ``mean - sigma/2`` and then ``mean - sigma`` (sigma the standard deviation of the
+  distance map, Fig. 6b).
+
+Each variant holds its subdivision, triple finding, curvature and normal rules and its
+threshold schedule; :class:`planner.heuristic.front.CascadeFront` runs whichever it is
+given.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from hand import BarrettHand
+from planner.heuristic.accurate import RegionSamples, accurate_grasps
+from planner.heuristic.algorithm1 import Triples, interval_triples, literal_triples
+from planner.heuristic.options import corner_curvature_ratio, window_curvature_limit
+from planner.heuristic.regions import Regions, find_regions
+from planner.pipeline import Stage
+from planner.prepared import PreparedTask
+from planner.types import GraspArrays
+from planner.validation import check_choice
+
+__all__ = ["LITERAL", "ROBUST", "LiteralVariant", "RobustVariant", "Variant", "variant_named"]
+
+
+class Variant(Protocol):
+    """The rules that tell one reading of the cascade from another."""
+
+    name: str
+    least_primary: int
+
+    def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
+        """Grasp (and support) regions for one distance threshold (mm)."""
+        ...
+
+    def region_counts(self, regions: Regions) -> dict[Stage, int]:
+        """The funnel entries of the regions stage."""
+        ...
+
+    def triples(self, regions: Regions) -> Triples:
+        """Triples of regions that pass Algorithm 1."""
+        ...
+
+    def flat_regions(self, prep: PreparedTask, regions: Regions, turn_deg: float) -> np.ndarray:
+        """Boolean (R,): the regions the curvature stage keeps."""
+        ...
+
+    def accurate(
+        self,
+        prep: PreparedTask,
+        regions: Regions,
+        triples: Triples,
+        hand: BarrettHand,
+        samples: RegionSamples,
+        turn_deg: float,
+    ) -> GraspArrays:
+        """Stage 4 with the variant's normal and contact-curvature rules."""
+        ...
+
+    def thresholds(self, distance: np.ndarray) -> list[float]:
+        """Region thresholds (mm) tried in turn, from the target's distance map."""
+        ...
+
+
+def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
+    """Arc length of each initial region, mm, shape (R,).
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    regions : Regions
+
+    Returns
+    -------
+    ndarray, shape (R,)
+    """
+    return np.array([max(1, idx.size - 1) * prep.spacing_initial for idx in regions.initial_idx])
+
+
+@dataclass(frozen=True)
+class LiteralVariant:
+    """The paper as written (see the module docstring)."""
+
+    name: str = "literal"
+    least_primary: int = 3
+
+    def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
+        """Disjoint finger-width regions with their own best-fit lines."""
+        return find_regions(
+            prep,
+            hand.finger_width,
+            subdivision="disjoint",
+            threshold=threshold,
+            support=False,
+            region_lines=True,
+        )
+
+    def region_counts(self, regions: Regions) -> dict[Stage, int]:
+        """Only grasp regions."""
+        return {Stage.REGIONS: regions.n_primary}
+
+    def triples(self, regions: Regions) -> Triples:
+        """Algorithm 1 on the regions' central angles."""
+        return literal_triples(regions.mid, regions.width)
+
+    def flat_regions(self, prep: PreparedTask, regions: Regions, turn_deg: float) -> np.ndarray:
+        """Each region's best-fit line flatter than a corner over the same arc length."""
+        ratio = corner_curvature_ratio(turn_deg)
+        return regions.curvature <= ratio * region_arc_length(prep, regions)
+
+    def accurate(
+        self,
+        prep: PreparedTask,
+        regions: Regions,
+        triples: Triples,
+        hand: BarrettHand,
+        samples: RegionSamples,
+        turn_deg: float,
+    ) -> GraspArrays:
+        """Accurate grasps with the regions' normals."""
+        return accurate_grasps(prep, regions, triples, hand, samples, contact_lines=False)[0]
+
+    def thresholds(self, distance: np.ndarray) -> list[float]:
+        """The paper's mean distance only."""
+        return [float(distance.mean())]
+
+
+@dataclass(frozen=True)
+class RobustVariant:
+    """The default reading (see the module docstring)."""
+
+    name: str = "robust"
+    least_primary: int = 2
+
+    def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
+        """Overlapping finger-width windows plus support regions."""
+        return find_regions(
+            prep,
+            hand.finger_width,
+            subdivision="overlapping",
+            threshold=threshold,
+            support=True,
+            region_lines=False,
+        )
+
+    def region_counts(self, regions: Regions) -> dict[Stage, int]:
+        """Grasp regions and support regions."""
+        return {
+            Stage.REGIONS: regions.n_primary,
+            Stage.SUPPORT_REGIONS: len(regions) - regions.n_primary,
+        }
+
+    def triples(self, regions: Regions) -> Triples:
+        """Interval Algorithm 1, with at least two fingers on grasp regions."""
+        triples = interval_triples(regions.mid, regions.width)
+        prim = regions.primary
+        return triples.subset(
+            prim[triples.f1].astype(int) + prim[triples.f2] + prim[triples.f3] >= 2
+        )
+
+    def flat_regions(self, prep: PreparedTask, regions: Regions, turn_deg: float) -> np.ndarray:
+        """Regions holding a flat finger-width stretch somewhere (a finger may sit anywhere
+        in its region; each contact's own stretch is tested after the accurate stage)."""
+        limit = window_curvature_limit(prep, turn_deg)
+        curv = prep.lines_initial.curvature
+        return np.array([curv[i].min() <= limit for i in regions.initial_idx])
+
+    def accurate(
+        self,
+        prep: PreparedTask,
+        regions: Regions,
+        triples: Triples,
+        hand: BarrettHand,
+        samples: RegionSamples,
+        turn_deg: float,
+    ) -> GraspArrays:
+        """Accurate grasps with each contact's own stretch: flat enough, and its normal."""
+        arrays, curvature = accurate_grasps(
+            prep, regions, triples, hand, samples, contact_lines=True
+        )
+        return arrays.subset(np.all(curvature <= window_curvature_limit(prep, turn_deg), axis=1))
+
+    def thresholds(self, distance: np.ndarray) -> list[float]:
+        """The mean distance, then ``mean - sigma/2`` and ``mean - sigma``."""
+        return [float(distance.mean() - k * distance.std()) for k in (0.0, 0.5, 1.0)]
+
+
+LITERAL = LiteralVariant()
+ROBUST = RobustVariant()
+_BY_NAME: dict[str, Variant] = {ROBUST.name: ROBUST, LITERAL.name: LITERAL}
+
+
+def variant_named(name: str) -> Variant:
+    """The variant object of a name.
+
+    Parameters
+    ----------
+    name : {"robust", "literal"}
+
+    Returns
+    -------
+    Variant
+
+    Raises
+    ------
+    planner.PlannerError
+        For another name.
+    """
+    return _BY_NAME[check_choice("variant", name, tuple(_BY_NAME))]

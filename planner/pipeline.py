@@ -1,0 +1,269 @@
+"""The stage pipeline shared by the planners: stage names, typed failures, the stage log,
+and the threshold schedule that runs a composed pipeline until a grasp is found.
+
+A planner is a :class:`Pipeline` of two parts with one small interface each:
+
+* ``front``: the cheap stages that turn the prepared task into candidates (for the
+  heuristic and convex planners, the cascade's regions, Algorithm 1, vector closure and
+  curvature of :class:`planner.heuristic.front.CascadeFront`);
+* ``back``: the stages that turn those candidates into ranked grasps (the heuristic's
+  branch and bound, or the convex evaluation).
+
+A stage that removes every candidate raises :class:`StageFailure` (the stage and a
+message); the pipeline ends the run there with a :class:`planner.PlanResult` whose
+``failed_stage`` is the stage and whose ``reason`` says why in words.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any, Protocol
+
+import numpy as np
+
+from hand import BarrettHand
+from planner.prepared import PreparedTask, prepare_task
+from planner.types import Grasp, PlanDetails, PlanResult, Task
+
+__all__ = [
+    "BackStages",
+    "FrontStages",
+    "Pipeline",
+    "Stage",
+    "StageFailure",
+    "StageLog",
+    "off_centre_hint",
+]
+
+
+class Stage(StrEnum):
+    """Every stage a planner counts candidates after or times (funnel and timing keys).
+
+    Members compare equal to their names (``Stage.VECTOR_CLOSURE == "vector closure"``),
+    so a funnel can be read with either.
+    """
+
+    PREPARE = "prepare"
+    REGIONS = "regions"
+    SUPPORT_REGIONS = "support regions"
+    TRIPLES = "triples"
+    ALGORITHM_1 = "algorithm 1"
+    VECTOR_CLOSURE = "vector closure"
+    CURVATURE = "curvature"
+    ACCURATE_GRASPS = "accurate grasps"
+    FRICTION_CONES = "friction cones"
+    REFINEMENT = "refinement"
+    SAMPLED_GRASPS = "sampled grasps"
+    SAMPLING = "sampling"
+    PUSH_ONLY = "push only"
+    FORCE_CLOSURE_FREE = "force closure (free)"
+    FORCE_CLOSURE_HAND = "force closure (hand)"
+    CONVEX_EVALUATION = "convex evaluation"
+    RANKING = "ranking"
+
+
+class StageFailure(Exception):
+    """A stage removed every candidate: the typed end of a planner run.
+
+    Parameters
+    ----------
+    stage : Stage
+        The stage.
+    message : str
+        Why, in words (without the stage's name).
+    """
+
+    def __init__(self, stage: Stage, message: str) -> None:
+        super().__init__(f"{stage}: {message}")
+        self.stage = Stage(stage)
+        self.message = message
+
+    @property
+    def reason(self) -> str:
+        """``"<stage>: <message>"``, the text of :attr:`planner.PlanResult.reason`."""
+        return f"{self.stage}: {self.message}"
+
+
+class StageLog:
+    """Funnel and timings of a planner run, filled stage by stage.
+
+    Attributes
+    ----------
+    funnel : dict of Stage to int
+        Candidates left after each stage, in stage order.
+    timings : dict of Stage to float
+        Seconds spent in each stage (accumulated when a stage runs several times).
+    """
+
+    def __init__(self) -> None:
+        self.funnel: dict[Stage, int] = {}
+        self.timings: dict[Stage, float] = {}
+        self._clock = time.perf_counter()
+
+    def lap(self, stage: Stage) -> None:
+        """Charge the time since the last lap to ``stage``."""
+        now = time.perf_counter()
+        self.timings[stage] = self.timings.get(stage, 0.0) + now - self._clock
+        self._clock = now
+
+    def count(self, stage: Stage, n: int, *, add: bool = False) -> None:
+        """Record ``n`` candidates left after ``stage`` (added to the count if ``add``)."""
+        self.funnel[stage] = (self.funnel.get(stage, 0) if add else 0) + int(n)
+
+    def result(
+        self,
+        method: str,
+        details: PlanDetails,
+        failure: StageFailure | None = None,
+        grasps: list[Grasp] | tuple = (),
+    ) -> PlanResult:
+        """The :class:`PlanResult` of this run: grasps (best first), or the failure."""
+        return PlanResult(
+            grasps=list(grasps),
+            funnel=self.funnel,
+            timings=self.timings,
+            details=details,
+            failed_stage=None if failure is None else failure.stage,
+            reason=None if failure is None else failure.reason,
+            method=method,
+        )
+
+
+class FrontStages(Protocol):
+    """The first stages of a pipeline: prepared task to candidates."""
+
+    def run(
+        self,
+        prep: PreparedTask,
+        hand: BarrettHand,
+        threshold: float,
+        log: StageLog,
+        details: PlanDetails,
+    ) -> Any:
+        """Candidates for the back stages; raises :class:`StageFailure` when none is left."""
+        ...
+
+
+class BackStages(Protocol):
+    """The last stages of a pipeline: candidates to ranked grasps."""
+
+    def run(
+        self,
+        prep: PreparedTask,
+        hand: BarrettHand,
+        candidates: Any,
+        log: StageLog,
+        details: PlanDetails,
+    ) -> list[Grasp]:
+        """Ranked grasps (at least one); raises :class:`StageFailure` when none is left."""
+        ...
+
+
+@dataclass(frozen=True)
+class Pipeline:
+    """A planner: front and back stages run under a schedule of region thresholds.
+
+    Attributes
+    ----------
+    method : str
+        Name of the planner, recorded in the result.
+    front : FrontStages
+        Stages from the prepared task to candidates.
+    back : BackStages
+        Stages from candidates to ranked grasps.
+    thresholds : callable
+        ``thresholds(prep) -> list of float``: region thresholds (mm) tried in turn
+        until a grasp is found.
+    variant : str or None
+        Recorded in the details.
+    points : int
+        Points on each resampled contour when the task is prepared here.
+    """
+
+    method: str
+    front: FrontStages
+    back: BackStages
+    thresholds: Callable[[PreparedTask], list[float]]
+    variant: str | None = None
+    points: int = 360
+
+    def run(
+        self, task: Task, hand: BarrettHand, prepared: PreparedTask | None = None
+    ) -> PlanResult:
+        """Prepare the task and run the stages with each threshold until a grasp is found.
+
+        Parameters
+        ----------
+        task : Task
+        hand : BarrettHand
+        prepared : PreparedTask, optional
+            Geometry already computed for this task.
+
+        Returns
+        -------
+        PlanResult
+            The first result with a grasp, or the last one, whose reason also names the
+            first threshold's reason and, when the palm centre is far from the object,
+            says so.
+        """
+        start = time.perf_counter()
+        prep = prepared if prepared is not None else prepare_task(task, hand, points=self.points)
+        prepare_time = time.perf_counter() - start
+        thresholds = self.thresholds(prep)
+        first_reason = None
+        for attempt, threshold in enumerate(thresholds):
+            result = self._attempt(prep, hand, threshold, attempt)
+            result.timings = {Stage.PREPARE: prepare_time, **result.timings}
+            if result.best is not None:
+                return result
+            first_reason = first_reason or result.reason
+        if len(thresholds) > 1 and result.reason != first_reason:
+            result.reason = f"{first_reason} (also with lowered thresholds: {result.reason})"
+        elif len(thresholds) > 1:
+            result.reason = f"{first_reason} (also with lowered thresholds)"
+        hint = off_centre_hint(prep)
+        if hint:
+            result.reason = f"{result.reason}; {hint}"
+        return result
+
+    def _attempt(
+        self, prep: PreparedTask, hand: BarrettHand, threshold: float, attempt: int
+    ) -> PlanResult:
+        log = StageLog()
+        details = PlanDetails(
+            prepared=prep, variant=self.variant, threshold=threshold, attempt=attempt
+        )
+        try:
+            candidates = self.front.run(prep, hand, threshold, log, details)
+            grasps = self.back.run(prep, hand, candidates, log, details)
+        except StageFailure as failure:
+            return log.result(self.method, details, failure)
+        return log.result(self.method, details, None, grasps)
+
+
+def off_centre_hint(prep: PreparedTask) -> str | None:
+    """A note when the palm centre is far from the object's centre, else None.
+
+    The polar association of III-D assumes the object roughly centred on the palm
+    (paper III-A); far from that, the cascade can miss grasps that exist.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+
+    Returns
+    -------
+    str or None
+    """
+    d = prep.initial - prep.centre
+    rms = float(np.sqrt((d**2).sum(axis=1).mean()))
+    offset = float(np.linalg.norm(prep.initial.mean(axis=0) - prep.centre))
+    if offset <= 0.25 * rms:
+        return None
+    return (
+        f"the palm centre is {offset:.1f} mm from the object's centre, and the polar "
+        "association assumes the object centred on the palm: method='exhaustive' does not"
+    )
