@@ -1,0 +1,27 @@
+"""Simulated workcell for the shape-control phase (issue 9); ``planner`` never imports it.
+
+A finite-element sponge (compressible neo-Hookean, plane strain, P1 triangles meshed by
+``triangle``, assembled on scikit-fem's geometry, Newton with load increments), three
+rigid round Barrett fingertips with penalty contact and Coulomb friction by return
+mapping, a weak palm support, rendered Kinect frames of the deformed state, the
+project's contour error and the open-loop reference.
+"""
+
+from experiments.sim.error import contour_error, error_reduction
+from experiments.sim.material import Foam
+from experiments.sim.mesh import SpongeMesh, mesh_contour
+from experiments.sim.solver import SimulationError, SolverOptions
+from experiments.sim.workcell import SimState, SimulatedHand, Workcell
+
+__all__ = [
+    "Foam",
+    "SimState",
+    "SimulatedHand",
+    "SimulationError",
+    "SolverOptions",
+    "SpongeMesh",
+    "Workcell",
+    "contour_error",
+    "error_reduction",
+    "mesh_contour",
+]

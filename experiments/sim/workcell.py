@@ -1,0 +1,336 @@
+"""The simulated workcell: a finite-element sponge squeezed by three Barrett fingertips.
+
+:class:`Workcell` meshes the task's initial contour, places three rigid round
+fingertips (radius ``finger_width / 2``) on the grasp's finger paths just outside the
+object, and exposes :class:`SimulatedHand`, a :class:`hand.HandDriver` whose moves
+advance the fingertips along their push directions while the sponge is brought to
+equilibrium (:mod:`experiments.sim.solver`). :attr:`Workcell.state` reports the forces,
+stick / slip, the deformed mesh and contour, the smallest element area ratio, and
+whether the grasp is lost.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from experiments.sim.material import Foam
+from experiments.sim.mesh import SpongeMesh, mesh_contour
+from experiments.sim.solver import SimulationError, SolverOptions, SpongeSolver
+from hand import BarrettHand
+from planner import Grasp, Task
+from planner.geometry import nearest_on_contour
+
+__all__ = ["SimState", "SimulatedHand", "Workcell", "start_centres"]
+
+FINGERS = ("F1", "F2", "F3")
+
+
+@dataclass(frozen=True, eq=False)
+class SimState:
+    """What the simulator knows of one equilibrium state (the ground truth).
+
+    Attributes
+    ----------
+    contour : ndarray, shape (b, 2)
+        Deformed boundary, mm, palm frame, counter-clockwise.
+    nodes : ndarray, shape (n, 2)
+        Deformed node positions, mm.
+    triangles : ndarray, shape (m, 3)
+        Mesh triangles (node indices).
+    travel : ndarray, shape (3,)
+        Travel of F1, F2, F3 along their push directions, mm.
+    fingertips : ndarray, shape (3, 2)
+        Fingertip centres, mm.
+    normal_force : ndarray, shape (3,)
+        Normal component of each fingertip's resultant force on the sponge, N (along
+        the force-weighted mean contact normal; 0 when open).
+    tangential_force : ndarray, shape (3,)
+        Signed tangential component of that resultant, N.
+    status : tuple of str
+        ``"open"``, ``"stick"`` or ``"slip"`` per finger (slip: every node the tip
+        touches slides).
+    lost : bool
+        Whether the grasp is lost (sticky once set).
+    reason : str
+        Why it is lost ("" otherwise).
+    min_area_ratio : float
+        Smallest deformed / reference element area.
+    peak_strain : float
+        Largest absolute principal Green-Lagrange strain over the elements.
+    penetration : float
+        Deepest penetration of a boundary node into a fingertip, mm (0 if none).
+    """
+
+    contour: np.ndarray
+    nodes: np.ndarray
+    triangles: np.ndarray
+    travel: np.ndarray
+    fingertips: np.ndarray
+    normal_force: np.ndarray
+    tangential_force: np.ndarray
+    status: tuple[str, ...]
+    lost: bool
+    reason: str
+    min_area_ratio: float
+    peak_strain: float
+    penetration: float
+
+    def in_cone(self, mu: float) -> np.ndarray:
+        """Whether each closed contact's resultant lies in the friction cone, (3,) bool."""
+        fn, ft = self.normal_force, self.tangential_force
+        return (fn > 0.0) & (np.abs(ft) <= mu * fn * (1.0 + 1e-9))
+
+
+def start_centres(
+    contour: np.ndarray,
+    contacts: np.ndarray,
+    push: np.ndarray,
+    radius: float,
+    clearance: float = 0.05,
+) -> np.ndarray:
+    """Fingertip centres on each push line through its contact, just outside the object.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (b, 2)
+        Object boundary (the mesh's boundary nodes), mm.
+    contacts : ndarray, shape (K, 2)
+        Contact points, mm.
+    push : ndarray, shape (K, 2)
+        Unit push directions (into the object).
+    radius : float
+        Fingertip radius, mm.
+    clearance : float
+        Least distance between the tip's circle and the contour, mm.
+
+    Returns
+    -------
+    ndarray, shape (K, 2)
+        Centres ``contact - (radius + s) push`` with the smallest ``s >= 0`` (to 1e-3 mm)
+        that keeps the whole contour at least ``clearance`` outside the tip.
+    """
+    out = np.empty_like(np.asarray(contacts, dtype=np.float64))
+    need = radius + clearance
+    for k, (p, d) in enumerate(zip(contacts, push, strict=True)):
+
+        def clear(s: float, p=p, d=d) -> bool:
+            c = p - (radius + s) * d
+            return bool(nearest_on_contour(c[None], contour)[0][0] >= need)
+
+        hi = 0.0
+        while not clear(hi):
+            hi = 2.0 * hi + 0.5
+            if hi > 1e4:
+                raise ValueError(f"no start position outside the object for {FINGERS[k]}")
+        lo = 0.0
+        if hi > 0.0:
+            while hi - lo > 1e-3:
+                mid = 0.5 * (lo + hi)
+                lo, hi = (lo, mid) if clear(mid) else (mid, hi)
+        out[k] = p - (radius + hi) * d
+    return out
+
+
+class SimulatedHand:
+    """The Barrett hand acting on the simulated sponge; implements :class:`hand.HandDriver`.
+
+    Created by :class:`Workcell`. Travel is measured from the start positions along each
+    finger's push direction, and limited to ``[0, hand.stroke]``.
+    """
+
+    def __init__(self, cell: Workcell) -> None:
+        self._cell = cell
+        self.fingertip_radius = cell.hand_model.finger_width / 2.0
+        self._travel = np.zeros(3)
+        self._configured = False
+
+    def configure(self, theta_c: float, phi: float) -> None:
+        """Set the spread for the workcell's grasp and open the fingers (travel 0).
+
+        Parameters
+        ----------
+        theta_c, phi : float
+            F3 direction and spread, rad; must be the workcell's grasp (the sponge is
+            meshed and the fingertips placed for it).
+
+        Raises
+        ------
+        ValueError
+            For another grasp, or when the fingers have already moved.
+        """
+        g = self._cell.grasp
+        if not (math.isclose(theta_c, g.theta_c, abs_tol=1e-9) and math.isclose(
+            phi, g.phi, abs_tol=1e-9
+        )):
+            raise ValueError(
+                f"the workcell is set up for theta_c={g.theta_c:.6f}, phi={g.phi:.6f} rad; "
+                f"received theta_c={theta_c:.6f}, phi={phi:.6f} (make a new Workcell)"
+            )
+        if np.any(self._travel != 0.0):
+            raise ValueError("configure opens the hand only before the fingers have moved")
+        self._configured = True
+
+    def move(self, displacements: np.ndarray) -> None:
+        """Advance each finger by ``displacements`` (3,) mm along its push direction.
+
+        Large moves are split into solver increments. Negative values retract.
+
+        Raises
+        ------
+        ValueError
+            For a malformed command, or a resulting travel outside ``[0, stroke]``.
+        SimulationError
+            When no equilibrium is found (the state is then marked lost, at the last
+            equilibrium reached).
+        """
+        d = np.asarray(displacements, dtype=np.float64)
+        if d.shape != (3,) or not np.all(np.isfinite(d)):
+            raise ValueError(f"displacements must be 3 finite values in mm, received {d!r}")
+        target = self._travel + d
+        stroke = self._cell.hand_model.stroke
+        if np.any(target < -1e-12) or np.any(target > stroke + 1e-12):
+            raise ValueError(
+                f"travel {np.round(target, 4).tolist()} mm leaves [0, {stroke}] mm (the stroke)"
+            )
+        target = np.clip(target, 0.0, stroke)
+        self._cell._move_to(target)
+        self._travel = target
+
+    def positions(self) -> np.ndarray:
+        """Current travel (3,) of F1, F2, F3 along their paths, mm."""
+        return self._travel.copy()
+
+    def fingertips(self) -> np.ndarray:
+        """Fingertip centres (3, 2), mm, palm frame."""
+        return self._cell.solver.centres.copy()
+
+    def contact_states(self) -> SimState:
+        """The workcell's current :class:`SimState` (forces, stick / slip)."""
+        return self._cell.state
+
+
+class Workcell:
+    """A task's sponge, meshed, with the grasp's three fingertips at their start positions.
+
+    Parameters
+    ----------
+    task : planner.Task
+        The task; ``task.initial`` is the sponge's contour, mm, palm frame.
+    grasp : planner.Grasp
+        The grasp: contacts, push directions, ``theta_c``, ``phi``.
+    hand : hand.BarrettHand, optional
+        Hand model (finger width, friction angle, stroke); the default BH8-262.
+    material : Foam, optional
+        Sponge material and thickness; the default foam.
+    mesh_size : float
+        Target edge length of the mesh, mm (4).
+    seed : int
+        Seed of the rendered frames' noise (the physics has no randomness).
+    options : SolverOptions, optional
+        Numerical parameters of the solver.
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        grasp: Grasp,
+        *,
+        hand: BarrettHand | None = None,
+        material: Foam | None = None,
+        mesh_size: float = 4.0,
+        seed: int = 0,
+        options: SolverOptions | None = None,
+    ) -> None:
+        if not isinstance(task, Task):
+            raise ValueError(f"task must be a planner.Task, received {type(task).__name__}")
+        if not isinstance(grasp, Grasp):
+            raise ValueError(f"grasp must be a planner.Grasp, received {type(grasp).__name__}")
+        self.task, self.grasp, self.seed = task, grasp, int(seed)
+        self.hand_model = BarrettHand() if hand is None else hand
+        self.material = Foam() if material is None else material
+        self.options = SolverOptions() if options is None else options
+        self.mesh: SpongeMesh = mesh_contour(task.initial, mesh_size)
+        radius = self.hand_model.finger_width / 2.0
+        self.push = np.asarray(grasp.push_directions, dtype=np.float64)
+        self.start = start_centres(
+            self.mesh.nodes[self.mesh.boundary], np.asarray(grasp.contacts, float), self.push, radius
+        )
+        self.solver = SpongeSolver(
+            self.mesh, self.material, radius, self.start, self.hand_model.mu, self.options
+        )
+        self.hand = SimulatedHand(self)
+        self.hand.configure(grasp.theta_c, grasp.phi)
+        self._lost, self._reason = False, ""
+        self._was_closed = np.zeros(3, dtype=bool)
+        self._state = self._make_state(np.zeros(3))
+
+    # ------------------------------------------------------------------ physics
+
+    def _move_to(self, travel: np.ndarray) -> None:
+        before = self.hand.positions()
+        try:
+            self.solver.advance(self.start + travel[:, None] * self.push)
+        except SimulationError as err:
+            reached = np.einsum("kd,kd->k", self.solver.centres - self.start, self.push)
+            self._lost, self._reason = True, f"solver failure: {err}"
+            self.hand._travel = reached
+            self._state = self._make_state(reached)
+            raise
+        state = self._make_state(travel)
+        closed = np.array([s != "open" for s in state.status])
+        if not self._lost:
+            for k in range(3):
+                if self._was_closed[k] and not closed[k] and travel[k] >= before[k]:
+                    self._lost = True
+                    self._reason = f"{FINGERS[k]} lost contact while pushing (slipped off)"
+                    break
+        self._was_closed |= closed
+        self._state = self._make_state(travel)
+
+    def _make_state(self, travel: np.ndarray) -> SimState:
+        s = self.solver
+        con = s.contact
+        theta = con.angle
+        n = np.stack([np.cos(theta), np.sin(theta)], axis=-1)  # (b, K, 2)
+        t = np.stack([-np.sin(theta), np.cos(theta)], axis=-1)
+        f = con.normal[..., None] * n + con.tangential[..., None] * t
+        resultant = f.sum(axis=0)  # (K, 2)
+        mean_n = (con.normal[..., None] * n).sum(axis=0)
+        norm = np.linalg.norm(mean_n, axis=1)
+        closed = con.active.any(axis=0)
+        nbar = np.where(closed[:, None], mean_n / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
+        tbar = np.column_stack([-nbar[:, 1], nbar[:, 0]])
+        fn = np.einsum("kd,kd->k", resultant, nbar)
+        ft = np.einsum("kd,kd->k", resultant, tbar)
+        status = tuple(
+            "open"
+            if not closed[k]
+            else ("slip" if np.all(con.slip[con.active[:, k], k]) else "stick")
+            for k in range(3)
+        )
+        pos = s.positions
+        x = pos[self.mesh.boundary]
+        dist = np.linalg.norm(x[:, None, :] - s.centres[None], axis=2)
+        return SimState(
+            contour=x.copy(),
+            nodes=pos,
+            triangles=self.mesh.triangles,
+            travel=np.asarray(travel, dtype=np.float64).copy(),
+            fingertips=s.centres.copy(),
+            normal_force=fn,
+            tangential_force=ft,
+            status=status,
+            lost=self._lost,
+            reason=self._reason,
+            min_area_ratio=float(s.area_ratios().min()),
+            peak_strain=float(s.strains().max()),
+            penetration=float(max(0.0, (s.radius - dist).max())),
+        )
+
+    @property
+    def state(self) -> SimState:
+        """The current :class:`SimState`."""
+        return self._state
