@@ -9,8 +9,9 @@ of ``x - c`` and tangent ``t = (-sin theta, cos theta)``:
 * normal: the gap is ``g = d - r``; when ``g < 0`` the tip pushes the node out with
   ``f_n = k (r - d - s / 2)`` along ``n``, where the first ``s`` mm of penetration
   follow the quadratic ``k (r - d)^2 / (2 s)`` (a C1 penalty, so that Newton's method does
-  not chatter on nodes that graze the tip's edge; ``s`` = 0.01 mm by default). A node whose gap is positive carries no force, so a
-  contact opens as soon as its normal force would be tensile.
+  not chatter on nodes that graze the tip's edge; ``s`` = 0.01 mm by default). A node
+  whose gap is positive carries no force, so a contact opens as soon as its normal
+  force would be tensile.
 * tangential: each node in contact keeps an anchor angle ``psi`` on the tip (tips
   translate without turning, so the anchor is fixed in the tip's frame). The elastic
   tangential gap is the arc ``g_t = r (theta - psi)``, the trial force is

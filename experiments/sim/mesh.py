@@ -61,7 +61,9 @@ def triangle_areas(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
         Signed areas, in the squared unit of ``nodes``.
     """
     a, b, c = nodes[triangles[:, 0]], nodes[triangles[:, 1]], nodes[triangles[:, 2]]
-    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return 0.5 * (
+        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    )
 
 
 def mesh_contour(contour: np.ndarray, size: float = 4.0, *, min_angle: float = 30.0) -> SpongeMesh:
@@ -114,4 +116,3 @@ def mesh_contour(contour: np.ndarray, size: float = 4.0, *, min_angle: float = 3
     flip = signed < 0.0
     tris[flip] = tris[flip][:, [0, 2, 1]]
     return SpongeMesh(nodes=nodes, triangles=tris, boundary=np.arange(b), size=float(size))
-

@@ -81,7 +81,12 @@ class SolverOptions:
 
     def __post_init__(self) -> None:
         for name in (
-            "penalty", "support", "max_increment", "min_increment", "force_tol", "tangential"
+            "penalty",
+            "support",
+            "max_increment",
+            "min_increment",
+            "force_tol",
+            "tangential",
         ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -266,8 +271,8 @@ class SpongeSolver:
         with np.errstate(divide="ignore", invalid="ignore"):
             back = np.where(
                 con.slip,
-                con.angle - np.sign(con.gap_t) * self.mu * con.normal
-                / (self.k_tangent[:, None] * r),
+                con.angle
+                - np.sign(con.gap_t) * self.mu * con.normal / (self.k_tangent[:, None] * r),
                 anchors,
             )
         self.anchors = np.where(con.active, wrap_angle(back), np.nan)

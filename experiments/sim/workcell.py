@@ -162,9 +162,10 @@ class SimulatedHand:
             For another grasp, or when the fingers have already moved.
         """
         g = self._cell.grasp
-        if not (math.isclose(theta_c, g.theta_c, abs_tol=1e-9) and math.isclose(
-            phi, g.phi, abs_tol=1e-9
-        )):
+        if not (
+            math.isclose(theta_c, g.theta_c, abs_tol=1e-9)
+            and math.isclose(phi, g.phi, abs_tol=1e-9)
+        ):
             raise ValueError(
                 f"the workcell is set up for theta_c={g.theta_c:.6f}, phi={g.phi:.6f} rad; "
                 f"received theta_c={theta_c:.6f}, phi={phi:.6f} (make a new Workcell)"
@@ -256,7 +257,10 @@ class Workcell:
         radius = self.hand_model.finger_width / 2.0
         self.push = np.asarray(grasp.push_directions, dtype=np.float64)
         self.start = start_centres(
-            self.mesh.nodes[self.mesh.boundary], np.asarray(grasp.contacts, float), self.push, radius
+            self.mesh.nodes[self.mesh.boundary],
+            np.asarray(grasp.contacts, float),
+            self.push,
+            radius,
         )
         self.solver = SpongeSolver(
             self.mesh, self.material, radius, self.start, self.hand_model.mu, self.options
