@@ -34,6 +34,9 @@ from planner.convex.forceclosure import (
 )
 from planner.geometry import cast_rays, inward_normals
 
+__all__ = ["BLOCK", "barrett_grasps", "main", "run_evaluation_bench", "run_force_closure_bench"]
+
+
 BLOCK = 200
 
 

@@ -17,6 +17,8 @@ from experiments.scenarios import canonical_tasks, kimia_contour, kimia_names, r
 from planner import Task, plan
 from planner.heuristic.ranking import lexicographic_order
 
+__all__ = ["kimia_suite", "run", "run_convex_comparison"]
+
 
 def _median_time(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
     out = fn()  # warm-up, also the result returned
@@ -184,7 +186,7 @@ def run_convex_comparison(report: Callable[[str], None] = print, *, repeats: int
             and sorted(c.best.regions) == sorted(h.best.regions)
         )
         tau, shared = float("nan"), 0
-        if "evaluation" in c.details:
+        if c.details.evaluation is not None:
             ev, arrays = c.details.evaluation, c.details.candidates
             keep = ev.hand_feasible & np.all(arrays.beta < hand.friction_angle, axis=1)
             shared = int(keep.sum())

@@ -10,6 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
+__all__ = ["BENCHES", "METHODS", "build_parser", "main", "print_result"]
+
+
 BENCHES = ("planner", "convex", "vision")
 METHODS = ("heuristic", "exhaustive", "convex")
 

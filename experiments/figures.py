@@ -13,6 +13,9 @@ from planner import PlanResult
 from planner.heuristic.regions import Regions
 from planner.prepared import PreparedTask
 
+__all__ = ["FINGERS", "INITIAL", "TARGET", "plot_distance_map", "plot_grasp", "plot_regions"]
+
+
 INITIAL = "#1f5fbf"  # blue
 TARGET = "#d4a017"  # gold
 FINGERS = ("#1f5fbf", "#d62728", "#2ca02c")  # F1 blue, F2 red, F3 green

@@ -17,7 +17,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
+
+__all__ = ["HALF_PI", "BarrettHand", "FingerPaths"]
+
 
 HALF_PI = 0.5 * np.pi
 
@@ -234,6 +236,8 @@ class BarrettHand:
         samples = np.linspace(max(self.spread_min, 1e-9), min(self.spread_max, np.pi - 1e-9), grid)
         phis = np.full(th.shape, np.nan)
         ys = np.full(th.shape, np.nan)
+        from scipy.optimize import brentq  # only this cross-check needs scipy's root finder
+
         for k in range(th.size):
             c, s = np.cos(th[k]), np.sin(th[k])
             axial = c * px[k] + s * py[k]

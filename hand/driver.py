@@ -6,6 +6,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+__all__ = ["HandDriver"]
+
 
 @runtime_checkable
 class HandDriver(Protocol):

@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from planner.validation import PlannerError
+
 __all__ = [
     "TWO_PI",
     "angle_in_interval",
@@ -138,23 +140,23 @@ def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
     try:
         arr = np.array(contour, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a numeric (N, 2) array: {exc}") from None
+        raise PlannerError(f"{name} must be a numeric (N, 2) array: {exc}") from None
     if arr.ndim == 3 and arr.shape[1] == 1 and arr.shape[2] == 2:
         arr = arr[:, 0, :]
     if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (N, 2), received {arr.shape}")
+        raise PlannerError(f"{name} must have shape (N, 2), received {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} holds NaN or infinite coordinates")
+        raise PlannerError(f"{name} holds NaN or infinite coordinates")
     if arr.shape[0] > 1:
         step = np.diff(np.vstack([arr, arr[:1]]), axis=0)
         keep = np.any(np.abs(step) > 1e-12 * max(1.0, float(np.abs(arr).max())), axis=1)
         arr = arr[keep] if keep.any() else arr[:1]
     if arr.shape[0] < 3:
-        raise ValueError(f"{name} needs at least 3 distinct points, received {arr.shape[0]}")
+        raise PlannerError(f"{name} needs at least 3 distinct points, received {arr.shape[0]}")
     area = signed_area(arr)
     extent = float(np.ptp(arr, axis=0).max())
     if abs(area) <= 1e-9 * extent * extent:
-        raise ValueError(
+        raise PlannerError(
             f"{name} has zero area (collinear points, or a self-intersecting figure whose "
             "lobes cancel)"
         )
@@ -162,7 +164,7 @@ def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
         arr = arr[::-1].copy()
     pair = first_self_intersection(arr)
     if pair is not None:
-        raise ValueError(f"{name} intersects itself: segments {pair[0]} and {pair[1]} cross")
+        raise PlannerError(f"{name} intersects itself: segments {pair[0]} and {pair[1]} cross")
     return np.ascontiguousarray(arr)
 
 
@@ -314,10 +316,10 @@ def resample(
     total = s[-1]
     if n is None:
         if spacing is None or not spacing > 0:
-            raise ValueError(f"give n or a positive spacing, received spacing={spacing!r}")
+            raise PlannerError(f"give n or a positive spacing, received spacing={spacing!r}")
         n = max(3, int(round(total / spacing)))
     if int(n) < 3:
-        raise ValueError(f"n must be at least 3, received {n}")
+        raise PlannerError(f"n must be at least 3, received {n}")
     t = np.arange(int(n)) * (total / int(n))
     x = np.interp(t, s, closed[:, 0])
     y = np.interp(t, s, closed[:, 1])
@@ -537,7 +539,7 @@ def best_fit_curvature(contour: np.ndarray, half_window: int) -> np.ndarray:
     n = contour.shape[0]
     k = int(half_window)
     if k < 1 or 2 * k + 1 > n:
-        raise ValueError(f"half_window must be in [1, {(n - 1) // 2}], received {half_window}")
+        raise PlannerError(f"half_window must be in [1, {(n - 1) // 2}], received {half_window}")
     idx = (np.arange(n)[:, None] + np.arange(-k, k + 1)[None, :]) % n
     return fit_line(contour[idx])[2]
 

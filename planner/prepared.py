@@ -25,6 +25,9 @@ from planner.geometry import (
     resample,
 )
 from planner.types import Task
+from planner.validation import PlannerError
+
+__all__ = ["LineFits", "PreparedTask", "prepare_task", "window_line_fits"]
 
 
 @dataclass(frozen=True)
@@ -179,7 +182,7 @@ def prepare_task(task: Task, hand: BarrettHand | None = None, *, points: int = 3
     """
     hand = hand or BarrettHand()
     if int(points) < 24:
-        raise ValueError(f"points must be at least 24, received {points}")
+        raise PlannerError(f"points must be at least 24, received {points}")
     initial = resample(task.initial, int(points))
     target = resample(task.target, int(points))
     per_i = perimeter(initial)

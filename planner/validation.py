@@ -24,7 +24,13 @@ class PlannerError(ValueError):
     """
 
 
-def check_choice(name: str, value: object, choices: Collection[str]) -> str:
+def check_choice(
+    name: str,
+    value: object,
+    choices: Collection[str],
+    *,
+    error: type[PlannerError] = PlannerError,
+) -> str:
     """A string that must be one of ``choices``.
 
     Parameters
@@ -35,6 +41,8 @@ def check_choice(name: str, value: object, choices: Collection[str]) -> str:
         The value received.
     choices : collection of str
         Accepted values.
+    error : type
+        The :class:`PlannerError` subclass to raise (e.g. ``ForceClosureError``).
 
     Returns
     -------
@@ -47,7 +55,7 @@ def check_choice(name: str, value: object, choices: Collection[str]) -> str:
         When ``value`` is not one of ``choices``.
     """
     if not isinstance(value, str) or value not in choices:
-        raise PlannerError(f"{name} must be one of {tuple(choices)}, received {value!r}")
+        raise error(f"{name} must be one of {tuple(choices)}, received {value!r}")
     return value
 
 
@@ -109,9 +117,9 @@ def check_positive(name: str, value: object, *, allow_zero: bool = False) -> flo
 
 
 def check_array(
-    name: str, value: Any, shape: tuple[int | None, ...], *, finite: bool = True
+    name: str, value: Any, shape: tuple[int | str, ...], *, finite: bool = True
 ) -> np.ndarray:
-    """A float64 array of a given shape (``None`` matches any length on that axis).
+    """A float64 array of a given shape (a string matches any length on that axis).
 
     Parameters
     ----------
@@ -119,8 +127,9 @@ def check_array(
         Name of the argument, for the message.
     value : array_like
         The value received.
-    shape : tuple of int or None
-        Expected shape, e.g. ``(None, 3, 2)`` for K grasps of three 2D contacts.
+    shape : tuple of int or str
+        Expected shape; a string names an axis of any length, e.g. ``("K", 3, 2)`` for
+        K grasps of three 2D contacts.
     finite : bool
         Whether every entry must be finite.
 
@@ -138,9 +147,9 @@ def check_array(
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise PlannerError(f"{name} must be a numeric array, received {value!r}") from None
-    expected = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
+    expected = "(" + ", ".join(str(s) for s in shape) + ")"
     if arr.ndim != len(shape) or any(
-        s is not None and a != s for a, s in zip(arr.shape, shape, strict=True)
+        isinstance(s, int) and a != s for a, s in zip(arr.shape, shape, strict=True)
     ):
         raise PlannerError(f"{name} must have shape {expected}, received {arr.shape}")
     if finite and not np.all(np.isfinite(arr)):

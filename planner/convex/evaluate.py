@@ -37,6 +37,17 @@ import numpy as np
 from hand import BarrettHand
 from planner.convex.forceclosure import MARGIN_TOL, force_closure_batch
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness, rank_grasps
+from planner.validation import PlannerError, check_choice, check_positive
+
+__all__ = [
+    "DEFAULT_MARGIN_WEIGHT",
+    "EVALUATION_METHODS",
+    "ConvexEvaluation",
+    "combined_score",
+    "evaluate_candidates",
+    "push_directions",
+]
+
 
 EVALUATION_METHODS = ("fast", "solver")
 DEFAULT_MARGIN_WEIGHT = 0.1
@@ -170,7 +181,7 @@ def push_directions(contacts: np.ndarray, convergence: np.ndarray) -> np.ndarray
     v = convergence[:, None, :] - contacts
     norm = np.linalg.norm(v, axis=-1, keepdims=True)
     if np.any(norm <= 1e-9):
-        raise ValueError("a contact coincides with its grasp's convergence point")
+        raise PlannerError("a contact coincides with its grasp's convergence point")
     return v / norm
 
 
@@ -233,10 +244,8 @@ def evaluate_candidates(
         Malformed arrays, unknown method, negative ``margin_weight``.
     """
     start = time.perf_counter()
-    if method not in EVALUATION_METHODS:
-        raise ValueError(f"method must be one of {EVALUATION_METHODS}, received {method!r}")
-    if not (np.isfinite(margin_weight) and margin_weight >= 0):
-        raise ValueError(f"margin_weight must be >= 0, received {margin_weight!r}")
+    check_choice("method", method, EVALUATION_METHODS)
+    check_positive("margin_weight", margin_weight, allow_zero=True)
     hand = hand or BarrettHand()
     mu = hand.mu if mu is None else float(mu)
     stroke = hand.stroke if stroke is None else float(stroke)
@@ -246,12 +255,12 @@ def evaluate_candidates(
     n = np.asarray(normals, dtype=np.float64)
     conv = np.asarray(convergence, dtype=np.float64)
     if c.ndim != 3 or c.shape[1:] != (3, 2) or n.shape != c.shape or conv.shape != (c.shape[0], 2):
-        raise ValueError(
+        raise PlannerError(
             "contacts and normals must have shape (K, 3, 2) and convergence (K, 2), received "
             f"{c.shape}, {n.shape} and {conv.shape}"
         )
     if not np.all(np.isfinite(conv)):
-        raise ValueError("convergence holds NaN or infinite values")
+        raise PlannerError("convergence holds NaN or infinite values")
     push = push_directions(c, conv)
     timings: dict[str, float] = {}
 

@@ -22,8 +22,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from hand import BarrettHand
 from planner.convex.evaluate import DEFAULT_MARGIN_WEIGHT, EVALUATION_METHODS, evaluate_candidates
 from planner.heuristic.accurate import NO_ACCURATE, RegionSamples
@@ -35,7 +33,7 @@ from planner.heuristic.variants import variant_named
 from planner.pipeline import Pipeline, Stage, StageFailure, StageLog
 from planner.prepared import PreparedTask
 from planner.types import Grasp, PlanDetails, PlanResult, Task
-from planner.validation import PlannerError, check_choice
+from planner.validation import check_choice, check_positive
 
 __all__ = ["ConvexEvaluationStages", "ConvexOptions", "convex_pipeline", "plan_convex"]
 
@@ -68,8 +66,7 @@ class ConvexOptions(HeuristicOptions):
     def __post_init__(self) -> None:
         super().__post_init__()
         check_choice("evaluation", self.evaluation, EVALUATION_METHODS)
-        if not (np.isfinite(self.margin_weight) and self.margin_weight >= 0):
-            raise PlannerError(f"margin_weight must be >= 0, received {self.margin_weight!r}")
+        check_positive("margin_weight", self.margin_weight, allow_zero=True)
 
 
 @dataclass(frozen=True)

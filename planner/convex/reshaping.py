@@ -43,14 +43,12 @@ import itertools
 import time
 from dataclasses import dataclass
 from functools import cache, lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import cvxpy as cp
 import numpy as np
-from scipy.optimize import lsq_linear
 from scipy.spatial import cKDTree
 
-from planner.convex.forceclosure import bucket_size, solve_clarabel
+from planner.convex.forceclosure.contacts import bucket_size
 from planner.geometry import (
     arc_lengths,
     cast_rays,
@@ -59,6 +57,30 @@ from planner.geometry import (
     perimeter,
     resample,
 )
+from planner.validation import PlannerError, check_array, check_choice, check_positive
+
+if TYPE_CHECKING:
+    import cvxpy as cp
+
+__all__ = [
+    "DEFAULT_QUADRATURE",
+    "DEFAULT_REG_RATIO",
+    "RANKING_METHODS",
+    "NormalEquations",
+    "Quadrature",
+    "RankingResult",
+    "arc_weights",
+    "box_least_squares",
+    "build_ranking_qp",
+    "contact_arc_positions",
+    "contour_quadrature",
+    "default_stiffness",
+    "desired_displacement",
+    "diminishing_rigidity_jacobian",
+    "normal_equations",
+    "rank_grasps",
+    "solve_ranking_qp",
+]
 
 RANKING_METHODS = ("fast", "qp", "lsq")
 DEFAULT_REG_RATIO = 1e-3
@@ -82,7 +104,7 @@ def default_stiffness(finger_width: float = 23.0) -> float:
         ``ln 2 / finger_width``: the influence halves one finger width from the contact.
     """
     if not (np.isfinite(finger_width) and finger_width > 0):
-        raise ValueError(f"finger_width must be > 0 mm, received {finger_width!r}")
+        raise PlannerError(f"finger_width must be > 0 mm, received {finger_width!r}")
     return float(np.log(2.0) / finger_width)
 
 
@@ -238,7 +260,7 @@ def diminishing_rigidity_jacobian(
     contacts = np.asarray(contacts, dtype=np.float64)
     push = np.asarray(push, dtype=np.float64)
     if contacts.shape[-2:] != (3, 2) or push.shape != contacts.shape:
-        raise ValueError(
+        raise PlannerError(
             "contacts and push must both have shape (3, 2) or (K, 3, 2), received "
             f"{contacts.shape} and {push.shape}"
         )
@@ -451,9 +473,11 @@ def build_ranking_qp(n_candidates: int) -> cp.Problem:
         Parameters ``U0, U1, U2`` (K, 3): the rows of each ``U_k``; ``c`` (K, 3);
         ``upper`` (scalar, mm). Variable ``delta`` (K, 3).
     """
+    import cvxpy as cp
+
     k = int(n_candidates)
     if k < 1:
-        raise ValueError(f"n_candidates must be >= 1, received {n_candidates}")
+        raise PlannerError(f"n_candidates must be >= 1, received {n_candidates}")
     delta = cp.Variable((k, 3), name="delta")
     rows = [cp.Parameter((k, 3), name=f"U{r}") for r in range(3)]
     c = cp.Parameter((k, 3), name="c")
@@ -496,6 +520,8 @@ def solve_ranking_qp(
     seconds : float
         Wall-clock time of the solve.
     """
+    from planner.convex.forceclosure.socp import solve_clarabel
+
     h = gram + reg * np.eye(3)
     chol = np.linalg.cholesky(h)  # lower L, H = L L^T; U = L^T
     u = np.swapaxes(chol, -1, -2)
@@ -527,6 +553,8 @@ def _lsq_reference(
     reg: float,
 ) -> np.ndarray:
     """``scipy.optimize.lsq_linear`` on the explicit weighted Jacobian, one candidate at a time."""
+    from scipy.optimize import lsq_linear
+
     jac = _jacobian(quad, s_contacts, push, k)  # (K, 2M, 3)
     sw = np.repeat(np.sqrt(quad.weights), 2)
     target = np.concatenate([sw * displacement.reshape(-1), np.zeros(3)])
@@ -634,21 +662,11 @@ def rank_grasps(
         than 3 quadrature points, unknown method.
     """
     start = time.perf_counter()
-    if method not in RANKING_METHODS:
-        raise ValueError(f"method must be one of {RANKING_METHODS}, received {method!r}")
+    check_choice("method", method, RANKING_METHODS)
     init = check_contour(initial, name="initial")
     targ = check_contour(target, name="target")
     c, u = _check_candidates(contacts, push)
-    if not (np.isfinite(stroke) and stroke > 0):
-        raise ValueError(f"stroke must be > 0 mm, received {stroke!r}")
-    k = default_stiffness(finger_width) if k is None else float(k)
-    if not (np.isfinite(k) and k > 0):
-        raise ValueError(f"k must be > 0 (1/mm), received {k!r}")
-    reg = DEFAULT_REG_RATIO / k if reg is None else float(reg)
-    if not (np.isfinite(reg) and reg >= 0):
-        raise ValueError(f"reg must be >= 0 (mm), received {reg!r}")
-    if quadrature is not None and int(quadrature) < 3:
-        raise ValueError(f"quadrature must be None or >= 3 points, received {quadrature!r}")
+    k, reg = _check_model(stroke, k, reg, finger_width, quadrature)
     quad = contour_quadrature(init, quadrature)
     e = desired_displacement(quad.points, targ, centre)
     n_cand = c.shape[0]
@@ -668,34 +686,23 @@ def rank_grasps(
         )
     s_contacts = contact_arc_positions(init, c)
     ne = normal_equations(quad, s_contacts, u, e, k)
-    status = "optimal"
-    if method == "fast":
-        delta = box_least_squares(ne.gram, ne.rhs, stroke, reg)
-    elif method == "qp":
-        size = bucket_size(n_cand, 1 << 30)
-        pad = size - n_cand  # padding candidates: G = 0, g = 0, so delta = 0
-        gram = np.concatenate([ne.gram, np.zeros((pad, 3, 3))])
-        rhs = np.concatenate([ne.rhs, np.zeros((pad, 3))])
-        delta, status, _ = solve_ranking_qp(
-            _qp_problem(size), gram, rhs, stroke, max(reg, 1e-12), solver_options=solver_options
-        )
-        delta = delta[:n_cand]
-    else:
-        delta = _lsq_reference(quad, s_contacts, u, e, k, stroke, reg)
+    problem = _RankingProblem(quad, s_contacts, u, e, k, stroke, reg, ne)
+    delta, status = _SOLVERS[method](problem, solver_options)
     residual = (
-        ne.energy
-        - 2.0 * np.einsum("ki,ki->k", ne.rhs, delta)
-        + np.einsum("ki,kij,kj->k", delta, ne.gram, delta)
+        problem.ne.energy
+        - 2.0 * np.einsum("ki,ki->k", problem.ne.rhs, delta)
+        + np.einsum("ki,kij,kj->k", delta, problem.ne.gram, delta)
     )
     residual = np.maximum(residual, 0.0)
     # below rounding level (initial == target) there is nothing to achieve: every grasp scores 1
     negligible = quad.total * (1e-9 * (1.0 + float(np.abs(init).max()))) ** 2
-    fraction = 1.0 - residual / ne.energy if ne.energy > negligible else np.ones(n_cand)
+    energy = problem.ne.energy
+    fraction = 1.0 - residual / energy if energy > negligible else np.ones(n_cand)
     return RankingResult(
         delta=delta,
         fraction=fraction,
         residual=residual,
-        energy=ne.energy,
+        energy=energy,
         status=status,
         solve_time=time.perf_counter() - start,
         method=method,
@@ -704,19 +711,75 @@ def rank_grasps(
     )
 
 
+def _check_model(stroke, k, reg, finger_width, quadrature) -> tuple[float, float]:
+    """Validate the model parameters of :func:`rank_grasps`; the decay rate and ridge used."""
+    check_positive("stroke", stroke)
+    k = check_positive("k", default_stiffness(finger_width) if k is None else k)
+    reg = check_positive("reg", DEFAULT_REG_RATIO / k if reg is None else reg, allow_zero=True)
+    if quadrature is not None and int(quadrature) < 3:
+        raise PlannerError(f"quadrature must be None or >= 3 points, received {quadrature!r}")
+    return k, reg
+
+
+@dataclass(frozen=True, eq=False)
+class _RankingProblem:
+    """One batch of ranking problems (K candidates), with their normal equations."""
+
+    quad: Quadrature
+    s_contacts: np.ndarray
+    push: np.ndarray
+    displacement: np.ndarray
+    k: float
+    stroke: float
+    reg: float
+    ne: NormalEquations
+
+
+def _solve_fast(problem: _RankingProblem, solver_options) -> tuple[np.ndarray, str]:
+    """Exact active-set enumeration of the 3-variable box least squares."""
+    ne = problem.ne
+    return box_least_squares(ne.gram, ne.rhs, problem.stroke, problem.reg), "optimal"
+
+
+def _solve_qp(problem: _RankingProblem, solver_options) -> tuple[np.ndarray, str]:
+    """One batched cvxpy QP (Clarabel), compiled once per bucket size."""
+    ne = problem.ne
+    n_cand = ne.rhs.shape[0]
+    size = bucket_size(n_cand, 1 << 30)
+    pad = size - n_cand  # padding candidates: G = 0, g = 0, so delta = 0
+    gram = np.concatenate([ne.gram, np.zeros((pad, 3, 3))])
+    rhs = np.concatenate([ne.rhs, np.zeros((pad, 3))])
+    delta, status, _ = solve_ranking_qp(
+        _qp_problem(size),
+        gram,
+        rhs,
+        problem.stroke,
+        max(problem.reg, 1e-12),
+        solver_options=solver_options,
+    )
+    return delta[:n_cand], status
+
+
+def _solve_lsq(problem: _RankingProblem, solver_options) -> tuple[np.ndarray, str]:
+    """scipy's bounded least squares on the explicit Jacobian (the reference)."""
+    p = problem
+    return _lsq_reference(p.quad, p.s_contacts, p.push, p.displacement, p.k, p.stroke, p.reg), (
+        "optimal"
+    )
+
+
+#: The ranking's solvers by ``method`` name (a dispatch table, as qpsolvers does).
+_SOLVERS = {"fast": _solve_fast, "qp": _solve_qp, "lsq": _solve_lsq}
+
+
 def _check_candidates(contacts: Any, push: Any) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        c = np.array(contacts, dtype=np.float64)
-        u = np.array(push, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"contacts and push must be numeric (K, 3, 2) arrays: {exc}") from None
-    if c.ndim != 3 or c.shape[1:] != (3, 2) or u.shape != c.shape:
-        raise ValueError(
+    c = check_array("contacts", contacts, ("K", 3, 2))
+    u = check_array("push", push, ("K", 3, 2))
+    if u.shape != c.shape:
+        raise PlannerError(
             f"contacts and push must both have shape (K, 3, 2), received {c.shape} and {u.shape}"
         )
-    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(u))):
-        raise ValueError("contacts and push hold NaN or infinite values")
     norm = np.linalg.norm(u, axis=-1, keepdims=True)
     if np.any(norm <= 1e-12):
-        raise ValueError("push directions must be non-zero vectors, received a zero vector")
+        raise PlannerError("push directions must be non-zero vectors, received a zero vector")
     return c, u / norm

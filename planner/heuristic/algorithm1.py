@@ -18,6 +18,17 @@ import numpy as np
 
 from planner.geometry import wrap_angle
 
+__all__ = [
+    "TWO_PI",
+    "Triples",
+    "algorithm1",
+    "all_triples",
+    "angular_separation",
+    "interval_triples",
+    "literal_triples",
+]
+
+
 TWO_PI = 2.0 * np.pi
 
 

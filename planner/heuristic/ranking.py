@@ -24,6 +24,20 @@ from planner.geometry import cast_rays
 from planner.prepared import PreparedTask
 from planner.types import Grasp, GraspArrays
 
+__all__ = [
+    "DUPLICATE_MM",
+    "PATHS_BLOCKED",
+    "build_in_order",
+    "friction_angles",
+    "interpolate_on_contour",
+    "lexicographic_order",
+    "rank_and_build",
+    "separated",
+    "target_contacts",
+    "unique_grasps",
+]
+
+
 DUPLICATE_MM = 0.01  # contacts closer than this make the same grasp
 #: The ranking's reason when every grasp is dropped because a finger meets the contour early.
 PATHS_BLOCKED = "every finger path meets the contour before its contact"

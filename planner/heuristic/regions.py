@@ -16,6 +16,19 @@ import numpy as np
 
 from planner.geometry import angle_in_interval, fit_line, wrap_angle
 from planner.prepared import PreparedTask
+from planner.validation import check_choice
+
+__all__ = [
+    "MAX_REGIONS",
+    "MAX_SUPPORT",
+    "SUBDIVISIONS",
+    "Regions",
+    "angular_interval",
+    "circular_runs",
+    "find_regions",
+    "subdivide",
+]
+
 
 SUBDIVISIONS = ("disjoint", "overlapping")
 MAX_REGIONS = 32  # grasp regions at most: the triples grow as its cube
@@ -121,6 +134,7 @@ def subdivide(
     -------
     list of ndarray of int
     """
+    check_choice("mode", mode, SUBDIVISIONS)
     n = run.size
     w = max(1, int(points_per_finger))
     if n <= w:
@@ -129,13 +143,11 @@ def subdivide(
         pieces = max(1, int(round(n / w)))
         bounds = np.linspace(0, n, pieces + 1).round().astype(int)
         return [run[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
-    if mode == "overlapping":
-        stride = max(1, w // 2) if stride is None else max(1, int(stride))
-        starts = list(range(0, n - w + 1, stride))
-        if starts[-1] != n - w:
-            starts.append(n - w)
-        return [run[a : a + w] for a in starts]
-    raise ValueError(f"mode must be one of {SUBDIVISIONS}, received {mode!r}")
+    stride = max(1, w // 2) if stride is None else max(1, int(stride))
+    starts = list(range(0, n - w + 1, stride))
+    if starts[-1] != n - w:
+        starts.append(n - w)
+    return [run[a : a + w] for a in starts]
 
 
 def angular_interval(theta: np.ndarray) -> tuple[float, float]:
@@ -205,8 +217,7 @@ def find_regions(
         Possibly empty (``len == 0``) when no target point is both above the threshold
         and reachable by pushing.
     """
-    if subdivision not in SUBDIVISIONS:
-        raise ValueError(f"subdivision must be one of {SUBDIVISIONS}, received {subdivision!r}")
+    check_choice("subdivision", subdivision, SUBDIVISIONS)
     dist = prep.distance_target
     thr = float(dist.mean()) if threshold is None else float(threshold)
     above = dist > thr

@@ -38,7 +38,13 @@ from planner.pipeline import Pipeline, Stage, StageFailure, StageLog
 from planner.prepared import PreparedTask
 from planner.types import Grasp, GraspArrays, PlanDetails, PlanResult, Task
 
-__all__ = ["BATCH_TRIPLES", "BranchAndBound", "cascade_pipeline", "plan_heuristic"]
+__all__ = [
+    "BATCH_TRIPLES",
+    "BranchAndBound",
+    "cascade_pipeline",
+    "cascade_thresholds",
+    "plan_heuristic",
+]
 
 BATCH_TRIPLES = 32
 
