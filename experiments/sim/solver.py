@@ -9,14 +9,21 @@ weak distributed support ``K_s`` (a lumped spring per node, proportional to the 
 area, anchored at the reference position; its total stiffness is ``support`` times the
 sponge's in-plane stiffness ``E * thickness``) and the fingertips' penalty contact
 (:mod:`experiments.sim.contact`). The load is the fingertip travel: a commanded move is
-split into increments of at most ``max_increment`` mm of travel of any finger; each
-increment is solved by full Newton (the consistent, non-symmetric tangent factorised by
-SuperLU) with a backtracking line search on the residual norm that also refuses
-inverted elements. An increment that does not converge in ``max_newton`` iterations is
-halved and retried, down to ``min_increment``.
+split into increments of at most ``max_increment`` mm of travel of any finger.
+
+Each increment is solved by an active-set strategy: with the contact set and the stick
+/ slip states frozen the problem is smooth, and full Newton (the consistent,
+non-symmetric tangent, factorised by SuperLU, with a backtracking line search on the
+residual norm that also refuses inverted elements) converges quadratically; then the
+set is checked against the converged state (tensile pairs open, penetrating nodes
+join, sticking pairs outside the cone slip, slipping pairs back inside it stick) with
+a tolerance of ``contact_tol`` N, and Newton resumes until the set no longer changes.
+An increment that does not converge is halved and retried, down to ``min_increment``.
 
 What does not change is built once: the mesh geometry and shape-function gradients,
-the sparsity pattern with its scatter map, the support, the contact penalties.
+the sparsity pattern with its scatter map, the support, the contact penalties. The
+LU factorisation of the tangent is reused as the preconditioner of GMRES while it
+solves the new tangent in few iterations, and refreshed when it does not.
 """
 
 from __future__ import annotations
@@ -25,7 +32,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from experiments.sim.contact import ContactResult, evaluate_contact
@@ -47,47 +53,51 @@ class SolverOptions:
     Parameters
     ----------
     penalty : float
-        Contact penalty per unit boundary length (and per unit tangential slip), N/mm^2.
-        Default 50 N/mm^2 = 1000 E of the default foam: a 1 N/mm line load penetrates
-        0.02 mm.
+        Normal contact penalty per unit boundary length, N/mm^2. Default 50 N/mm^2
+        (1000 E of the default foam): a 1 N/mm line load penetrates 0.02 mm.
+    tangential : float
+        Tangential penalty relative to the normal one (0.1): the elastic slip before a
+        node slides is ``mu f_n / k_t``, a few hundredths of a millimetre.
     support : float
-        Total stiffness of the palm's support relative to the sponge's ``E * thickness``
-        (1e-3).
+        Total stiffness of the palm's support relative to the sponge's
+        ``E * thickness`` (1e-3).
     max_increment : float
         Largest fingertip travel per increment, mm.
     min_increment : float
         Smallest increment the step cutting may reach, mm.
     max_newton : int
-        Newton iterations before an increment is cut.
+        Newton iterations per active set before the increment is cut.
+    max_updates : int
+        Active-set updates per increment before it is cut.
     force_tol : float
         Convergence tolerance on the largest residual force component, N.
-    tangential : float
-        Tangential penalty relative to the normal one (0.1): the elastic slip before
-        sliding is ``mu f_n / k_t``, a few hundredths of a mm; a softer tangential
-        penalty keeps Newton's method out of stick-slip cycles.
-    smoothing : float
-        Penetration over which the contact's normal force is C1-regularised, mm
-        (:func:`experiments.sim.contact.evaluate_contact`).
+    contact_tol : float
+        Force by which a pair may violate its active-set state before the set is
+        updated, N (a tensile force below it does not open a contact, a penetration
+        whose penalty force is below it does not close one).
     """
 
     penalty: float = 50.0
+    tangential: float = 0.1
     support: float = 1e-3
     max_increment: float = 1.0
     min_increment: float = 1.0 / 64.0
-    max_newton: int = 25
+    max_newton: int = 15
+    max_updates: int = 25
     force_tol: float = 1e-6
-    smoothing: float = 0.01
-    tangential: float = 0.1
+    contact_tol: float = 1e-4
 
     def __post_init__(self) -> None:
-        for name in (
+        names = (
             "penalty",
+            "tangential",
             "support",
             "max_increment",
             "min_increment",
             "force_tol",
-            "tangential",
-        ):
+            "contact_tol",
+        )
+        for name in names:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be positive, received {value}")
@@ -95,18 +105,21 @@ class SolverOptions:
             raise ValueError(
                 f"min_increment {self.min_increment} exceeds max_increment {self.max_increment}"
             )
-        if int(self.max_newton) < 2:
-            raise ValueError(f"max_newton must be at least 2, received {self.max_newton}")
+        for name in ("max_newton", "max_updates"):
+            if int(getattr(self, name)) < 2:
+                raise ValueError(f"{name} must be at least 2, received {getattr(self, name)}")
 
 
 @dataclass
 class IncrementLog:
-    """Statistics of the solver: increments, Newton iterations, cuts."""
+    """Statistics of the solver: increments, Newton iterations, cuts, LU reuse."""
 
     increments: int = 0
     iterations: list[int] = field(default_factory=list)
     cuts: int = 0
     travel: float = 0.0
+    factorisations: int = 0
+    reused: int = 0
 
 
 class SpongeSolver:
@@ -161,10 +174,14 @@ class SpongeSolver:
             raise ValueError(f"centres must have shape (K, 2), received {c.shape}")
         self.centres = c
         self.u = np.zeros(2 * n)
-        self.anchors = np.full((bnd.size, c.shape[0]), np.nan)
+        shape = (bnd.size, c.shape[0])
+        self.anchors = np.full(shape, np.nan)
         self.log = IncrementLog()
-        self.contact = self._contact(self.u, self.centres, self.anchors)
-        if self.contact.active.any():
+        self._lu = None
+        self._last = None
+        none = np.zeros(shape, dtype=bool)
+        self.contact = self._contact(self.u, self.centres, self.anchors, none, none, none * 0.0)
+        if np.any(self.contact.gap < 0.0):
             raise ValueError("a fingertip starts inside the object")
 
     # ------------------------------------------------------------------ state
@@ -187,7 +204,7 @@ class SpongeSolver:
 
     # ------------------------------------------------------------------ mechanics
 
-    def _contact(self, u: np.ndarray, centres: np.ndarray, anchors: np.ndarray) -> ContactResult:
+    def _contact(self, u, centres, anchors, active, slip, direction) -> ContactResult:
         x = self.mesh.nodes[self.mesh.boundary] + u[self.bdofs].reshape(-1, 2)
         return evaluate_contact(
             x,
@@ -197,12 +214,14 @@ class SpongeSolver:
             self.k_normal,
             self.k_tangent,
             self.mu,
-            self.options.smoothing,
+            active,
+            slip,
+            direction,
         )
 
-    def _residual(self, u, centres, anchors, tangent: bool):
+    def _residual(self, u, centres, anchors, state, tangent: bool):
         _, f_int, K = self.kernel.assemble(u, tangent=tangent)
-        con = self._contact(u, centres, anchors)
+        con = self._contact(u, centres, anchors, *state)
         r = f_int + self.support * u
         r[self.bdofs] -= con.force.ravel()
         if tangent:
@@ -211,71 +230,105 @@ class SpongeSolver:
             K.data[blocks.ravel()] += con.stiffness.reshape(-1)
         return r, K, con
 
-    def _solve_increment(self, centres: np.ndarray):
-        """Newton from the current state to equilibrium with the tips at ``centres``.
+    def _linear_solve(self, K, rhs: np.ndarray) -> np.ndarray:
+        """Solve ``K x = rhs``: GMRES preconditioned by the last LU, or a fresh LU."""
+        if self._lu is not None:
+            prec = sla.LinearOperator(K.shape, matvec=self._lu.solve, dtype=np.float64)
+            x, info = sla.gmres(K, rhs, M=prec, rtol=1e-8, atol=0.0, restart=20, maxiter=1)
+            if info == 0 and np.all(np.isfinite(x)):
+                self.log.reused += 1
+                return x
+        self._lu = sla.splu(K.tocsc(), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+        self.log.factorisations += 1
+        return self._lu.solve(rhs)
 
-        Each step solves ``(K + lam D) du = -R`` with ``D`` the diagonal of ``K`` and
-        ``lam`` a Levenberg-Marquardt damping that is 0 while full steps succeed; it grows
-        when the line search has to shorten a step (soft sliding modes held only by
-        friction and the palm) and shrinks again after full steps. The damping only
-        shapes the path: convergence is on the undamped residual, so the equilibrium is
-        exact. A node that touches a tip during the increment is anchored where it first
-        touches (at the Newton iterate where it becomes active).
+    def _newton(self, u, centres, anchors, state):
+        """Newton's method for a frozen active set; returns (u, contact, iterations)."""
+        opts = self.options
+        r, K, con = self._residual(u, centres, anchors, state, True)
+        if np.abs(r).max() <= opts.force_tol:
+            return u, con, 0
+        for it in range(1, opts.max_newton + 1):
+            du = self._linear_solve(K, -r)
+            norm0 = np.linalg.norm(r)
+            alpha = 1.0
+            for _ in range(12):
+                trial = u + alpha * du
+                if self.area_ratios(trial).min() > 0.0:
+                    rt = self._residual(trial, centres, anchors, state, False)[0]
+                    if np.linalg.norm(rt) <= (1.0 - 1e-4 * alpha) * norm0:
+                        break
+                alpha *= 0.5
+            else:
+                raise SimulationError("the line search found no decrease")
+            u = trial
+            r, K, con = self._residual(u, centres, anchors, state, True)
+            if np.abs(r).max() <= opts.force_tol:
+                return u, con, it
+        raise SimulationError("Newton did not converge")
+
+    def _update_set(self, con: ContactResult, anchors: np.ndarray):
+        """Active-set update from a converged state; returns the new set and whether it changed."""
+        tol = self.options.contact_tol
+        active, slip, direction = con.active.copy(), con.slip.copy(), con.direction.copy()
+        # inactive pairs that penetrate join (anchored where they are now)
+        join = ~active & (self.k_normal[:, None] * -con.gap > tol)
+        # active pairs pulled (tensile force) leave: the contact opens
+        leave = active & (con.normal < -tol)
+        trial = self.k_tangent[:, None] * con.gap_t  # stick force magnitude along -t
+        cap = self.mu * np.maximum(con.normal, 0.0)
+        to_slip = active & ~slip & (np.abs(trial) > cap + tol)
+        to_stick = active & slip & (direction * trial < cap - tol)
+        changed = bool(join.any() or leave.any() or to_slip.any() or to_stick.any())
+        if not changed:
+            return (active, slip, direction), False
+        anchors[join] = con.angle[join]
+        active = (active | join) & ~leave
+        direction = np.where(to_slip, np.sign(con.gap_t), direction)
+        slip = ((slip & ~to_stick) | to_slip) & active
+        anchors[~active] = np.nan
+        return (active, slip, np.where(slip, direction, 0.0)), True
+
+    def _solve_increment(self, centres: np.ndarray):
+        """Equilibrium with the tips at ``centres``, from the current state.
 
         Returns
         -------
         u, contact, iterations, anchors
         """
         anchors = self.anchors.copy()
+        prev = self.contact
+        state = (prev.active, prev.slip, prev.direction)
         u = self.u.copy()
-        r, K, con = self._residual(u, centres, anchors, True)
-        opts = self.options
-        lam = 0.0
-        for it in range(1, opts.max_newton + 1):
-            A = K if lam == 0.0 else K + sp.diags(lam * np.abs(K.diagonal()))
-            du = sla.splu(A.tocsc()).solve(-r)
-            if not np.all(np.isfinite(du)):
-                break
-            norm0 = np.linalg.norm(r)
-            alpha, accepted = 1.0, None
-            for _ in range(6):
-                trial = u + alpha * du
-                if self.area_ratios(trial).min() > 0.0:
-                    rt, _, ct = self._residual(trial, centres, anchors, False)
-                    nt = np.linalg.norm(rt)
-                    if accepted is None or nt < accepted[2]:
-                        accepted = (trial, rt, nt, ct, alpha)
-                    if nt <= (1.0 - 1e-4 * alpha) * norm0:
-                        break
-                alpha *= 0.5
-            if accepted is None:
-                break
-            lam = lam * 0.1 if accepted[4] == 1.0 else max(10.0 * lam, 1e-3)
-            if lam < 1e-6:
-                lam = 0.0
-            u = accepted[0]
-            fresh = np.isnan(anchors) & accepted[3].active
-            anchors[fresh] = accepted[3].angle[fresh]
-            if np.abs(accepted[1]).max() <= opts.force_tol and not fresh.any():
-                # the contact forces are continuous in u (they vanish at zero gap and the
-                # stick and slip forces agree on the cone's edge), so a small residual is
-                # equilibrium even where a node sits on a switch
-                return u, accepted[3], it, anchors
-            r, K, con = self._residual(u, centres, anchors, True)
-        raise SimulationError("Newton did not converge")
+        # predictor: the last increment's displacement change, scaled to this one's travel
+        if self._last is not None:
+            du_last, move_last = self._last
+            move = centres - self.centres
+            scale = float(np.sum(move * move_last) / max(np.sum(move_last * move_last), 1e-300))
+            guess = u + scale * du_last
+            if 0.0 < scale <= 2.0 and self.area_ratios(guess).min() > 0.0:
+                r0 = self._residual(u, centres, anchors, state, False)[0]
+                r1 = self._residual(guess, centres, anchors, state, False)[0]
+                if np.linalg.norm(r1) < np.linalg.norm(r0):
+                    u = guess
+        total = 0
+        for _ in range(self.options.max_updates):
+            u, con, it = self._newton(u, centres, anchors, state)
+            total += it
+            state, changed = self._update_set(con, anchors)
+            if not changed:
+                return u, con, max(total, 1), anchors
+        raise SimulationError("the active set did not settle")
 
     def _commit(self, u, con: ContactResult, centres: np.ndarray, anchors: np.ndarray) -> None:
         """Accept an increment: state, and the return-mapped anchors of the contacts."""
-        r = self.radius
-        # slipping nodes: move the anchor onto the cone's edge
         with np.errstate(divide="ignore", invalid="ignore"):
-            back = np.where(
-                con.slip,
-                con.angle
-                - np.sign(con.gap_t) * self.mu * con.normal / (self.k_tangent[:, None] * r),
-                anchors,
+            back = con.angle - con.direction * self.mu * np.maximum(con.normal, 0.0) / (
+                self.k_tangent[:, None] * self.radius
             )
-        self.anchors = np.where(con.active, wrap_angle(back), np.nan)
+        anchors = np.where(con.slip, wrap_angle(back), anchors)
+        self.anchors = np.where(con.active, anchors, np.nan)
+        self._last = (u - self.u, centres - self.centres)
         self.u, self.contact, self.centres = u, con, centres.copy()
 
     def advance(self, centres: np.ndarray) -> None:
