@@ -7,6 +7,7 @@ mapping, a weak palm support, rendered Kinect frames of the deformed state, the
 project's contour error and the open-loop reference.
 """
 
+from experiments.sim.camera import WorkcellCamera
 from experiments.sim.error import contour_error, error_reduction
 from experiments.sim.material import Foam
 from experiments.sim.mesh import SpongeMesh, mesh_contour
@@ -21,6 +22,7 @@ __all__ = [
     "SolverOptions",
     "SpongeMesh",
     "Workcell",
+    "WorkcellCamera",
     "contour_error",
     "error_reduction",
     "mesh_contour",

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from experiments.sim.camera import WorkcellCamera
 from experiments.sim.material import Foam
 from experiments.sim.mesh import SpongeMesh, mesh_contour
 from experiments.sim.solver import SimulationError, SolverOptions, SpongeSolver
@@ -270,6 +271,24 @@ class Workcell:
         self._lost, self._reason = False, ""
         self._was_closed = np.zeros(3, dtype=bool)
         self._state = self._make_state(np.zeros(3))
+        self.camera = WorkcellCamera(task.target, self.seed)
+
+    # ------------------------------------------------------------------ camera
+
+    @property
+    def view(self):
+        """The frames' palm-frame mm <-> pixel mapping (a :class:`vision.PalmView`)."""
+        return self.camera.view
+
+    def render(self):
+        """An RGB-D frame (:class:`vision.Frame`) of the current deformed state.
+
+        Rendered by :func:`vision.render_scene` at the demo's Kinect geometry and noise
+        model, with the fingertips drawn over the sponge where they are.
+        """
+        return self.camera.render(
+            self._state.contour, self._state.fingertips, self.hand.fingertip_radius
+        )
 
     # ------------------------------------------------------------------ physics
 
