@@ -1,0 +1,522 @@
+"""Region models of the level set's data term: colour and texture mixtures (paper III-C).
+
+The paper's level set competes two regions, each described by one Gaussian colour
+model (:mod:`vision.levelset`, the Fisher discriminant of the two): it stops at every
+internal colour edge of a multi-coloured object and on strong texture. This module gives
+the same two-cycle level set a richer region competition:
+
+- **features** (:func:`appearance_features`): the three colour features of
+  :func:`vision.segment.colour_features` (intensity and two opponent channels, grey
+  levels) plus a texture channel, the local standard deviation of the intensity over a
+  Gaussian window of ``texture_sigma`` px (grey levels). Pores, print and fur raise it;
+  flat paint and plain backgrounds keep it near the sensor noise;
+- **region model** (:class:`GaussianMixture`): a mixture of ``n_components`` full-
+  covariance Gaussians per region, fitted by expectation-maximisation on at most
+  ``max_samples`` pixels of the region (a fixed, seeded subsample);
+- **data speed** (:meth:`MixtureAppearance.log_ratio`): the log-likelihood ratio of a
+  pixel's features under the inside and outside mixtures, clipped to ``[-cap, cap]``
+  so that no single pixel (a specular spot, a dead pixel) outvotes its neighbours in the
+  smoothing cycle. The object's mixture also holds a broad *novelty* component (the
+  whole crop's single Gaussian, inflated), so that a colour the outside does not explain
+  counts for the object: the parts of a multi-coloured object the first front has not
+  reached yet.
+
+Defaults (chosen on general grounds, not on any benchmark image): 5 components, 8 EM
+iterations, 4000 samples, a variance floor of 4 grey levels squared (the camera noise
+of a Kinect colour image is about 2 grey levels), a cap of 8 nats, a novelty weight of
+0.05 and a texture window of 1.5 px. The single-Gaussian model of the paper stays the
+baseline, selected with ``region_model="gaussian"`` in :func:`vision.detect_contour`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+__all__ = [
+    "REGION_MODELS",
+    "GaussianMixture",
+    "MixtureAppearance",
+    "appearance_features",
+    "check_region_model",
+    "colour_features",
+    "texture_channel",
+]
+
+REGION_MODELS = ("gaussian", "mixture")
+"""Names of the region models: the paper's single Gaussian, or the mixture of this module."""
+
+_OPPONENT = np.array(
+    [[1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0], [-0.5, 0.0, 0.5], [-0.5, 1.0, -0.5]], dtype=np.float32
+).T  # rows of the input are (B, G, R)
+
+
+def check_region_model(name: str) -> str:
+    """Validate a region-model name.
+
+    Parameters
+    ----------
+    name : str
+        ``"gaussian"`` (the paper's single Gaussian per region) or ``"mixture"``.
+
+    Returns
+    -------
+    str
+        The name.
+
+    Raises
+    ------
+    ValueError
+        For any other value.
+    """
+    if name not in REGION_MODELS:
+        raise ValueError(f"region_model must be one of {REGION_MODELS}, received {name!r}")
+    return name
+
+
+def texture_channel(intensity: np.ndarray, sigma: float = 1.5) -> np.ndarray:
+    """Local standard deviation of the intensity, the texture feature.
+
+    Parameters
+    ----------
+    intensity : ndarray, shape (H, W)
+        Grey levels.
+    sigma : float
+        Standard deviation of the Gaussian window, px (> 0).
+
+    Returns
+    -------
+    ndarray, shape (H, W), float32
+        ``sqrt(G * I^2 - (G * I)^2)`` in grey levels, ``G`` the Gaussian window.
+    """
+    if not (np.isfinite(sigma) and sigma > 0):
+        raise ValueError(f"texture sigma must be > 0 px, received {sigma!r}")
+    i = np.asarray(intensity, dtype=np.float32)
+    mean = cv2.GaussianBlur(i, (0, 0), sigma)
+    sq = cv2.GaussianBlur(i * i, (0, 0), sigma)
+    return np.sqrt(np.maximum(sq - mean * mean, 0.0))
+
+
+def colour_features(image_bgr: np.ndarray) -> np.ndarray:
+    """Per-pixel colour features for the level set: intensity and two opponent channels.
+
+    ``(I, R - B, G - (R + B) / 2)`` with ``I = (R + G + B) / 3``: grey surfaces (the palm,
+    the fingers) have both opponent channels near 0 whatever their brightness, while a
+    saturated sponge does not. The transform is linear in the camera's values, so a
+    blurred edge, a linear mixture of the two colours, stays a linear mixture of their
+    features and its midpoint is where the feature is half-way.
+
+    Parameters
+    ----------
+    image_bgr : ndarray, shape (H, W, 3), uint8
+        BGR image.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), float32
+        Features in grey levels.
+    """
+    img = np.ascontiguousarray(image_bgr, dtype=np.float32)
+    return cv2.transform(img, np.ascontiguousarray(_OPPONENT.T))
+
+
+def appearance_features(
+    image_bgr: np.ndarray,
+    *,
+    texture: bool = True,
+    texture_sigma: float = 1.5,
+    colour: np.ndarray | None = None,
+) -> np.ndarray:
+    """Colour features with a texture channel, for the mixture region model.
+
+    Parameters
+    ----------
+    image_bgr : ndarray, shape (H, W, 3), uint8
+        BGR image.
+    texture : bool
+        Whether to append the texture channel (:func:`texture_channel`).
+    texture_sigma : float
+        Window of the texture channel, px.
+    colour : ndarray, shape (H, W, 3), optional
+        :func:`colour_features` of the image, when the caller has them already.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 4) or (H, W, 3), float32
+        ``(I, R - B, G - (R + B) / 2[, local std of I])`` in grey levels.
+    """
+    img = np.asarray(image_bgr)
+    if img.ndim != 3 or img.shape[2] != 3:
+        raise ValueError(f"image_bgr must have shape (H, W, 3), received {img.shape}")
+    if colour is None:
+        colour = colour_features(img)
+    if not texture:
+        return colour
+    return np.concatenate([colour, texture_channel(colour[..., 0], texture_sigma)[..., None]], 2)
+
+
+@dataclass(frozen=True)
+class GaussianMixture:
+    """A mixture of full-covariance Gaussians over feature vectors.
+
+    Attributes
+    ----------
+    weights : ndarray, shape (K,)
+        Mixing weights, summing to 1.
+    means : ndarray, shape (K, C)
+        Component means.
+    covs : ndarray, shape (K, C, C)
+        Component covariances (variance floor included).
+    """
+
+    weights: np.ndarray
+    means: np.ndarray
+    covs: np.ndarray
+
+    @classmethod
+    def fit(
+        cls,
+        samples: np.ndarray,
+        *,
+        n_components: int = 5,
+        iterations: int = 8,
+        variance_floor: float = 4.0,
+        max_samples: int = 4000,
+        seed: int = 0,
+    ) -> GaussianMixture:
+        """Fit by expectation-maximisation from a k-means++ start.
+
+        Parameters
+        ----------
+        samples : ndarray, shape (N, C)
+            Feature vectors, ``N >= 1``.
+        n_components : int
+            Number of components (fewer when there are fewer distinct samples).
+        iterations : int
+            EM iterations.
+        variance_floor : float
+            Added to each covariance's diagonal, squared feature units.
+        max_samples : int
+            Samples used at most (a seeded random subset beyond that).
+        seed : int
+            Seed of the subsample and the k-means++ start.
+
+        Returns
+        -------
+        GaussianMixture
+        """
+        x = _check_samples(samples)
+        if n_components < 1 or iterations < 0 or max_samples < 1 or variance_floor <= 0:
+            raise ValueError(
+                "n_components and max_samples must be >= 1, iterations >= 0, variance_floor > 0"
+            )
+        rng = np.random.default_rng(seed)
+        if x.shape[0] > max_samples:
+            x = x[rng.choice(x.shape[0], max_samples, replace=False)]
+        k = min(n_components, x.shape[0])
+        centres = [x[rng.integers(x.shape[0])]]
+        d2 = np.sum((x - centres[0]) ** 2, axis=1)
+        for _ in range(1, k):
+            if d2.sum() <= 0:
+                break
+            centres.append(x[rng.choice(x.shape[0], p=d2 / d2.sum())])
+            d2 = np.minimum(d2, np.sum((x - centres[-1]) ** 2, axis=1))
+        means = np.array(centres)
+        labels = np.argmin(((x[:, None, :] - means[None]) ** 2).sum(axis=2), axis=1)
+        resp = np.eye(means.shape[0])[labels]
+        gm = _m_step(x, resp, variance_floor)
+        for _ in range(iterations):
+            gm = _m_step(x, gm._responsibilities(x), variance_floor)
+        return gm
+
+    def refit(
+        self,
+        samples: np.ndarray,
+        *,
+        iterations: int = 3,
+        variance_floor: float = 4.0,
+        max_samples: int = 4000,
+        seed: int = 0,
+    ) -> GaussianMixture:
+        """EM on new samples started from this mixture (components keep their order).
+
+        Parameters
+        ----------
+        samples : ndarray, shape (N, C)
+            Feature vectors.
+        iterations : int
+            EM iterations (>= 1).
+        variance_floor, max_samples, seed
+            As in :meth:`fit`.
+
+        Returns
+        -------
+        GaussianMixture
+            Same number of components, component ``k`` following this one's ``k``.
+        """
+        x = _check_samples(samples, self.means.shape[1])
+        if x.shape[0] > max_samples:
+            rng = np.random.default_rng(seed)
+            x = x[rng.choice(x.shape[0], max_samples, replace=False)]
+        gm = self
+        for _ in range(max(iterations, 1)):
+            gm = _m_step(x, gm._responsibilities(x), variance_floor, fallback=gm)
+        return gm
+
+    def blend(self, other: GaussianMixture, rate: float) -> GaussianMixture:
+        """Move each parameter a fraction ``rate`` of the way toward ``other``'s.
+
+        Parameters
+        ----------
+        other : GaussianMixture
+            A mixture with the same components (from :meth:`refit`).
+        rate : float
+            In ``[0, 1]``: 0 keeps this mixture, 1 takes ``other``.
+
+        Returns
+        -------
+        GaussianMixture
+        """
+        if not 0.0 <= rate <= 1.0:
+            raise ValueError(f"rate must be in [0, 1], received {rate!r}")
+        if other.means.shape != self.means.shape:
+            raise ValueError("blend needs mixtures with the same components")
+        keep = 1.0 - rate
+        w = keep * self.weights + rate * other.weights
+        means = keep * self.means + rate * other.means
+        return GaussianMixture(w / w.sum(), means, keep * self.covs + rate * other.covs)
+
+    def log_likelihood(self, samples: np.ndarray) -> np.ndarray:
+        """Log density of each sample under the mixture.
+
+        Parameters
+        ----------
+        samples : ndarray, shape (N, C)
+            Feature vectors.
+
+        Returns
+        -------
+        ndarray, shape (N,), float64
+            Natural log of the density.
+        """
+        x = _check_samples(samples, self.means.shape[1], allow_empty=True, keep_float32=True)
+        return _logsumexp(self._component_log(x), axis=1)
+
+    def _component_log(self, x: np.ndarray) -> np.ndarray:
+        """``log w_k + log N(x | mu_k, S_k)``, shape (N, K)."""
+        c = x.shape[1]
+        out = np.empty((x.shape[0], self.weights.size), dtype=x.dtype)
+        for k in range(self.weights.size):
+            chol = np.linalg.cholesky(self.covs[k])
+            whiten = np.linalg.inv(chol).T.astype(x.dtype)
+            z = (x - self.means[k].astype(x.dtype)) @ whiten
+            const = np.log(max(self.weights[k], 1e-300)) - 0.5 * (
+                2.0 * np.log(np.diag(chol)).sum() + c * np.log(2.0 * np.pi)
+            )
+            out[:, k] = const - 0.5 * np.einsum("ij,ij->i", z, z)
+        return out
+
+    def _responsibilities(self, x: np.ndarray) -> np.ndarray:
+        log = self._component_log(x)
+        return np.exp(log - _logsumexp(log, axis=1)[:, None])
+
+
+def _check_samples(
+    samples, channels: int | None = None, allow_empty: bool = False, keep_float32: bool = False
+) -> np.ndarray:
+    arr = np.asarray(samples)
+    x = arr if keep_float32 and arr.dtype == np.float32 else arr.astype(np.float64)
+    if x.ndim == 1:
+        x = x[:, None]
+    if x.ndim != 2 or (channels is not None and x.shape[1] != channels):
+        want = "(N, C)" if channels is None else f"(N, {channels})"
+        raise ValueError(f"samples must have shape {want}, received {x.shape}")
+    if x.shape[0] == 0 and not allow_empty:
+        raise ValueError("a mixture needs at least one sample")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("samples hold NaN or infinite values")
+    return x
+
+
+def _logsumexp(a: np.ndarray, axis: int) -> np.ndarray:
+    top = np.max(a, axis=axis, keepdims=True)
+    return (top + np.log(np.sum(np.exp(a - top), axis=axis, keepdims=True))).squeeze(axis)
+
+
+def _m_step(
+    x: np.ndarray, resp: np.ndarray, floor: float, fallback: GaussianMixture | None = None
+) -> GaussianMixture:
+    """Weights, means and floored covariances from responsibilities (empty ones dropped,
+    or kept from ``fallback`` so that components keep their order)."""
+    n_k = resp.sum(axis=0)
+    c = x.shape[1]
+    keep = n_k > 1e-6 * x.shape[0]
+    if fallback is None:
+        resp, n_k = resp[:, keep], n_k[keep]
+    means = (resp.T @ x) / np.maximum(n_k, 1e-12)[:, None]
+    covs = np.empty((n_k.size, c, c))
+    for k in range(n_k.size):
+        d = x - means[k]
+        covs[k] = (resp[:, k, None] * d).T @ d / max(n_k[k], 1e-12) + floor * np.eye(c)
+    weights = n_k.copy()
+    if fallback is not None:
+        means[~keep], covs[~keep] = fallback.means[~keep], fallback.covs[~keep]
+        weights[~keep] = 1e-3 * x.shape[0] * fallback.weights[~keep]
+    return GaussianMixture(weights / weights.sum(), means, covs)
+
+
+@dataclass(frozen=True)
+class MixtureAppearance:
+    """Inside and outside mixtures and the data speed of the level set.
+
+    Attributes
+    ----------
+    inside, outside : GaussianMixture
+        The object's and the surroundings' models.
+    novelty : GaussianMixture
+        Broad single Gaussian over both regions (covariance inflated by 4): a colour
+        neither model explains well counts for the object through it.
+    novelty_weight : float
+        Its weight in the object's mixture.
+    cap : float
+        The log ratio is clipped to ``[-cap, cap]`` nats.
+    """
+
+    inside: GaussianMixture
+    outside: GaussianMixture
+    novelty: GaussianMixture
+    novelty_weight: float = 0.05
+    cap: float = 8.0
+
+    @classmethod
+    def fit(
+        cls,
+        features: np.ndarray,
+        inside: np.ndarray,
+        outside: np.ndarray,
+        *,
+        n_components: int = 5,
+        novelty_weight: float = 0.05,
+        cap: float = 8.0,
+        variance_floor: float = 4.0,
+    ) -> MixtureAppearance:
+        """Fit both mixtures on the pixels of two masks.
+
+        Parameters
+        ----------
+        features : ndarray, shape (H, W, C)
+            Per-pixel features (:func:`appearance_features`).
+        inside, outside : ndarray of bool, shape (H, W)
+            Pixels of the object and of its surroundings (each non-empty).
+        n_components : int
+            Components per region.
+        novelty_weight : float
+            Weight of the novelty component in the object's mixture, in ``[0, 1)``.
+        cap : float
+            Clip of the log ratio, nats (> 0).
+        variance_floor : float
+            Covariance floor, squared feature units.
+
+        Returns
+        -------
+        MixtureAppearance
+        """
+        f, ins, out = _check_masks(features, inside, outside)
+        if not (0.0 <= novelty_weight < 1.0) or not cap > 0:
+            raise ValueError("novelty_weight must be in [0, 1) and cap > 0")
+        opts = dict(n_components=n_components, variance_floor=variance_floor)
+        both = f[ins | out]
+        return cls(
+            GaussianMixture.fit(f[ins], seed=1, **opts),
+            GaussianMixture.fit(f[out], seed=2, **opts),
+            _novelty(both, variance_floor),
+            float(novelty_weight),
+            float(cap),
+        )
+
+    def updated(
+        self,
+        features: np.ndarray,
+        inside: np.ndarray,
+        outside: np.ndarray,
+        rate: float,
+        *,
+        variance_floor: float = 4.0,
+    ) -> MixtureAppearance:
+        """The models moved a fraction ``rate`` toward a refit on a new frame.
+
+        Parameters
+        ----------
+        features : ndarray, shape (H, W, C)
+            The new frame's features.
+        inside, outside : ndarray of bool, shape (H, W)
+            The object's and the surroundings' pixels in it.
+        rate : float
+            In ``[0, 1]``; 0 keeps the models.
+        variance_floor : float
+            Covariance floor, squared feature units.
+
+        Returns
+        -------
+        MixtureAppearance
+        """
+        f, ins, out = _check_masks(features, inside, outside)
+        opts = dict(variance_floor=variance_floor)
+        return MixtureAppearance(
+            self.inside.blend(self.inside.refit(f[ins], seed=1, **opts), rate),
+            self.outside.blend(self.outside.refit(f[out], seed=2, **opts), rate),
+            self.novelty.blend(_novelty(f[ins | out], variance_floor), rate),
+            self.novelty_weight,
+            self.cap,
+        )
+
+    def log_ratio(self, features: np.ndarray) -> np.ndarray:
+        """Data speed: ``log p_in(x) - log p_out(x)``, clipped, per pixel.
+
+        Parameters
+        ----------
+        features : ndarray, shape (H, W, C)
+            Per-pixel features.
+
+        Returns
+        -------
+        ndarray, shape (H, W), float32
+            Positive where a pixel looks like the object, nats.
+        """
+        f = np.asarray(features)
+        if f.ndim != 3 or f.shape[2] != self.inside.means.shape[1]:
+            raise ValueError(
+                f"features must have shape (H, W, {self.inside.means.shape[1]}), received {f.shape}"
+            )
+        x = f.reshape(-1, f.shape[2])
+        w = self.novelty_weight
+        log_in = np.logaddexp(
+            np.log1p(-w) + self.inside.log_likelihood(x),
+            (np.log(w) if w > 0 else -np.inf) + self.novelty.log_likelihood(x),
+        )
+        ratio = np.clip(log_in - self.outside.log_likelihood(x), -self.cap, self.cap)
+        return ratio.reshape(f.shape[:2]).astype(np.float32)
+
+
+def _novelty(samples: np.ndarray, floor: float) -> GaussianMixture:
+    x = _check_samples(samples)
+    mean = x.mean(axis=0)
+    cov = np.atleast_2d(np.cov(x.T, bias=True)) if x.shape[0] > 1 else np.zeros((x.shape[1],) * 2)
+    return GaussianMixture(np.ones(1), mean[None], (4.0 * cov + floor * np.eye(x.shape[1]))[None])
+
+
+def _check_masks(features, inside, outside):
+    f = np.asarray(features, dtype=np.float32)
+    if f.ndim == 2:
+        f = f[..., None]
+    ins, out = np.asarray(inside, dtype=bool), np.asarray(outside, dtype=bool)
+    if f.ndim != 3 or ins.shape != f.shape[:2] or out.shape != f.shape[:2]:
+        raise ValueError(
+            f"features must be (H, W, C) and the masks (H, W), received {f.shape}, "
+            f"{ins.shape} and {out.shape}"
+        )
+    if not ins.any() or not out.any():
+        raise ValueError("both regions need at least one pixel to fit a model")
+    return f, ins, out

@@ -1,0 +1,155 @@
+"""Contours as users have them: OpenCV's layout, self-contact at one-pixel necks.
+
+``cv2.findContours`` returns each contour as an ``(N, 1, 2)`` int32 array through the
+centres of the region's boundary pixels. Where the region narrows to one pixel (a neck,
+a thin protrusion, two parts touching at a corner) the chain passes the same pixels
+twice, so the polygon touches itself: :func:`planner.geometry.check_contour` rightly
+refuses it as a simple polygon. :func:`repair_contour` turns such a chain back into the
+region it came from and traces that region's outline as a simple polygon, a quarter of
+a pixel outside the boundary pixels' centres, so that every neck keeps a positive width.
+A contour that is already simple is returned as :func:`check_contour` cleans it,
+unchanged otherwise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import cv2
+import numpy as np
+
+from planner.geometry import check_contour, first_self_intersection, signed_area
+
+__all__ = ["repair_contour", "simple_polygon"]
+
+_UP = 2  # upsampling of the region before its outline is traced again
+
+
+def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
+    """A simple counter-clockwise polygon from a contour as OpenCV or a user gives it.
+
+    Parameters
+    ----------
+    contour : array_like, shape (N, 2) or (N, 1, 2), or a sequence of such arrays
+        Closed contour in pixels ``(x, y)``, any numeric dtype (OpenCV's int32 chains
+        included), either winding. A sequence (the tuple ``cv2.findContours`` returns)
+        stands for its largest contour by area.
+    name : str
+        Name used in error messages.
+
+    Returns
+    -------
+    ndarray, shape (M, 2), float64
+        Simple counter-clockwise polygon, first point not repeated. A simple input comes
+        back as :func:`planner.geometry.check_contour` returns it; a self-touching one
+        is the outline of the pixel region its chain encloses (boundary pixels
+        included), traced at twice the resolution.
+
+    Raises
+    ------
+    ValueError
+        For non-numeric or non-finite values, a wrong shape, fewer than 3 distinct
+        points, or an empty sequence.
+    """
+    arr = _as_points(contour, name)
+    try:
+        return check_contour(arr, name=name)
+    except ValueError as exc:
+        if "intersects itself" not in str(exc) and "zero area" not in str(exc):
+            raise
+    return simple_polygon(_outline_of_region(arr))
+
+
+def _as_points(contour, name: str) -> np.ndarray:
+    if isinstance(contour, Sequence) and not isinstance(contour, np.ndarray) and contour:
+        first = np.asarray(contour[0])
+        if first.ndim >= 2 and first.shape[-1] == 2:  # findContours' tuple of chains
+            chains = [_as_points(c, name) for c in contour]
+            return max(chains, key=lambda c: abs(signed_area(c)) + 1e-9 * len(c))
+    try:
+        arr = np.array(contour, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a numeric (N, 2) array: {exc}") from None
+    if arr.ndim == 3 and arr.shape[1] == 1 and arr.shape[2] == 2:
+        arr = arr[:, 0, :]
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (N, 2) or (N, 1, 2), received {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} holds NaN or infinite coordinates")
+    if np.unique(arr, axis=0).shape[0] < 3:
+        raise ValueError(f"{name} needs at least 3 distinct points")
+    return arr
+
+
+def _outline_of_region(points: np.ndarray) -> np.ndarray:
+    """Outline, at ``_UP`` times the resolution, of the pixels the chain encloses."""
+    lo = np.floor(points.min(axis=0)).astype(int) - 2
+    hi = np.ceil(points.max(axis=0)).astype(int) + 3
+    w, h = (hi - lo).tolist()
+    mask = np.zeros((h, w), np.uint8)
+    chain = np.rint(points - lo).astype(np.int32).reshape(-1, 1, 2)
+    cv2.drawContours(mask, [chain], 0, 1, thickness=-1)
+    cv2.polylines(mask, [chain], True, 1)
+    big = np.repeat(np.repeat(mask, _UP, axis=0), _UP, axis=1)
+    _bridge_diagonals(big)
+    found, _ = cv2.findContours(big, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    outline = max(found, key=cv2.contourArea)[:, 0, :].astype(np.float64)
+    # a pixel of the fine grid at index u covers original coordinate (u - (UP - 1) / 2) / UP
+    outline = (outline - 0.5 * (_UP - 1)) / _UP + lo
+    return outline[::-1] if signed_area(outline) < 0 else outline
+
+
+def _bridge_diagonals(mask: np.ndarray, rounds: int = 4) -> None:
+    """Fill every 2 x 2 window whose two set pixels touch only at a corner (in place)."""
+    for _ in range(rounds):
+        a, b = mask[:-1, :-1], mask[:-1, 1:]
+        c, d = mask[1:, :-1], mask[1:, 1:]
+        diag = ((a & d) & ~(b | c)) | ((b & c) & ~(a | d))
+        if not diag.any():
+            return
+        for view in (a, b, c, d):
+            view |= diag
+
+
+def simple_polygon(contour: np.ndarray, max_loops: int = 64) -> np.ndarray:
+    """A simple counter-clockwise polygon: cut the small loops where the curve crosses.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed polygon that may cross or touch itself in a few places.
+    max_loops : int
+        Crossings removed at most.
+
+    Returns
+    -------
+    ndarray, shape (M, 2), float64
+        At each crossing the shorter side (fewer vertices) is dropped.
+
+    Raises
+    ------
+    ValueError
+        When what remains is still not a simple polygon of 3 points or more.
+    """
+    c = np.asarray(contour, dtype=np.float64)
+    for _ in range(max_loops):
+        try:
+            return check_contour(c)
+        except ValueError:
+            pass
+        step = np.diff(np.vstack([c, c[:1]]), axis=0)
+        c = c[np.any(np.abs(step) > 1e-9, axis=1)]
+        if signed_area(c) < 0:
+            c = c[::-1]
+        pair = first_self_intersection(c)
+        if pair is None:
+            break
+        i, j = pair
+        n = c.shape[0]
+        if j - i <= n - (j - i):  # drop the shorter side of the crossing
+            c = np.concatenate([c[: i + 1], c[j + 1 :]])
+        else:
+            c = c[i + 1 : j + 1]
+        if c.shape[0] < 3:
+            break
+    return check_contour(c)
