@@ -1,4 +1,4 @@
-"""Shared test helpers: an independent force-closure LP and shape loaders."""
+"""Helpers shared by the tests (internal to the test suite): an independent force-closure LP."""
 
 import numpy as np
 from scipy.optimize import linprog

@@ -174,23 +174,10 @@ class KinectCamera:
     def palm_to_pixels(
         self, points_mm: np.ndarray, z_mm: float, palm_centre_px: tuple[float, float]
     ) -> np.ndarray:
-        """Palm-frame points in millimetres on the plane at ``z_mm`` to pixels.
+        """Palm-frame points (N, 2) in mm on the plane at ``z_mm`` to pixels (N, 2).
 
-        The inverse of :meth:`pixels_to_palm`.
-
-        Parameters
-        ----------
-        points_mm : ndarray, shape (N, 2)
-            Points in millimetres in the palm frame.
-        z_mm : float
-            Depth of the plane in millimetres.
-        palm_centre_px : tuple of float
-            Pixel of the palm centre.
-
-        Returns
-        -------
-        ndarray, shape (N, 2)
-            ``(x, y) = (column, row)`` in pixels.
+        The inverse of :meth:`pixels_to_palm`, with the same ``z_mm`` (depth of the plane,
+        mm) and ``palm_centre_px`` (pixel of the palm centre).
         """
         pts = _check_points(points_mm, 2, "points_mm")
         origin = self.deproject(np.asarray([palm_centre_px], dtype=np.float64), z_mm)[0]

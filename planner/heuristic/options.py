@@ -9,7 +9,7 @@ import numpy as np
 
 from planner.geometry import fit_line
 from planner.prepared import PreparedTask
-from planner.validation import PlannerError, check_choice, check_count
+from planner.validation import PlannerError, check_choice, check_count, check_positive
 
 __all__ = [
     "MAX_TURN_DEG",
@@ -73,11 +73,8 @@ def check_turn(turn_deg: object) -> float:
     PlannerError
         When it is not a number in (0, MAX_TURN_DEG].
     """
-    try:
-        value = float(turn_deg)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise PlannerError(f"curvature_turn_deg must be a number, received {turn_deg!r}") from None
-    if not (0.0 < value <= MAX_TURN_DEG):
+    value = check_positive("curvature_turn_deg", turn_deg)
+    if value > MAX_TURN_DEG:
         raise PlannerError(
             f"curvature_turn_deg must be in (0, {MAX_TURN_DEG:g}] degrees, received {turn_deg!r}"
         )

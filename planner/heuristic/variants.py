@@ -104,22 +104,36 @@ def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class LiteralVariant:
-    """The paper as written (see the module docstring)."""
+class _RegionRules:
+    """How a variant cuts the target into regions: the arguments of
+    :func:`planner.heuristic.regions.find_regions` it fixes."""
 
-    name: str = "literal"
-    least_primary: int = 3
+    subdivision: str
+    support: bool
+    region_lines: bool
 
     def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
-        """Disjoint finger-width regions with their own best-fit lines."""
+        """Grasp (and support) regions of one finger width for one threshold (mm)."""
         return find_regions(
             prep,
             hand.finger_width,
-            subdivision="disjoint",
+            subdivision=self.subdivision,
             threshold=threshold,
-            support=False,
-            region_lines=True,
+            support=self.support,
+            region_lines=self.region_lines,
         )
+
+
+@dataclass(frozen=True)
+class LiteralVariant(_RegionRules):
+    """The paper as written (see the module docstring): disjoint finger-width regions
+    with their own best-fit lines."""
+
+    name: str = "literal"
+    least_primary: int = 3
+    subdivision: str = "disjoint"
+    support: bool = False
+    region_lines: bool = True
 
     def region_counts(self, regions: Regions) -> dict[Stage, int]:
         """Only grasp regions."""
@@ -152,22 +166,15 @@ class LiteralVariant:
 
 
 @dataclass(frozen=True)
-class RobustVariant:
-    """The default reading (see the module docstring)."""
+class RobustVariant(_RegionRules):
+    """The default reading (see the module docstring): overlapping finger-width windows
+    plus support regions, normals of each contact's own stretch."""
 
     name: str = "robust"
     least_primary: int = 2
-
-    def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
-        """Overlapping finger-width windows plus support regions."""
-        return find_regions(
-            prep,
-            hand.finger_width,
-            subdivision="overlapping",
-            threshold=threshold,
-            support=True,
-            region_lines=False,
-        )
+    subdivision: str = "overlapping"
+    support: bool = True
+    region_lines: bool = False
 
     def region_counts(self, regions: Regions) -> dict[Stage, int]:
         """Grasp regions and support regions."""

@@ -3,14 +3,12 @@
 import numpy as np
 import pytest
 
-from experiments.scenarios import canonical_tasks, ellipse
+from experiments.scenarios import ellipse
 from planner import PlanDetails, PlannerError, Stage, StageFailure, Task, plan
 from planner.convex.forceclosure import ForceClosureError, force_closure
 from planner.heuristic import LITERAL, ROBUST, HeuristicOptions
 from planner.heuristic.variants import variant_named
 from planner.validation import check_array, check_choice, check_count, check_positive
-
-TASKS = canonical_tasks()
 
 
 def test_stage_failure_carries_the_stage_and_the_reason_text():
@@ -40,8 +38,8 @@ def test_an_object_narrower_than_a_finger_fails_at_curvature():
 
 
 @pytest.mark.parametrize("method", ["heuristic", "convex", "exhaustive"])
-def test_a_found_grasp_has_no_failure_and_typed_details(method):
-    result = plan(TASKS["sponge-heart"], method=method)
+def test_a_found_grasp_has_no_failure_and_typed_details(method, tasks):
+    result = plan(tasks["sponge-heart"], method=method)
     assert result.best is not None
     assert result.failed_stage is None and result.reason is None
     assert all(isinstance(k, Stage) for k in result.funnel)
@@ -53,31 +51,31 @@ def test_a_found_grasp_has_no_failure_and_typed_details(method):
         assert result.details.evaluation is None
 
 
-def test_heuristic_and_convex_share_the_front_stages():
-    h = plan(TASKS["sponge-heart"])
-    c = plan(TASKS["sponge-heart"], method="convex")
+def test_heuristic_and_convex_share_the_front_stages(tasks):
+    h = plan(tasks["sponge-heart"])
+    c = plan(tasks["sponge-heart"], method="convex")
     front = (Stage.REGIONS, Stage.SUPPORT_REGIONS, Stage.TRIPLES, Stage.ALGORITHM_1)
     front += (Stage.VECTOR_CLOSURE, Stage.CURVATURE)
     assert [h.funnel[s] for s in front] == [c.funnel[s] for s in front]
     assert h.details.threshold == c.details.threshold
 
 
-def test_variants_are_objects_with_their_own_rules():
+def test_variants_are_objects_with_their_own_rules(tasks):
     assert variant_named("robust") is ROBUST and variant_named("literal") is LITERAL
     dist = np.array([1.0, 2.0, 3.0, 6.0])
     assert LITERAL.thresholds(dist) == [3.0]
     assert ROBUST.thresholds(dist) == pytest.approx([3.0, 3.0 - 0.5 * dist.std(), 3.0 - dist.std()])
     assert (LITERAL.least_primary, ROBUST.least_primary) == (3, 2)
-    result = plan(TASKS["sponge-heart"], variant="literal")
+    result = plan(tasks["sponge-heart"], variant="literal")
     assert Stage.SUPPORT_REGIONS not in result.funnel
     assert result.details.variant == "literal"
     with pytest.raises(PlannerError, match="variant"):
         variant_named("loose")
 
 
-def test_planner_error_is_a_value_error_and_carries_expected_and_received():
+def test_planner_error_is_a_value_error_and_carries_expected_and_received(tasks):
     with pytest.raises(PlannerError, match=r"method must be one of .* received 'magic'"):
-        plan(TASKS["round-heart"], method="magic")
+        plan(tasks["round-heart"], method="magic")
     with pytest.raises(ValueError, match="variant"):
         HeuristicOptions(variant="loose")
     assert issubclass(ForceClosureError, PlannerError)

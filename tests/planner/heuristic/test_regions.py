@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from experiments.scenarios import canonical_tasks, ellipse
+from experiments.scenarios import ellipse
 from hand import BarrettHand
 from planner import Task
 from planner.geometry import angle_in_interval, perimeter
@@ -49,8 +49,8 @@ def test_distance_map_threshold_and_push_elimination():
         assert np.all(np.abs(prep.target[run, 1]) > 40.0)
 
 
-def test_subregions_match_finger_width_and_association_by_polar_angle():
-    task = canonical_tasks()["sponge-heart"]
+def test_subregions_match_finger_width_and_association_by_polar_angle(tasks):
+    task = tasks["sponge-heart"]
     prep = prepare_task(task)
     reg = find_regions(prep, 23.0, subdivision="disjoint")
     per = 23.0 / prep.spacing_target
@@ -68,7 +68,7 @@ def test_subregions_match_finger_width_and_association_by_polar_angle():
     assert prep.spacing_target == pytest.approx(perimeter(prep.target) / prep.target.shape[0])
 
 
-def test_threshold_override():
-    prep = prepare_task(canonical_tasks()["round-heart"])
+def test_threshold_override(tasks):
+    prep = prepare_task(tasks["round-heart"])
     high = find_regions(prep, 23.0, threshold=prep.distance_target.max() + 1.0)
     assert len(high) == 0
