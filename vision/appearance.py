@@ -102,7 +102,7 @@ def texture_channel(intensity: np.ndarray, sigma: float = 1.5) -> np.ndarray:
 def colour_features(image_bgr: np.ndarray) -> np.ndarray:
     """Per-pixel colour features for the level set: intensity and two opponent channels.
 
-    ``(I, R - B, G - (R + B) / 2)`` with ``I = (R + G + B) / 3``: grey surfaces (the palm,
+    ``(I, (R - B) / 2, G - (R + B) / 2)`` with ``I = (R + G + B) / 3``: grey surfaces (the palm,
     the fingers) have both opponent channels near 0 whatever their brightness, while a
     saturated sponge does not. The transform is linear in the camera's values, so a
     blurred edge, a linear mixture of the two colours, stays a linear mixture of their
@@ -145,7 +145,7 @@ def appearance_features(
     Returns
     -------
     ndarray, shape (H, W, 4) or (H, W, 3), float32
-        ``(I, R - B, G - (R + B) / 2[, local std of I])`` in grey levels.
+        ``(I, (R - B) / 2, G - (R + B) / 2[, local std of I])`` in grey levels.
     """
     img = np.asarray(image_bgr)
     if img.ndim != 3 or img.shape[2] != 3:
@@ -302,25 +302,28 @@ class GaussianMixture:
             Natural log of the density.
         """
         x = _check_samples(samples, self.means.shape[1], allow_empty=True, keep_float32=True)
-        return _logsumexp(self._component_log(x), axis=1)
+        return _logsumexp(self._component_log(x), axis=0)
 
     def _component_log(self, x: np.ndarray) -> np.ndarray:
-        """``log w_k + log N(x | mu_k, S_k)``, shape (N, K)."""
+        """``log w_k + log N(x | mu_k, S_k)``, shape (K, N)."""
         c = x.shape[1]
-        out = np.empty((x.shape[0], self.weights.size), dtype=x.dtype)
+        xt = np.ascontiguousarray(x.T)  # (C, N): the products below run over long rows
+        out = np.empty((self.weights.size, x.shape[0]), dtype=x.dtype)
         for k in range(self.weights.size):
             chol = np.linalg.cholesky(self.covs[k])
-            whiten = np.linalg.inv(chol).T.astype(x.dtype)
-            z = (x - self.means[k].astype(x.dtype)) @ whiten
+            whiten = np.linalg.inv(chol)  # z = L^-1 (x - mu) has unit covariance
+            z = whiten.astype(x.dtype) @ xt
+            z -= (whiten @ self.means[k]).astype(x.dtype)[:, None]
+            z *= z
             const = np.log(max(self.weights[k], 1e-300)) - 0.5 * (
                 2.0 * np.log(np.diag(chol)).sum() + c * np.log(2.0 * np.pi)
             )
-            out[:, k] = const - 0.5 * np.einsum("ij,ij->i", z, z)
+            out[k] = const - 0.5 * z.sum(axis=0)
         return out
 
     def _responsibilities(self, x: np.ndarray) -> np.ndarray:
         log = self._component_log(x)
-        return np.exp(log - _logsumexp(log, axis=1)[:, None])
+        return np.exp(log - _logsumexp(log, axis=0)[None, :]).T
 
 
 def _check_samples(

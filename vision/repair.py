@@ -20,7 +20,7 @@ import numpy as np
 
 from planner.geometry import check_contour, first_self_intersection, signed_area
 
-__all__ = ["repair_contour", "simple_polygon"]
+__all__ = ["join_components", "outline_of_mask", "repair_contour", "simple_polygon"]
 
 _UP = 2  # upsampling of the region before its outline is traced again
 
@@ -82,7 +82,7 @@ def _as_points(contour, name: str) -> np.ndarray:
 
 
 def _outline_of_region(points: np.ndarray) -> np.ndarray:
-    """Outline, at ``_UP`` times the resolution, of the pixels the chain encloses."""
+    """Outline of the pixels the chain encloses, its boundary pixels included."""
     lo = np.floor(points.min(axis=0)).astype(int) - 2
     hi = np.ceil(points.max(axis=0)).astype(int) + 3
     w, h = (hi - lo).tolist()
@@ -90,13 +90,85 @@ def _outline_of_region(points: np.ndarray) -> np.ndarray:
     chain = np.rint(points - lo).astype(np.int32).reshape(-1, 1, 2)
     cv2.drawContours(mask, [chain], 0, 1, thickness=-1)
     cv2.polylines(mask, [chain], True, 1)
-    big = np.repeat(np.repeat(mask, _UP, axis=0), _UP, axis=1)
+    return outline_of_mask(mask.astype(bool)) + lo
+
+
+def outline_of_mask(mask: np.ndarray) -> np.ndarray:
+    """Outline of a pixel region as a polygon whose necks keep a positive width.
+
+    The region is traced at twice the resolution, with pixels that touch only at a
+    corner bridged, so a one-pixel neck or a diagonal contact becomes a strip half a
+    pixel wide instead of a place where the polygon touches itself.
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (H, W)
+        The region (its largest 8-connected part is traced).
+
+    Returns
+    -------
+    ndarray, shape (N, 2), float64
+        Counter-clockwise polygon in the mask's pixel coordinates ``(x, y)``, a quarter
+        of a pixel outside the boundary pixels' centres.
+
+    Raises
+    ------
+    ValueError
+        For an empty mask.
+    """
+    m = np.asarray(mask, dtype=bool)
+    if m.ndim != 2 or not m.any():
+        raise ValueError("outline_of_mask needs a non-empty (H, W) mask")
+    big = np.repeat(np.repeat(m.astype(np.uint8), _UP, axis=0), _UP, axis=1)
     _bridge_diagonals(big)
     found, _ = cv2.findContours(big, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     outline = max(found, key=cv2.contourArea)[:, 0, :].astype(np.float64)
     # a pixel of the fine grid at index u covers original coordinate (u - (UP - 1) / 2) / UP
-    outline = (outline - 0.5 * (_UP - 1)) / _UP + lo
+    outline = (outline - 0.5 * (_UP - 1)) / _UP
     return outline[::-1] if signed_area(outline) < 0 else outline
+
+
+def join_components(mask: np.ndarray, *, min_fraction: float = 0.05) -> np.ndarray:
+    """One region from an object split into parts (by a pole, a finger, a shadow).
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (H, W)
+        The object's pixels, possibly in several 4-connected parts.
+    min_fraction : float
+        Parts smaller than this fraction of the largest are dropped.
+
+    Returns
+    -------
+    ndarray of bool, shape (H, W)
+        The largest part and every part kept, each joined to the largest by a straight
+        strip two pixels wide between their nearest boundary pixels.
+    """
+    m = np.asarray(mask, dtype=bool)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(m.astype(np.uint8), connectivity=4)
+    if n <= 2:
+        return m.copy()
+    areas = stats[1:, cv2.CC_STAT_AREA]
+    main = 1 + int(np.argmax(areas))
+    out = (labels == main).astype(np.uint8)
+    target = _boundary_points(labels == main)
+    for k in range(1, n):
+        if k == main or areas[k - 1] < min_fraction * areas.max():
+            continue
+        part = labels == k
+        src = _boundary_points(part)
+        d2 = ((src[:, None, :] - target[None, :, :]) ** 2).sum(axis=2)
+        i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
+        out[part] = 1
+        cv2.line(out, tuple(int(v) for v in src[i]), tuple(int(v) for v in target[j]), 1, 2)
+    return out.astype(bool)
+
+
+def _boundary_points(part: np.ndarray, most: int = 800) -> np.ndarray:
+    found, _ = cv2.findContours(part.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    pts = np.concatenate([c[:, 0, :] for c in found]).astype(np.int64)
+    step = max(1, pts.shape[0] // most)
+    return pts[::step]
 
 
 def _bridge_diagonals(mask: np.ndarray, rounds: int = 4) -> None:

@@ -1,0 +1,1 @@
+"""Vision on real-life effects: region mixtures, depth cue, contour repair, tracking."""
