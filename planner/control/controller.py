@@ -11,7 +11,9 @@ Per step, :class:`ShapeController`
    rule;
 3. takes the **Jacobian** of the chosen model (:mod:`planner.control.models`): the
    paper's diminishing rigidity, or the adaptive Broyden-corrected one;
-4. solves the bounded **step QP** (:mod:`planner.control.step`) and moves the fingers.
+4. solves the bounded **step QP** (:mod:`planner.control.step`) and moves the fingers;
+   the per-step limit is a trust radius: halved after a step that made the observed
+   error grow, restored (doubled, up to ``max_step``) after one that reduced it.
 
 It stops when the error is below ``tolerance``, when the error has not improved by
 ``min_improvement`` for ``patience`` steps, when the QP commands no motion (every
@@ -88,6 +90,11 @@ class ControlOptions:
     hand : BarrettHand
         Stroke and finger width (the driver's ``stroke`` and ``fingertip_radius`` win
         when it has them).
+    trust_region : bool
+        Adapt the per-step limit to what the steps achieve (True): after a step that
+        made the observed error grow, the limit is halved (the model was trusted too far);
+        after one that reduced it, doubled back up to ``max_step``. False keeps
+        ``max_step`` throughout.
     """
 
     max_steps: int = 30
@@ -105,6 +112,7 @@ class ControlOptions:
     min_command: float = 1e-3
     mask_margin: float = 2.0
     hand: BarrettHand = field(default_factory=BarrettHand)
+    trust_region: bool = True
 
     def __post_init__(self) -> None:
         if int(self.max_steps) < 1 or int(self.patience) < 1:
@@ -174,6 +182,8 @@ class ControlResult:
         Observed contours, mm.
     fingertips : ndarray, shape (S + 1, 3, 2)
         Fingertip centres reported by the hand, mm.
+    step_limits : ndarray, shape (S,)
+        The per-step limit (trust radius) after each step, mm.
     stop : str
         One of :data:`STOPS`.
     reason : str
@@ -190,6 +200,7 @@ class ControlResult:
     timings: dict[str, np.ndarray]
     contours: list[np.ndarray]
     fingertips: np.ndarray
+    step_limits: np.ndarray
     stop: str
     reason: str
 
@@ -344,6 +355,7 @@ class ShapeController:
         self.stroke = float(getattr(hand_driver, "stroke", opt.hand.stroke))
         self.radius = float(getattr(hand_driver, "fingertip_radius", 0.5 * opt.hand.finger_width))
         self._qp = StepQP() if opt.qp == "cvxpy" else None
+        self.step_limit = opt.max_step
 
     def _verdict(self, lost: bool, why: str, error: float) -> tuple[str, str] | None:
         """Stop code and reason for a lost grasp or an error within tolerance, else None."""
@@ -392,7 +404,7 @@ class ShapeController:
         jac = self.model.jacobian(features, contacts_on_contour(contour, tips), self.push)
         t1 = time.perf_counter()
         hessian, rhs = normal_equations(jac, self.goal - features, features, opt.gain, opt.ridge)
-        lo, hi = step_bounds(travel, self.stroke, opt.max_step, opt.retract)
+        lo, hi = step_bounds(travel, self.stroke, self.step_limit, opt.retract)
         if self._qp is None:
             command = solve_step_fast(hessian, rhs, lo, hi)
         else:
@@ -413,6 +425,7 @@ class ShapeController:
         ControlResult
         """
         opt, driver = self.options, self.driver
+        self.step_limit = opt.max_step
         tips = np.asarray(driver.fingertips(), dtype=np.float64)
         contour = self._observe(tips)
         features = polar_features(contour, self.task.centre, self.angles)
@@ -425,6 +438,7 @@ class ShapeController:
         status, normal, tangential, lost, why = _contact_report(driver)
         rows.update(status=[status], normal=[normal], tangential=[tangential])
         commands: list[np.ndarray] = []
+        limits: list[float] = []
         timing: dict[str, list[float]] = {p: [] for p in PARTS}
         if callback is not None:
             callback(ControlStep(0, rows["errors"][0], rows["travels"][0], np.zeros(3), status))
@@ -442,7 +456,7 @@ class ShapeController:
                 stop = "no-step"
                 reason = (
                     "the step QP commands no motion: every finger that could help is at a "
-                    "bound, or no push reduces the error"
+                    f"bound, or no push reduces the error (step limit {self.step_limit:.3g} mm)"
                 )
                 break
             t0 = time.perf_counter()
@@ -494,6 +508,12 @@ class ShapeController:
             if failure is not None:
                 stop, reason = "hand-error", failure
                 break
+            if opt.trust_region:
+                grew = error > rows["errors"][-2]
+                self.step_limit = (
+                    0.5 * self.step_limit if grew else min(2.0 * self.step_limit, opt.max_step)
+                )
+            limits.append(self.step_limit)
             if error < best - opt.min_improvement:
                 best, best_step = error, step
             elif step - best_step >= opt.patience:
@@ -514,6 +534,7 @@ class ShapeController:
             timings={p: np.asarray(v) for p, v in timing.items()},
             contours=rows["contours"],
             fingertips=np.asarray(rows["fingertips"]),
+            step_limits=np.asarray(limits),
             stop=stop,
             reason=reason,
         )

@@ -200,3 +200,17 @@ def test_a_failed_move_stops_the_loop_and_keeps_what_happened():
     # the recorded travel is what the hand reports (half of the last command)
     assert np.allclose(result.travels[-1], hand.q)
     assert np.allclose(result.travels[-1] - result.travels[-2], 0.5 * result.commands[-1])
+
+
+def test_trust_region_halves_the_step_after_a_step_that_made_things_worse():
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    hand.A *= -1.0  # pushing moves the contour outward: every step makes the error grow
+    result = _run(hand, "diminishing-rigidity", patience=4, max_step=2.0)
+    assert result.stop == "stalled" and result.steps == 4
+    assert np.allclose(result.step_limits, [1.0, 0.5, 0.25, 0.125])
+    assert np.allclose(np.abs(result.commands).max(axis=1), [2.0, 1.0, 0.5, 0.25])
+    fixed = _run(LinearHand(task, grasp, K), "diminishing-rigidity", max_steps=3)
+    assert np.allclose(fixed.step_limits, 2.0)
+    off = _run(hand.__class__(task, grasp, K), trust_region=False, max_steps=3)
+    assert np.allclose(off.step_limits, 2.0)
