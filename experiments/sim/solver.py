@@ -17,7 +17,12 @@ non-symmetric tangent, factorised by SuperLU, with a backtracking line search on
 residual norm that also refuses inverted elements) converges quadratically; then the
 set is checked against the converged state (tensile pairs open, penetrating nodes
 join, sticking pairs outside the cone slip, slipping pairs back inside it stick) with
-a tolerance of ``contact_tol`` N, and Newton resumes until the set no longer changes.
+a tolerance of ``contact_tol`` N and a stick / slip hysteresis of ``cone_tol`` of the
+cone, and Newton resumes until the set no longer changes. After four updates only the
+worst violation is corrected at a time, and when a set comes back (a cycle) both
+tolerances are doubled for the rest of the increment, at most three times; a set that
+still cycles is settled by the visited state of least violation if that is below
+``cycle_tol`` N (see :class:`SolverOptions`).
 An increment that does not converge is halved and retried, down to ``min_increment``.
 
 What does not change is built once: the mesh geometry and shape-function gradients,
@@ -75,17 +80,30 @@ class SolverOptions:
         Force by which a pair may violate its active-set state before the set is
         updated, N (a tensile force below it does not open a contact, a penetration
         whose penalty force is below it does not close one).
+    cone_tol : float
+        Hysteresis of the stick / slip switch, relative to the cone's capacity
+        ``mu f_n`` (0.01): a sticking pair slips when its tangential force exceeds
+        ``(1 + cone_tol) mu f_n``, a slipping one sticks when the stick force falls
+        below ``(1 - cone_tol) mu f_n``.
+    cycle_tol : float
+        When the active set still cycles with the widest hysteresis (a node grazing a
+        tip's edge that no state satisfies exactly), the visited state with the least
+        violation is accepted if that violation is below this force, N (0.05 N, about
+        0.5 % of a finger's force at 10 mm of squeeze); the largest accepted violation
+        is kept in the solver's log.
     """
 
     penalty: float = 50.0
     tangential: float = 0.1
     support: float = 1e-3
     max_increment: float = 1.0
-    min_increment: float = 1.0 / 64.0
+    min_increment: float = 1.0 / 32.0
     max_newton: int = 15
-    max_updates: int = 25
+    max_updates: int = 20
     force_tol: float = 1e-6
     contact_tol: float = 1e-4
+    cone_tol: float = 0.01
+    cycle_tol: float = 0.05
 
     def __post_init__(self) -> None:
         names = (
@@ -96,6 +114,8 @@ class SolverOptions:
             "min_increment",
             "force_tol",
             "contact_tol",
+            "cone_tol",
+            "cycle_tol",
         )
         for name in names:
             value = getattr(self, name)
@@ -120,6 +140,7 @@ class IncrementLog:
     travel: float = 0.0
     factorisations: int = 0
     reused: int = 0
+    accepted_violation: float = 0.0
 
 
 class SpongeSolver:
@@ -178,6 +199,7 @@ class SpongeSolver:
         self.anchors = np.full(shape, np.nan)
         self.log = IncrementLog()
         self._lu = None
+        self._violation = 0.0
         self._last = None
         none = np.zeros(shape, dtype=bool)
         self.contact = self._contact(self.u, self.centres, self.anchors, none, none, none * 0.0)
@@ -267,21 +289,38 @@ class SpongeSolver:
                 return u, con, it
         raise SimulationError("Newton did not converge")
 
-    def _update_set(self, con: ContactResult, anchors: np.ndarray):
-        """Active-set update from a converged state; returns the new set and whether it changed."""
-        tol = self.options.contact_tol
+    def _update_set(
+        self, con: ContactResult, anchors: np.ndarray, single: bool = False, widen: float = 1.0
+    ):
+        """Active-set update from a converged state; returns the new set and whether it changed.
+
+        A pair changes state only when it violates its present one by more than
+        ``contact_tol`` N (and, between stick and slip, by more than ``cone_tol`` of the
+        cone's capacity: a hysteresis band that stops pairs of coupled nodes from
+        flipping between stick and slip in turn). With ``single`` only the worst
+        violation is corrected; ``widen`` multiplies both tolerances.
+        """
+        tol, band = widen * self.options.contact_tol, widen * self.options.cone_tol
         active, slip, direction = con.active.copy(), con.slip.copy(), con.direction.copy()
-        # inactive pairs that penetrate join (anchored where they are now)
-        join = ~active & (self.k_normal[:, None] * -con.gap > tol)
-        # active pairs pulled (tensile force) leave: the contact opens
-        leave = active & (con.normal < -tol)
         trial = self.k_tangent[:, None] * con.gap_t  # stick force magnitude along -t
         cap = self.mu * np.maximum(con.normal, 0.0)
-        to_slip = active & ~slip & (np.abs(trial) > cap + tol)
-        to_stick = active & slip & (direction * trial < cap - tol)
-        changed = bool(join.any() or leave.any() or to_slip.any() or to_stick.any())
-        if not changed:
+        violation = np.stack(
+            [
+                np.where(~active, self.k_normal[:, None] * -con.gap - tol, -1.0),  # join
+                np.where(active, -con.normal - tol, -1.0),  # open (tensile)
+                np.where(active & ~slip, np.abs(trial) - (1.0 + band) * cap - tol, -1.0),
+                np.where(active & slip, (1.0 - band) * cap - direction * trial - tol, -1.0),
+            ]
+        )
+        bad = violation > 0.0
+        self._violation = float(violation.max()) + tol
+        if not bad.any():
             return (active, slip, direction), False
+        if single:
+            keep = np.zeros_like(bad)
+            keep.flat[int(np.argmax(np.where(bad, violation, -np.inf)))] = True
+            bad = keep
+        join, leave, to_slip, to_stick = bad
         anchors[join] = con.angle[join]
         active = (active | join) & ~leave
         direction = np.where(to_slip, np.sign(con.gap_t), direction)
@@ -312,12 +351,27 @@ class SpongeSolver:
                 if np.linalg.norm(r1) < np.linalg.norm(r0):
                     u = guess
         total = 0
-        for _ in range(self.options.max_updates):
+        seen: set[bytes] = set()
+        widen, best = 1.0, None
+        for update in range(self.options.max_updates):
             u, con, it = self._newton(u, centres, anchors, state)
             total += it
-            state, changed = self._update_set(con, anchors)
+            key = np.packbits(np.concatenate([state[0].ravel(), state[1].ravel()])).tobytes()
+            cycling = key in seen
+            if cycling and widen < 8.0:
+                widen *= 2.0  # the set cycles: widen the hysteresis for this increment
+            seen.add(key)
+            kept = anchors.copy()
+            state, changed = self._update_set(con, anchors, single=update >= 4, widen=widen)
             if not changed:
                 return u, con, max(total, 1), anchors
+            if best is None or self._violation < best[0]:
+                best = (self._violation, u, con, kept)
+            if cycling and widen >= 8.0 and best[0] <= self.options.cycle_tol:
+                # a grazing node that no state satisfies exactly: keep the visited state
+                # that violates its contact conditions least (recorded in the log)
+                self.log.accepted_violation = max(self.log.accepted_violation, best[0])
+                return best[1], best[2], max(total, 1), best[3]
         raise SimulationError("the active set did not settle")
 
     def _commit(self, u, con: ContactResult, centres: np.ndarray, anchors: np.ndarray) -> None:
@@ -358,12 +412,11 @@ class SpongeSolver:
             centres_next = start + (done + step) * (target - start)
             try:
                 u, con, it, anchors = self._solve_increment(centres_next)
-            except SimulationError:
+            except SimulationError as err:
                 if step * total <= opts.min_increment * (1.0 + 1e-9):
                     raise SimulationError(
-                        f"no equilibrium within {opts.max_newton} Newton iterations at an "
-                        f"increment of {step * total:.4f} mm, after {done * total:.3f} of "
-                        f"{total:.3f} mm"
+                        f"no equilibrium ({err}) at an increment of {step * total:.4f} mm, "
+                        f"after {done * total:.3f} of {total:.3f} mm"
                     ) from None
                 step *= 0.5
                 self.log.cuts += 1

@@ -22,7 +22,7 @@ from experiments.sim.mesh import SpongeMesh, mesh_contour
 from experiments.sim.solver import SimulationError, SolverOptions, SpongeSolver
 from hand import BarrettHand
 from planner import Grasp, Task
-from planner.geometry import nearest_on_contour
+from planner.geometry import first_self_intersection, nearest_on_contour
 
 __all__ = ["SimState", "SimulatedHand", "Workcell", "start_centres"]
 
@@ -304,6 +304,9 @@ class Workcell:
             raise
         state = self._make_state(travel)
         closed = np.array([s != "open" for s in state.status])
+        if not self._lost and first_self_intersection(state.contour) is not None:
+            self._lost = True
+            self._reason = "the deformed boundary folds over itself (refine the mesh)"
         if not self._lost:
             for k in range(3):
                 if self._was_closed[k] and not closed[k] and travel[k] >= before[k]:
