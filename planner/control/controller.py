@@ -99,7 +99,7 @@ class ControlOptions:
 
     max_steps: int = 30
     tolerance: float = 0.5
-    patience: int = 5
+    patience: int = 10
     min_improvement: float = 0.02
     gain: float = 0.5
     max_step: float = 2.0

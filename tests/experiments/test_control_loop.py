@@ -1,0 +1,92 @@
+"""The closed loop on the finite-element workcell: the canonical tasks, tracking, a poor grasp.
+
+Kept short for CI: an 8-step budget (2 mm per step: up to 16 mm of travel) on a 6 mm
+mesh (about half the nodes of the default 4 mm one). Efficiency against the open-loop
+optimum, longer loops and the default mesh are measured by ``shapegrasp bench control``.
+
+The grasps are the convex planner's selection: on the workcell, the heuristic's grasps
+for ``square-squeeze`` and ``sponge-diamond`` (contacts near the corners, pushing along
+the diagonals) leave the diminishing-rigidity loop nothing to reduce (``shapegrasp bench
+control`` reports both planners' grasps).
+"""
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from experiments.control import poor_grasp, run_control
+from experiments.scenarios import canonical_tasks
+from planner import plan
+
+STEPS = 8
+MESH = 6.0
+TASKS = ("sponge-heart", "round-heart", "cross-ellipse", "square-squeeze", "sponge-diamond")
+
+
+@cache
+def _grasp(name):
+    return plan(canonical_tasks()[name], method="convex").best
+
+
+@cache
+def _loop(name, controller, poor=False, seed=0):
+    task = canonical_tasks()[name]
+    grasp = poor_grasp(task) if poor else _grasp(name)
+    return run_control(
+        task, controller=controller, steps=STEPS, grasp=grasp, mesh_size=MESH, seed=seed
+    )
+
+
+DR_DIAMOND_MISS = pytest.mark.xfail(
+    strict=True,
+    reason="known miss, reported: the paper's diminishing-rigidity model pushes F3 on the "
+    "diamond, which the workcell shows makes the error grow (best_open_loop keeps F3 near 0); "
+    "only the adaptive controller learns it",
+)
+CASES = [
+    pytest.param(
+        name,
+        controller,
+        marks=DR_DIAMOND_MISS
+        if (name, controller) == ("sponge-diamond", "diminishing-rigidity")
+        else (),
+    )
+    for name in TASKS
+    for controller in ("diminishing-rigidity", "adaptive")
+]
+
+
+@pytest.mark.parametrize(("name", "controller"), CASES)
+def test_both_controllers_reduce_the_error_and_keep_the_grasp(name, controller):
+    run = _loop(name, controller)
+    assert run.true_errors[-1] < run.true_errors[0]
+    assert run.reduction > 0.05
+    # the grasp holds through the loop, or the stopping reason says what happened
+    if run.result.stop == "grasp-lost":
+        assert "lost" in run.result.reason
+    else:
+        assert not run.lost
+        assert all(s is None or "open" not in s for s in run.result.status[1:])
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_tracked_contour_stays_within_1_5_px_of_the_simulator(name):
+    run = _loop(name, "adaptive")
+    assert np.all(run.tracking_px < 1.5)
+
+
+def test_a_poor_grasp_does_clearly_worse_on_the_heart():
+    good = _loop("sponge-heart", "diminishing-rigidity")
+    poor = _loop("sponge-heart", "diminishing-rigidity", poor=True)
+    assert poor.grasp.distance < 0.5 * good.grasp.distance
+    assert poor.reduction < 0.5 * good.reduction
+
+
+def test_seeded_runs_are_bit_identical():
+    a = run_control("sponge-heart", controller="adaptive", steps=3, mesh_size=MESH, seed=4)
+    b = run_control("sponge-heart", controller="adaptive", steps=3, mesh_size=MESH, seed=4)
+    assert np.array_equal(a.result.commands, b.result.commands)
+    assert np.array_equal(a.result.errors, b.result.errors)
+    assert np.array_equal(a.true_errors, b.true_errors)
+    assert all(np.array_equal(x, y) for x, y in zip(a.images, b.images, strict=True))
