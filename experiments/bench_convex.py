@@ -17,12 +17,12 @@ ranking) on Barrett candidates of a synthetic task. Run ``python -m experiments.
 from __future__ import annotations
 
 import sys
-import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
+from experiments.timing import median_time, timed
 from hand import BarrettHand
 from planner.convex.evaluate import evaluate_candidates
 from planner.convex.forceclosure import (
@@ -68,15 +68,6 @@ def barrett_grasps(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return points, normals
 
 
-def _best(fn: Callable[[], Any], repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
-
-
 def run_force_closure_bench(
     n: int = 1000, report: Callable[[str], Any] = print, seed: int = 0, *, naive: int = 50
 ) -> dict[str, Any]:
@@ -107,26 +98,29 @@ def run_force_closure_bench(
     n_naive = min(int(naive), n)
     per: dict[str, float] = {}
 
-    start = time.perf_counter()
-    naive_res = [force_closure(points[i], normals[i], mu) for i in range(n_naive)]
-    per["naive"] = (time.perf_counter() - start) / n_naive
+    seconds, naive_res = timed(
+        lambda: [force_closure(points[i], normals[i], mu) for i in range(n_naive)]
+    )
+    per["naive"] = seconds / n_naive
 
     problem = build_force_closure(3)
     solve_force_closure(problem, points[0], normals[0], mu)  # compile once
-    start = time.perf_counter()
-    dpp_res = [solve_force_closure(problem, points[i], normals[i], mu) for i in range(n)]
-    per["dpp"] = (time.perf_counter() - start) / n
+    seconds, dpp_res = timed(
+        lambda: [solve_force_closure(problem, points[i], normals[i], mu) for i in range(n)]
+    )
+    per["dpp"] = seconds / n
 
-    start = time.perf_counter()
-    force_closure_batch(points, normals, mu, method="block", block=BLOCK)
-    first = time.perf_counter() - start
-    start = time.perf_counter()
-    block = force_closure_batch(points, normals, mu, method="block", block=BLOCK)
-    per["batched"] = (time.perf_counter() - start) / n
+    first, _ = timed(lambda: force_closure_batch(points, normals, mu, method="block", block=BLOCK))
+    seconds, block = timed(
+        lambda: force_closure_batch(points, normals, mu, method="block", block=BLOCK)
+    )
+    per["batched"] = seconds / n
     compile_s = max(first - per["batched"] * n, 0.0)
 
     fast = force_closure_batch(points, normals, mu)
-    per["fast"] = _best(lambda: force_closure_batch(points, normals, mu), 7) / n
+    per["fast"] = (
+        median_time(lambda: force_closure_batch(points, normals, mu), 7, warm_up=False)[0] / n
+    )
 
     lp = force_closure_batch(points, normals, mu, method="lp")
     clear = ~(np.abs(lp.margin) <= 1e-6)

@@ -14,20 +14,11 @@ from collections.abc import Callable
 import numpy as np
 
 from experiments.scenarios import canonical_tasks, kimia_contour, kimia_names, rounded_rectangle
+from experiments.timing import median_time, timed
 from planner import Task, plan
 from planner.heuristic.ranking import lexicographic_order
 
 __all__ = ["kimia_suite", "run", "run_convex_comparison"]
-
-
-def _median_time(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
-    out = fn()  # warm-up, also the result returned
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times)), out
 
 
 def kimia_suite(step: int = 4) -> dict[str, Task]:
@@ -76,8 +67,8 @@ def run(
         f"{'heur mm':>8s} {'exh mm':>8s} {'fraction':>9s} {'literal':>9s}"
     )
     for name, task in tasks.items():
-        t_h, h = _median_time(lambda task=task: plan(task), repeats)
-        t_e, e = _median_time(lambda task=task: plan(task, method="exhaustive"), exhaustive_repeats)
+        t_h, h = median_time(lambda task=task: plan(task), repeats)
+        t_e, e = median_time(lambda task=task: plan(task, method="exhaustive"), exhaustive_repeats)
         lit = plan(task, variant="literal")
         dh = h.best.distance if h.best else float("nan")
         de = e.best.distance if e.best else float("nan")
@@ -116,10 +107,9 @@ def run(
         e = plan(task, method="exhaustive")
         found["exhaustive"] += e.best is not None
         for variant in ("robust", "literal"):
-            start = time.perf_counter()
-            r = plan(task, variant=variant)
+            seconds, r = timed(lambda task=task, variant=variant: plan(task, variant=variant))
             if variant == "robust":
-                times.append(time.perf_counter() - start)
+                times.append(seconds)
             if r.best is not None:
                 found[variant] += 1
                 if e.best is not None:
@@ -177,8 +167,8 @@ def run_convex_comparison(report: Callable[[str], None] = print, *, repeats: int
         f"{'top-1 regions':>14s} {'kendall tau':>12s} {'shared':>7s}"
     )
     for name, task in canonical_tasks().items():
-        t_c, c = _median_time(lambda task=task: plan(task, method="convex"), repeats)
-        t_h, h = _median_time(lambda task=task: plan(task), repeats)
+        t_c, c = median_time(lambda task=task: plan(task, method="convex"), repeats)
+        t_h, h = median_time(lambda task=task: plan(task), repeats)
         same = (
             c.best is not None
             and h.best is not None

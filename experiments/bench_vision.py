@@ -23,6 +23,7 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 
+from experiments.timing import median_time, timed
 from vision import (
     SceneLayout,
     detect_contour,
@@ -74,15 +75,6 @@ def bench_frames():
         render_scene(obj, target, layout=SceneLayout(colour=colour, target_rotation=0.5), seed=k)
         for k, (obj, colour) in enumerate(objects)
     ]
-
-
-def _median_ms(fn: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return 1e3 * float(np.median(times))
 
 
 def _skimage_best(frame, max_iter: int) -> tuple[float, float, str, int]:
@@ -169,7 +161,12 @@ def run(
         contour = detect_contour(frame.rgb, frame.object_seed)
         ours_iou.append(iou(fill_contour(contour, frame.rgb.shape), frame.object_mask))
         detect_ms.append(
-            _median_ms(lambda frame=frame: detect_contour(frame.rgb, frame.object_seed), repeats)
+            1e3
+            * median_time(
+                lambda frame=frame: detect_contour(frame.rgb, frame.object_seed),
+                repeats,
+                warm_up=False,
+            )[0]
         )
     out["detect_ms"] = float(np.median(detect_ms))
     out["ours_iou"] = float(min(ours_iou))
@@ -185,9 +182,10 @@ def run(
     previous = detect_contour(seq[0].rgb, seq[0].object_seed)
     step_ms, track_iou = [], []
     for frame in seq[1:]:
-        start = time.perf_counter()
-        previous = track_contour(frame.rgb, previous)
-        step_ms.append(1e3 * (time.perf_counter() - start))
+        seconds, previous = timed(
+            lambda frame=frame, previous=previous: track_contour(frame.rgb, previous)
+        )
+        step_ms.append(1e3 * seconds)
         track_iou.append(iou(fill_contour(previous, frame.rgb.shape), frame.object_mask))
     out["track_ms"] = float(np.median(step_ms))
     out["track_iou"] = float(min(track_iou))

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from planner import Task
-from planner.geometry import check_contour
+from planner.geometry import check_contour, rotate
 from vision.frame import Frame
 from vision.scene import SceneLayout, ellipse, render_scene, rounded_rectangle, silhouette
 
@@ -48,9 +48,8 @@ def heart(size: float = 90.0, n: int = 400) -> np.ndarray:
 
 def _diamond(width: float, height: float, angle: float) -> np.ndarray:
     """A rhombus with diagonals ``width`` x ``height`` mm turned by ``angle`` rad."""
-    c, s = np.cos(angle), np.sin(angle)
     pts = np.array([[width / 2, 0.0], [0.0, height / 2], [-width / 2, 0.0], [0.0, -height / 2]])
-    return check_contour(pts @ np.array([[c, -s], [s, c]]).T)
+    return check_contour(rotate(pts, angle))
 
 
 def _centred(pts: np.ndarray) -> np.ndarray:

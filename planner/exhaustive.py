@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hand import BarrettHand
-from planner.geometry import cast_rays
+from planner.geometry import cast_finger_paths
 from planner.heuristic.options import check_turn, window_curvature_limit
 from planner.heuristic.ranking import (
     friction_angles,
@@ -119,11 +119,7 @@ def sample_grasps(
     finite = np.isfinite(y) & (np.abs(y) < 1e6) & (ph >= hand.spread_min) & (ph <= hand.spread_max)
     th, ph = th[finite], ph[finite]
     paths = hand.finger_paths(th, ph, prep.centre)
-    k = th.size
-    origins = np.repeat(paths.convergence, 3, axis=0)
-    pts, _, edge = cast_rays(origins, paths.directions.reshape(-1, 2), prep.initial)
-    pts = pts.reshape(k, 3, 2)
-    edge = edge.reshape(k, 3)
+    pts, edge = cast_finger_paths(paths.convergence, paths.directions, prep.initial)
     hit = np.all(edge >= 0, axis=1)
     hit[hit] = separated(pts[hit], hand.finger_width)
     th, ph, pts, edge = th[hit], ph[hit], pts[hit], edge[hit]

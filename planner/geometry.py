@@ -25,6 +25,7 @@ __all__ = [
     "arc_lengths",
     "best_fit_curvature",
     "cartesian_from_polar",
+    "cast_finger_paths",
     "cast_rays",
     "check_contour",
     "contains",
@@ -811,3 +812,31 @@ def cast_rays(
     points = o + t_out[:, None] * u
     best_edge[~hit] = -1
     return points, t_out, best_edge
+
+
+def cast_finger_paths(
+    convergence: np.ndarray, directions: np.ndarray, contour: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where the three finger paths of K grasps meet a contour (outermost hits).
+
+    Parameters
+    ----------
+    convergence : ndarray, shape (K, 2)
+        Convergence point of each grasp, the origin of its three paths.
+    directions : ndarray, shape (K, 3, 2)
+        Directions of the paths F1, F2, F3, away from the convergence point.
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+
+    Returns
+    -------
+    points : ndarray, shape (K, 3, 2)
+        Outermost intersection of each path (:func:`cast_rays`), NaN on a miss.
+    edge : ndarray of int, shape (K, 3)
+        Edge hit, -1 on a miss.
+    """
+    conv = np.asarray(convergence, dtype=np.float64).reshape(-1, 2)
+    k = conv.shape[0]
+    origins = np.repeat(conv, 3, axis=0)
+    pts, _, edge = cast_rays(origins, np.asarray(directions).reshape(-1, 2), contour)
+    return pts.reshape(k, 3, 2), edge.reshape(k, 3)

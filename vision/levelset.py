@@ -25,6 +25,7 @@ parallel form of the sequential scan of the paper.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -266,6 +267,64 @@ class _FastLevelSet:
         self.lout = self.lout[boundary]
 
 
+def _check_level_set_input(
+    features: np.ndarray, initial: np.ndarray, valid: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Features as (H, W, C), the initial interior and the valid mask as (H, W) bool."""
+    feats = np.asarray(features)
+    if feats.ndim == 2:
+        feats = feats[..., None]
+    init = np.asarray(initial, dtype=bool)
+    if feats.ndim != 3 or init.shape != feats.shape[:2]:
+        raise ValueError(
+            f"features must be (H, W, C) and initial (H, W), received {feats.shape} "
+            f"and {init.shape}"
+        )
+    h, w = init.shape
+    if h < 1 or w < 1:
+        raise ValueError(f"the level set needs a non-empty grid, received {init.shape}")
+    ok = np.ones((h, w), dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
+    if ok.shape != (h, w):
+        raise ValueError(f"valid must have shape {(h, w)}, received {ok.shape}")
+    return feats, init, ok
+
+
+def _initial_phi(grid: _Grid, init: np.ndarray, ok: np.ndarray, inside_left: bool) -> np.ndarray:
+    """The flat, padded level-set function: -3 inside, 3 outside, frozen where not valid."""
+    phi2d = np.where(init, np.int8(-3), np.int8(3)).astype(np.int8)
+    phi2d[~ok] = _FROZEN_OUT
+    phi = grid.pad_array(phi2d, _FROZEN_OUT)
+    if inside_left:
+        phi[:, : grid.pad] = _FROZEN_IN
+    phi = phi.ravel()
+    if grid.canon is not None:
+        phi = phi[grid.canon]  # pad rows mirror the wrapped rows (read through canon)
+    return phi
+
+
+def _cycle(
+    ls: _FastLevelSet,
+    regions: _Regions,
+    *,
+    outside_stays: Callable[[np.ndarray], np.ndarray],
+    inside_stays: Callable[[np.ndarray], np.ndarray],
+) -> bool:
+    """One iteration of either cycle: switch in, clean, switch out, clean.
+
+    ``outside_stays(lout)`` says which points of ``Lout`` stay out (the others switch in),
+    then ``inside_stays(lin)``, evaluated on the updated ``Lin``, which points of ``Lin``
+    stay in. Cycle one passes the data speed, cycle two the smoothed level set. Returns
+    whether any point moved.
+    """
+    moved_in = ls.switch_in(outside_stays(ls.lout))
+    regions.move(moved_in, +1)
+    ls.clean_lin()
+    moved_out = ls.switch_out(inside_stays(ls.lin))
+    regions.move(moved_out, -1)
+    ls.clean_lout()
+    return moved_in.size > 0 or moved_out.size > 0
+
+
 def fast_level_set(
     features: np.ndarray,
     initial: np.ndarray,
@@ -314,33 +373,11 @@ def fast_level_set(
     LevelSetResult
         Final interior, lists, iteration count and the two colour models.
     """
-    feats = np.asarray(features)
-    if feats.ndim == 2:
-        feats = feats[..., None]
-    init = np.asarray(initial, dtype=bool)
-    if feats.ndim != 3 or init.shape != feats.shape[:2]:
-        raise ValueError(
-            f"features must be (H, W, C) and initial (H, W), received {feats.shape} "
-            f"and {init.shape}"
-        )
-    h, w = init.shape
-    if h < 1 or w < 1:
-        raise ValueError(f"the level set needs a non-empty grid, received {init.shape}")
+    feats, init, ok = _check_level_set_input(features, initial, valid)
     if smooth_radius < 1 or n_data < 1 or n_smooth < 0 or max_iter < 1:
         raise ValueError("smooth_radius and n_data must be >= 1, n_smooth >= 0, max_iter >= 1")
-    ok = np.ones((h, w), dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
-    if ok.shape != (h, w):
-        raise ValueError(f"valid must have shape {(h, w)}, received {ok.shape}")
-
-    grid = _Grid((h, w), smooth_radius, periodic_rows)
-    phi2d = np.where(init, np.int8(-3), np.int8(3)).astype(np.int8)
-    phi2d[~ok] = _FROZEN_OUT
-    phi = grid.pad_array(phi2d, _FROZEN_OUT)
-    if inside_left:
-        phi[:, : grid.pad] = _FROZEN_IN
-    phi = phi.ravel()
-    if grid.canon is not None:
-        phi = phi[grid.canon]  # pad rows mirror the wrapped rows (read through canon)
+    grid = _Grid(init.shape, smooth_radius, periodic_rows)
+    phi = _initial_phi(grid, init, ok, inside_left)
     feat_flat = grid.pad_array(feats.astype(np.float64, copy=False), 0.0).reshape(grid.size, -1)
     valid_idx = np.flatnonzero(grid.interior & (np.abs(phi) == 3))
     regions = _Regions(feat_flat, valid_idx[phi[valid_idx] < 0], valid_idx, variance_floor)
@@ -354,27 +391,27 @@ def fast_level_set(
     iterations = 0
     converged = False
     while iterations < max_iter and not converged:
-        for _ in range(n_data):
+        for _ in range(n_data):  # cycle one: the data speed
             iterations += 1
-            moved_in = ls.switch_in(regions.speed(ls.lout) <= 0.0)
-            regions.move(moved_in, +1)
-            ls.clean_lin()
-            moved_out = ls.switch_out(regions.speed(ls.lin) >= 0.0)
-            regions.move(moved_out, -1)
-            ls.clean_lout()
+            moved = _cycle(
+                ls,
+                regions,
+                outside_stays=lambda idx: regions.speed(idx) <= 0.0,
+                inside_stays=lambda idx: regions.speed(idx) >= 0.0,
+            )
             regions.refresh()
-            if moved_in.size == 0 and moved_out.size == 0:
+            if not moved:
                 converged = True
                 break
             if iterations >= max_iter:
                 break
-        for _ in range(n_smooth):
-            moved_in = ls.switch_in(smoothed(ls.lout) >= 0.0)
-            regions.move(moved_in, +1)
-            ls.clean_lin()
-            moved_out = ls.switch_out(smoothed(ls.lin) <= 0.0)
-            regions.move(moved_out, -1)
-            ls.clean_lout()
+        for _ in range(n_smooth):  # cycle two: Gaussian smoothing of the level set
+            _cycle(
+                ls,
+                regions,
+                outside_stays=lambda idx: smoothed(idx) >= 0.0,
+                inside_stays=lambda idx: smoothed(idx) <= 0.0,
+            )
         regions.refresh()
 
     phi_img = np.clip(grid.unpad(phi), -3, 3).astype(np.int8)

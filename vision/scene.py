@@ -31,7 +31,7 @@ import cv2
 import numpy as np
 from scipy.special import ndtri
 
-from planner.geometry import check_contour, resample
+from planner.geometry import check_contour, resample, rotate
 from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.moments import contour_moments, fill_contour
@@ -101,7 +101,7 @@ def ellipse(a: float, b: float, *, angle: float = 0.0, n: int = 256) -> np.ndarr
         Counter-clockwise contour.
     """
     t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-    return _rotate(np.column_stack([a * np.cos(t), b * np.sin(t)]), angle)
+    return rotate(np.column_stack([a * np.cos(t), b * np.sin(t)]), angle)
 
 
 def rounded_rectangle(
@@ -134,7 +134,7 @@ def rounded_rectangle(
         tt = t + start * 0.5 * np.pi
         arcs.append(np.column_stack([cx + radius * np.cos(tt), cy + radius * np.sin(tt)]))
     poly = check_contour(np.concatenate(arcs))
-    return _rotate(resample(poly, spacing=spacing), angle)
+    return rotate(resample(poly, spacing=spacing), angle)
 
 
 def random_blob(
@@ -209,12 +209,7 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     c = check_contour(smooth)
     c = c - contour_moments(c).centroid
     extent = float(np.ptp(c, axis=0).max())
-    return _rotate(c * (size / extent), angle)
-
-
-def _rotate(points: np.ndarray, angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return points @ np.array([[c, s], [-s, c]])
+    return rotate(c * (size / extent), angle)
 
 
 # --------------------------------------------------------------------------- caches
@@ -591,7 +586,7 @@ def _draw_palm(canvas, labels, palm_c, palm_r) -> None:
 def _target_pixels(target_mm, layout: SceneLayout, cam: KinectCamera, z_target) -> np.ndarray:
     """The target shape turned about its centroid and projected onto the card, pixels."""
     tgt = check_contour(target_mm, name="target_mm")
-    tgt = _rotate(tgt - contour_moments(tgt).centroid, layout.target_rotation)
+    tgt = rotate(tgt - contour_moments(tgt).centroid, layout.target_rotation)
     w, h = cam.width, cam.height
     tc = (0.82 * w, 0.5 * h) if layout.target_centre_px is None else tuple(layout.target_centre_px)
     t_origin = cam.deproject(np.array([tc]), z_target)[0]

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from planner.geometry import nearest_on_contour
+from planner.geometry import nearest_on_contour, rotate
 from planner.types import Task
 from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
@@ -117,12 +117,6 @@ def contour_depth(
     return float(np.median(values[ok]))
 
 
-def _rotate(points: np.ndarray, angle: float, centre: np.ndarray) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    rot = np.array([[c, -s], [s, c]])
-    return (points - centre) @ rot.T + centre
-
-
 def _mean_distance(a: np.ndarray, b: np.ndarray) -> float:
     return 0.5 * float(nearest_on_contour(a, b)[0].mean() + nearest_on_contour(b, a)[0].mean())
 
@@ -152,7 +146,7 @@ def align_target(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, f
     base = mo.angle - mt.angle
     best = None
     for turn in (base, base + math.pi):
-        candidate = _rotate(moved, turn, mo.centroid)
+        candidate = rotate(moved, turn, mo.centroid)
         dist = _mean_distance(candidate, np.asarray(initial, dtype=np.float64))
         if best is None or dist < best[0]:
             best = (dist, candidate, math.remainder(turn, 2.0 * math.pi))

@@ -29,6 +29,7 @@ slipping wins over one that achieves at most 10 % less.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -251,41 +252,25 @@ def evaluate_candidates(
     stroke = hand.stroke if stroke is None else float(stroke)
     k = default_stiffness(hand.finger_width) if k is None else float(k)
     reg = DEFAULT_REG_RATIO / k if reg is None else float(reg)
-    c = np.asarray(contacts, dtype=np.float64)
-    n = np.asarray(normals, dtype=np.float64)
-    conv = np.asarray(convergence, dtype=np.float64)
-    if c.ndim != 3 or c.shape[1:] != (3, 2) or n.shape != c.shape or conv.shape != (c.shape[0], 2):
-        raise PlannerError(
-            "contacts and normals must have shape (K, 3, 2) and convergence (K, 2), received "
-            f"{c.shape}, {n.shape} and {conv.shape}"
-        )
-    if not np.all(np.isfinite(conv)):
-        raise PlannerError("convergence holds NaN or infinite values")
+    c, n, conv = _check_grasps(contacts, normals, convergence)
     push = push_directions(c, conv)
+    paths = _PATHS[method]
     timings: dict[str, float] = {}
-
-    lap = time.perf_counter()
-    free = force_closure_batch(c, n, mu, method="fast" if method == "fast" else "block")
-    timings["force_closure"] = time.perf_counter() - lap
-    lap = time.perf_counter()
-    held = force_closure_batch(
-        c, n, mu, directions=push, method="fast" if method == "fast" else "dpp"
+    free = _timed(
+        timings, "force_closure", lambda: force_closure_batch(c, n, mu, method=paths.free)
     )
-    timings["hand"] = time.perf_counter() - lap
-    lap = time.perf_counter()
-    ranking = rank_grasps(
-        initial,
-        target,
-        centre,
-        c,
-        push,
-        stroke=stroke,
-        k=k,
-        reg=reg,
-        method="fast" if method == "fast" else "qp",
+    held = _timed(
+        timings,
+        "hand",
+        lambda: force_closure_batch(c, n, mu, directions=push, method=paths.hand),
     )
-    timings["ranking"] = time.perf_counter() - lap
-
+    ranking = _timed(
+        timings,
+        "ranking",
+        lambda: rank_grasps(
+            initial, target, centre, c, push, stroke=stroke, k=k, reg=reg, method=paths.ranking
+        ),
+    )
     holdable = held.feasible & free.feasible
     score = combined_score(ranking.fraction, held.margin, holdable, margin_weight)
     timings["total"] = time.perf_counter() - start
@@ -315,3 +300,41 @@ def evaluate_candidates(
             "margin_tol": MARGIN_TOL,
         },
     )
+
+
+@dataclass(frozen=True)
+class _Paths:
+    """The methods of the three evaluations for one ``method`` of :func:`evaluate_candidates`."""
+
+    free: str
+    hand: str
+    ranking: str
+
+
+#: ``"fast"``: closed forms and the exact active-set QP; ``"solver"``: cvxpy + Clarabel.
+_PATHS = {"fast": _Paths("fast", "fast", "fast"), "solver": _Paths("block", "dpp", "qp")}
+
+
+def _timed(timings: dict[str, float], name: str, fn: Callable[[], Any]) -> Any:
+    """Call ``fn``, charge its wall-clock time to ``timings[name]``, return its result."""
+    lap = time.perf_counter()
+    out = fn()
+    timings[name] = time.perf_counter() - lap
+    return out
+
+
+def _check_grasps(
+    contacts: Any, normals: Any, convergence: Any
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """K grasps' contacts and normals (K, 3, 2) and convergence points (K, 2), float64."""
+    c = np.asarray(contacts, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64)
+    conv = np.asarray(convergence, dtype=np.float64)
+    if c.ndim != 3 or c.shape[1:] != (3, 2) or n.shape != c.shape or conv.shape != (c.shape[0], 2):
+        raise PlannerError(
+            "contacts and normals must have shape (K, 3, 2) and convergence (K, 2), received "
+            f"{c.shape}, {n.shape} and {conv.shape}"
+        )
+    if not np.all(np.isfinite(conv)):
+        raise PlannerError("convergence holds NaN or infinite values")
+    return c, n, conv

@@ -56,6 +56,7 @@ from planner.geometry import (
     nearest_on_contour,
     perimeter,
     resample,
+    rotate,
 )
 from planner.validation import PlannerError, check_array, check_choice, check_positive
 
@@ -298,8 +299,7 @@ def desired_displacement(initial: np.ndarray, target: np.ndarray, centre: Any) -
         miss = np.flatnonzero(ok & ~np.all(np.isfinite(hit), axis=1))
         if miss.size == 0:
             break
-        rot = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
-        hit[miss] = cast_rays(np.broadcast_to(c, (miss.size, 2)), u[miss] @ rot.T, target)[0]
+        hit[miss] = cast_rays(np.broadcast_to(c, (miss.size, 2)), rotate(u[miss], turn), target)[0]
     good = ok & np.all(np.isfinite(hit), axis=1)
     return np.where(good[:, None], np.nan_to_num(hit) - initial, 0.0)
 

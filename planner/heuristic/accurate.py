@@ -128,58 +128,33 @@ def accurate_grasps(
     """
     if not isinstance(samples, RegionSamples):
         samples = RegionSamples.build(prep, regions, samples)
-    sampled, dense, full = samples.f3, samples.f1, samples.full
-    pts = prep.initial
-    centre = prep.centre
-    k = len(triples)
-    s3, s1 = sampled.shape[1], dense.shape[1]
-    i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s3, s1))
-    i1 = np.broadcast_to(dense[triples.f1][:, None, :], (k, s3, s1))
-    tri = np.broadcast_to(np.arange(k)[:, None, None], (k, s3, s1))
-    # F1 must lie clockwise of F3's direction (cross(e_c, p1 - centre) < 0).
-    ray = prep.rays_initial
-    rel = pts - centre
-    cross = ray[i3, 0] * rel[i1, 1] - ray[i3, 1] * rel[i1, 0]
-    ok = (i3 >= 0) & (i1 >= 0) & (cross < 0.0)
-    i3, i1, tri = i3[ok], i1[ok], tri[ok]
+    tri, i3, i1 = _f3_f1_pairs(prep, triples, samples)
     theta_c = prep.theta_initial[i3]
-    p1 = pts[i1]
-    phi, y = hand.solve_spread(theta_c, p1, centre)
+    p1 = prep.initial[i1]
+    phi, y = hand.solve_spread(theta_c, p1, prep.centre)
     ok = np.isfinite(phi) & (phi >= HALF_PI) & (phi < np.pi - 1e-9)
     tri, i3, i1, theta_c, phi, y, p1 = (a[ok] for a in (tri, i3, i1, theta_c, phi, y, p1))
-    p3 = pts[i3]
-    conv = centre + y[:, None] * ray[i3]
-    # F2: its direction from the convergence point must cross F2's region.
-    reg2 = triples.f2[tri]
-    ang2 = theta_c + phi
-    u2 = np.column_stack([np.cos(ang2), np.sin(ang2)])
-    p2, edge2, t2 = _ray_polyline(conv, u2, pts, full, reg2)
-    sel = np.arange(p2.shape[0])
-    hit = np.isfinite(p2[:, 0])
-    if hit.any():
-        # Two fingertips cannot touch the contour closer than a finger width apart.
-        trio = np.stack([p1[hit], p2[hit], pts[i3[hit]]], axis=1)
-        hit[np.flatnonzero(hit)[~separated(trio, hand.finger_width)]] = False
-    sel, p2, edge2, t2 = sel[hit], p2[hit], edge2[hit], t2[hit]
+    p3 = prep.initial[i3]
+    conv = prep.centre + y[:, None] * prep.rays_initial[i3]
+    sel, p2, edge2, t2 = _f2_contacts(
+        prep, hand, triples.f2[tri], conv, theta_c + phi, p1, i3, samples
+    )
     tri, i3, i1, theta_c, phi, conv, p3, p1 = (
         a[sel] for a in (tri, i3, i1, theta_c, phi, conv, p3, p1)
     )
-    f1, f2, f3 = triples.f1[tri], triples.f2[tri], triples.f3[tri]
+    regs = np.column_stack([triples.f1[tri], triples.f2[tri], triples.f3[tri]])
     contacts = np.stack([p1, p2, p3], axis=1)
     if contact_lines:
-        n = pts.shape[0]
+        n = prep.initial.shape[0]
         vertex = np.column_stack([i1, np.where(t2 < 0.5, edge2, (edge2 + 1) % n), i3])
         normals = prep.lines_initial.normals[vertex]
         curvature = prep.lines_initial.curvature[vertex]
     else:
-        regs = np.column_stack([f1, f2, f3])
         normals = regions.normals[regs]
         curvature = regions.curvature[regs]
     dist = prep.distance_initial
     distance = dist[i1] + interpolate_on_contour(dist, edge2, t2) + dist[i3]
-    centres = np.stack(
-        [regions.centre_points[f1], regions.centre_points[f2], regions.centre_points[f3]], axis=1
-    )
+    centres = np.stack([regions.centre_points[regs[:, f]] for f in range(3)], axis=1)
     arrays = GraspArrays(
         theta_c=np.mod(theta_c, 2.0 * np.pi),
         phi=phi,
@@ -190,9 +165,57 @@ def accurate_grasps(
         distance=distance,
         curvature=curvature.sum(axis=1),
         centre_offset=np.linalg.norm(contacts - centres, axis=-1).mean(axis=1),
-        regions=np.column_stack([f1, f2, f3]),
+        regions=regs,
     )
     return arrays, curvature
+
+
+def _f3_f1_pairs(
+    prep: PreparedTask, triples: Triples, samples: RegionSamples
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every sampled (F3 point, F1 point) of each triple with F1 clockwise of F3's direction.
+
+    Returns the triple, F3 and F1 indices (initial-contour points) of each pair.
+    """
+    sampled, dense = samples.f3, samples.f1
+    k = len(triples)
+    s3, s1 = sampled.shape[1], dense.shape[1]
+    i3 = np.broadcast_to(sampled[triples.f3][:, :, None], (k, s3, s1))
+    i1 = np.broadcast_to(dense[triples.f1][:, None, :], (k, s3, s1))
+    tri = np.broadcast_to(np.arange(k)[:, None, None], (k, s3, s1))
+    # F1 must lie clockwise of F3's direction (cross(e_c, p1 - centre) < 0).
+    ray = prep.rays_initial
+    rel = prep.initial - prep.centre
+    cross = ray[i3, 0] * rel[i1, 1] - ray[i3, 1] * rel[i1, 0]
+    ok = (i3 >= 0) & (i1 >= 0) & (cross < 0.0)
+    return tri[ok], i3[ok], i1[ok]
+
+
+def _f2_contacts(
+    prep: PreparedTask,
+    hand: BarrettHand,
+    reg2: np.ndarray,
+    conv: np.ndarray,
+    ang2: np.ndarray,
+    p1: np.ndarray,
+    i3: np.ndarray,
+    samples: RegionSamples,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """F2's contact where its path from the convergence point crosses F2's region.
+
+    Returns the indices of the candidates kept (a hit, fingertips a finger width apart),
+    and F2's contact, edge and edge parameter for each of them.
+    """
+    pts = prep.initial
+    u2 = np.column_stack([np.cos(ang2), np.sin(ang2)])
+    p2, edge2, t2 = _ray_polyline(conv, u2, pts, samples.full, reg2)
+    sel = np.arange(p2.shape[0])
+    hit = np.isfinite(p2[:, 0])
+    if hit.any():
+        # Two fingertips cannot touch the contour closer than a finger width apart.
+        trio = np.stack([p1[hit], p2[hit], pts[i3[hit]]], axis=1)
+        hit[np.flatnonzero(hit)[~separated(trio, hand.finger_width)]] = False
+    return sel[hit], p2[hit], edge2[hit], t2[hit]
 
 
 def _ray_polyline(

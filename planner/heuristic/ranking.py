@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from hand import BarrettHand
-from planner.geometry import cast_rays
+from planner.geometry import cast_finger_paths
 from planner.prepared import PreparedTask
 from planner.types import Grasp, GraspArrays
 
@@ -110,10 +110,7 @@ def target_contacts(
     """
     k = len(arrays)
     paths = hand.finger_paths(arrays.theta_c, arrays.phi, prep.centre)
-    origins = np.repeat(arrays.convergence, 3, axis=0)
-    pts, _, edge = cast_rays(origins, paths.directions.reshape(-1, 2), prep.target)
-    pts = pts.reshape(k, 3, 2)
-    edge = edge.reshape(k, 3)
+    pts, edge = cast_finger_paths(arrays.convergence, paths.directions, prep.target)
     hit = edge >= 0
     normals = prep.target_lines(np.where(hit, edge, 0)).normals.reshape(k, 3, 2)
     beta = friction_angles(np.where(hit[..., None], pts, 0.0), normals, arrays.convergence)
@@ -326,9 +323,8 @@ def _paths_meet_contacts(
     prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand, tol: float
 ) -> np.ndarray:
     paths = hand.finger_paths(arrays.theta_c, arrays.phi, prep.centre)
-    origins = np.repeat(arrays.convergence, 3, axis=0)
-    hits = cast_rays(origins, paths.directions.reshape(-1, 2), prep.initial)[0]
-    gap = np.linalg.norm(hits.reshape(-1, 3, 2) - arrays.contacts, axis=-1)
+    hits = cast_finger_paths(arrays.convergence, paths.directions, prep.initial)[0]
+    gap = np.linalg.norm(hits - arrays.contacts, axis=-1)
     return np.all(gap <= tol, axis=1)
 
 

@@ -184,6 +184,61 @@ def _associate(prep: PreparedTask, inside: np.ndarray, mid: float) -> np.ndarray
     return runs[int(np.argmax(radius))]
 
 
+def _windows(
+    runs: list[np.ndarray], cap: int, per_finger: int, subdivision: str, dist: np.ndarray
+) -> list[np.ndarray]:
+    """Finger-width windows over runs of target points, at most ``cap`` of them.
+
+    Half-finger-width steps, or longer ones so that at most ``cap`` windows result (a run
+    of n points gives at most (n - w) / stride + 2 windows); should there still be more,
+    the ``cap`` farthest from the initial contour (``dist``) are kept.
+    """
+    total = sum(max(0, r.size - per_finger) for r in runs)
+    slots = cap - 2 * len(runs)
+    stride = max(per_finger // 2, -(-total // slots) if slots > 0 else total + 1)
+    out = [w for r in runs for w in subdivide(r, per_finger, subdivision, stride)]
+    if len(out) > cap:
+        far = np.argsort([-dist[w].mean() for w in out], kind="stable")[:cap]
+        out = [out[i] for i in sorted(far)]
+    return out
+
+
+def _angular_extents(
+    prep: PreparedTask, target_idx: list[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Start and width (rad) of each target region's polar interval about the palm centre.
+
+    A region spans at least the angle of one contour step (a one-point region would
+    otherwise have no width and fail every equal-angle test).
+    """
+    r = len(target_idx)
+    start = np.empty(r)
+    width = np.empty(r)
+    radius = np.hypot(*(prep.target - prep.centre).T)
+    for i, idx in enumerate(target_idx):
+        start[i], width[i] = angular_interval(prep.theta_target[idx])
+        least = min(prep.spacing_target / max(radius[idx].mean(), 1e-9), 0.5 * np.pi)
+        if width[i] < least:
+            start[i] -= 0.5 * (least - width[i])
+            width[i] = least
+    return start, width
+
+
+def _region_line(
+    prep: PreparedTask, ini: np.ndarray, region_lines: bool
+) -> tuple[np.ndarray, float]:
+    """Inward normal and curvature of an initial region: of its own best-fit line, or
+    (``region_lines`` False, or a one-point region) of the stretch at its middle point."""
+    if region_lines and ini.size >= 2:
+        _, direction, curvature = fit_line(prep.initial[ini])
+        normal = np.array([-direction[1], direction[0]])
+        if normal @ prep.lines_initial.normals[ini[ini.size // 2]] < 0.0:
+            normal = -normal
+        return normal, float(curvature)
+    middle = ini[ini.size // 2]
+    return prep.lines_initial.normals[middle], float(prep.lines_initial.curvature[middle])
+
+
 def find_regions(
     prep: PreparedTask,
     finger_width: float,
@@ -224,55 +279,23 @@ def find_regions(
     pull_runs = circular_runs(above & prep.pull_target)
     push_runs = circular_runs(above & ~prep.pull_target)
     per_finger = max(1, int(round(finger_width / prep.spacing_target)))
-
-    def windows(runs: list[np.ndarray], cap: int) -> list[np.ndarray]:
-        # Half-finger-width steps, or longer ones so that at most ``cap`` windows result
-        # (a run of n points gives at most (n - w) / stride + 2 windows); should there
-        # still be more, the ``cap`` farthest from the initial contour are kept.
-        total = sum(max(0, r.size - per_finger) for r in runs)
-        slots = cap - 2 * len(runs)
-        stride = max(per_finger // 2, -(-total // slots) if slots > 0 else total + 1)
-        out = [w for r in runs for w in subdivide(r, per_finger, subdivision, stride)]
-        if len(out) > cap:
-            far = np.argsort([-dist[w].mean() for w in out], kind="stable")[:cap]
-            out = [out[i] for i in sorted(far)]
-        return out
-
-    target_idx = windows(push_runs, MAX_REGIONS)
+    target_idx = _windows(push_runs, MAX_REGIONS, per_finger, subdivision, dist)
     n_primary = len(target_idx)
     if support and n_primary:
-        target_idx += windows(circular_runs(~above & ~prep.pull_target), MAX_SUPPORT)
+        rest = circular_runs(~above & ~prep.pull_target)
+        target_idx += _windows(rest, MAX_SUPPORT, per_finger, subdivision, dist)
+    start, width = _angular_extents(prep, target_idx)
     r = len(target_idx)
-    start = np.empty(r)
-    width = np.empty(r)
+    inside = angle_in_interval(prep.theta_initial[None, :], start[:, None], width[:, None])
     initial_idx: list[np.ndarray] = []
     normals = np.empty((r, 2))
     curvature = np.empty(r)
     centre_points = np.empty((r, 2))
-    radius = np.hypot(*(prep.target - prep.centre).T)
-    for i, idx in enumerate(target_idx):
-        start[i], width[i] = angular_interval(prep.theta_target[idx])
-        # A region spans at least the angle of one contour step (a one-point region
-        # would otherwise have no width and fail every equal-angle test).
-        least = min(prep.spacing_target / max(radius[idx].mean(), 1e-9), 0.5 * np.pi)
-        if width[i] < least:
-            start[i] -= 0.5 * (least - width[i])
-            width[i] = least
-    inside = angle_in_interval(prep.theta_initial[None, :], start[:, None], width[:, None])
-    for i in range(len(target_idx)):
-        mid = start[i] + 0.5 * width[i]
-        ini = _associate(prep, inside[i], mid)
+    for i in range(r):
+        ini = _associate(prep, inside[i], start[i] + 0.5 * width[i])
         initial_idx.append(ini)
+        normals[i], curvature[i] = _region_line(prep, ini, region_lines)
         pts = prep.initial[ini]
-        if region_lines and ini.size >= 2:
-            _, direction, curvature[i] = fit_line(pts)
-            normal = np.array([-direction[1], direction[0]])
-            if normal @ prep.lines_initial.normals[ini[ini.size // 2]] < 0.0:
-                normal = -normal
-        else:
-            normal = prep.lines_initial.normals[ini[ini.size // 2]]
-            curvature[i] = prep.lines_initial.curvature[ini[ini.size // 2]]
-        normals[i] = normal
         centre_points[i] = pts[pts.shape[0] // 2]
     return Regions(
         threshold=thr,
