@@ -16,8 +16,10 @@ Figures of issue 10, measured in one process on the simulated workcell
 - **the demo heart task**: the selected grasp's closed-loop reduction for both
   controllers, the task defined by vision on the demo frame.
 
-The grasp of each task is the heuristic planner's selection (the paper's). Timings are
-wall-clock on whatever else the machine is doing: noisy on a shared 2-core machine.
+The grasps are the heuristic planner's selection (the paper's) and the convex planner's.
+Besides the two controllers with their defaults, the adaptive one is also run with
+retraction allowed (``retract=True``). Timings are wall-clock on whatever else the
+machine is doing: noisy on a shared 2-core machine.
 """
 
 from __future__ import annotations
@@ -56,86 +58,113 @@ def step_timings(runs: list[ControlRun]) -> dict[str, float]:
     return out
 
 
-def run(quick: bool = False, *, steps: int = 30, print_fn=print) -> dict[str, Any]:
+VARIANTS = (
+    ("diminishing-rigidity", {}),
+    ("adaptive", {}),
+    ("adaptive+retract", {"retract": True}),
+)
+
+
+def _row(name, planner, open_red, label, loop, reduction, print_fn) -> dict[str, Any]:
+    eff = reduction / open_red if open_red > 0 else float("nan")
+    print_fn(
+        f"{name:15s} {planner:9s} {open_red:9.3f} | {label:21s} {reduction:9.3f} {eff:10.3f} "
+        f"{loop.result.steps:5d}  {loop.result.stop}"
+    )
+    return {
+        "reduction": reduction,
+        "efficiency": float(eff),
+        "steps": loop.result.steps,
+        "stop": loop.result.stop,
+        "lost": loop.lost,
+        "tracking_px": float(np.nanmax(loop.tracking_px)),
+    }
+
+
+def run(
+    quick: bool = False,
+    *,
+    steps: int = 40,
+    planners: tuple[str, ...] = ("heuristic", "convex"),
+    print_fn=print,
+) -> dict[str, Any]:
     """Run the control benchmark and print its table.
 
     Parameters
     ----------
     quick : bool
-        One task (``sponge-heart``) and a 6-step budget, for a smoke run.
+        One task (``sponge-heart``), the heuristic grasp and a 6-step budget: a smoke run.
     steps : int
         Step budget of each closed loop (ignored with ``quick``).
+    planners : tuple of str
+        Planners whose selected grasp is run (the heuristic is the paper's).
     print_fn : callable
         Where lines go.
 
     Returns
     -------
     dict
-        ``tasks``: per task ``open_loop`` (reduction, travel) and per controller
-        ``reduction``, ``efficiency``, ``steps``, ``stop``; ``timings`` (see
-        :func:`step_timings`); ``demo``: reduction per controller; ``adaptive_at_least_dr``
-        and ``median_steps`` per controller.
+        ``tasks[planner][task]``: ``open_loop`` (reduction, travel) and per variant
+        (``diminishing-rigidity``, ``adaptive``, ``adaptive+retract``) ``reduction``,
+        ``efficiency``, ``steps``, ``stop``, ``lost``, ``tracking_px`` (worst step);
+        ``timings`` (:func:`step_timings`); ``demo`` (reduction per controller).
+        Reductions are of the simulator's contour, with the error function that
+        ``best_open_loop`` uses, so that the efficiency compares like with like.
     """
-    from experiments.sim import best_open_loop
+    from experiments.sim import contour_error
+    from experiments.sim.openloop import best_open_loop
 
     tasks = canonical_tasks()
     names = ["sponge-heart"] if quick else list(tasks)
+    chosen = ("heuristic",) if quick else planners
     budget = 6 if quick else int(steps)
-    report: dict[str, Any] = {"tasks": {}}
+    report: dict[str, Any] = {"tasks": {p: {} for p in chosen}}
     runs: list[ControlRun] = []
     print_fn(
-        f"{'task':16s} {'open-loop':>9s} | {'controller':21s} {'reduction':>9s} "
+        f"{'task':15s} {'planner':9s} {'open-loop':>9s} | {'controller':21s} {'reduction':>9s} "
         f"{'efficiency':>10s} {'steps':>5s}  stop"
     )
-    for name in names:
-        task = tasks[name]
-        grasp = plan(task).best
-        if grasp is None:
-            print_fn(f"{name:16s} no grasp selected")
-            continue
-        open_loop = best_open_loop(grasp, task)
-        entry: dict[str, Any] = {
-            "open_loop": {"reduction": float(open_loop.reduction), "travel": open_loop.travel}
-        }
-        for controller in CONTROLLER_NAMES:
-            loop = run_control(task, controller=controller, steps=budget, grasp=grasp)
-            runs.append(loop)
-            eff = loop.reduction / open_loop.reduction if open_loop.reduction > 0 else np.nan
-            entry[controller] = {
-                "reduction": loop.reduction,
-                "efficiency": float(eff),
-                "steps": loop.result.steps,
-                "stop": loop.result.stop,
-                "lost": loop.lost,
-                "tracking_px": float(np.nanmax(loop.tracking_px)),
+    for planner in chosen:
+        for name in names:
+            task = tasks[name]
+            grasp = plan(task, method=planner).best
+            if grasp is None:
+                print_fn(f"{name:15s} {planner:9s} no grasp selected")
+                continue
+            open_loop = best_open_loop(grasp, task)
+            entry: dict[str, Any] = {
+                "open_loop": {"reduction": float(open_loop.reduction), "travel": open_loop.travel}
             }
+            for label, extra in VARIANTS:
+                controller = label.split("+")[0]
+                loop = run_control(task, controller=controller, steps=budget, grasp=grasp, **extra)
+                runs.append(loop)
+                errors = [contour_error(c, task.target) for c in loop.true_contours]
+                reduction = float(1.0 - errors[-1] / errors[0])
+                entry[label] = _row(
+                    name, planner, open_loop.reduction, label, loop, reduction, print_fn
+                )
+            report["tasks"][planner][name] = entry
+    for planner, per_task in report["tasks"].items():
+        for label, _ in VARIANTS:
+            effs = [e[label]["efficiency"] for e in per_task.values()]
+            steps_med = float(np.median([e[label]["steps"] for e in per_task.values()]))
             print_fn(
-                f"{name:16s} {open_loop.reduction:9.3f} | {controller:21s} {loop.reduction:9.3f} "
-                f"{eff:10.3f} {loop.result.steps:5d}  {loop.result.stop}"
+                f"{planner} grasps, {label}: efficiency min {min(effs):.3f}, median "
+                f"{np.median(effs):.3f}; median steps {steps_med:.0f}"
             )
-        report["tasks"][name] = entry
-    per = report["tasks"].values()
-    report["adaptive_at_least_dr"] = all(
-        e["adaptive"]["reduction"] >= e["diminishing-rigidity"]["reduction"] for e in per
-    )
-    report["median_steps"] = {
-        c: float(np.median([e[c]["steps"] for e in per])) for c in CONTROLLER_NAMES
-    }
-    for c in CONTROLLER_NAMES:
-        effs = [e[c]["efficiency"] for e in per]
-        print_fn(
-            f"{c}: efficiency min {min(effs):.3f}, median {np.median(effs):.3f}; "
-            f"median steps {report['median_steps'][c]:.0f}"
+        at_least = all(
+            e["adaptive"]["reduction"] >= e["diminishing-rigidity"]["reduction"]
+            for e in per_task.values()
         )
-    verdict = report["adaptive_at_least_dr"]
-    print_fn(f"adaptive reduction >= diminishing rigidity on every task: {verdict}")
+        print_fn(f"{planner} grasps: adaptive >= diminishing rigidity on every task: {at_least}")
     demo = {}
     for controller in CONTROLLER_NAMES:
         loop = run_control("demo", controller=controller, steps=budget)
         runs.append(loop)
         demo[controller] = loop.reduction
         print_fn(
-            f"demo heart (vision task, selected grasp), {controller}: error "
+            f"demo heart (task by vision, heuristic grasp), {controller}: error "
             f"{loop.true_errors[0]:.2f} -> {loop.true_errors[-1]:.2f} mm, reduction "
             f"{loop.reduction:.3f} in {loop.result.steps} steps ({loop.result.stop})"
         )
