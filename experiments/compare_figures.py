@@ -1,0 +1,206 @@
+"""Figures of the planner comparison (:mod:`experiments.compare`).
+
+* one Fig. 12-style picture per scenario x method: the initial contour (blue), the
+  target (gold), the simulator's final contour after the closed loop (purple) and the
+  fingertips where they stopped, with the grasp's contacts;
+* ``selection_time.png``: selection time per method, log scale;
+* ``reduction.png``: closed-loop reduction per method (box plot with every scenario);
+* ``score_vs_outcome.png``: each score (the paper's distance key, the convex
+  achievable fraction, the combined convex score) against the closed-loop reduction of
+  the sampled grasps, each score ranked within its scenario.
+
+Matplotlib is imported only here (Agg backend, PNG files).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from experiments.control import FINAL
+from experiments.figures import FINGERS, INITIAL, TARGET, _closed, _frame, _pyplot, _save
+from experiments.suites import scenario
+
+__all__ = [
+    "plot_case",
+    "plot_reduction",
+    "plot_score_vs_outcome",
+    "plot_selection_time",
+    "write_figures",
+]
+
+
+def plot_case(task, row: dict[str, Any], path: str | Path) -> Path:
+    """Fig. 12-style picture of one scenario x method row.
+
+    Parameters
+    ----------
+    task : planner.Task
+        The scenario's task (contours in mm, palm frame).
+    row : dict
+        A row of :class:`experiments.compare.CompareResult` (its ``_grasp`` and
+        ``_figure`` entries give the contacts, final contour and fingertips).
+    path : str or Path
+        PNG file.
+
+    Returns
+    -------
+    Path
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.2, 5.0))
+    ax.plot(*_closed(task.initial).T, color=INITIAL, lw=1.5, label="initial")
+    ax.plot(*_closed(task.target).T, color=TARGET, lw=1.5, label="target")
+    loop = row.get("_figure")
+    grasp = row.get("_grasp")
+    if loop is not None:
+        ax.plot(*_closed(loop["final_contour"]).T, color=FINAL, lw=1.7, label="final")
+        for tip, colour in zip(loop["fingertips"], FINGERS, strict=True):
+            ax.add_patch(plt.Circle(tip, loop["radius"], color=colour, alpha=0.4, lw=0))
+    if grasp is not None:
+        for f, (c, colour) in enumerate(zip(grasp.contacts, FINGERS, strict=True)):
+            ax.plot(*c, "o", color=colour, ms=4, label=f"F{f + 1} contact")
+    if row.get("reduction") is not None:
+        title = (
+            f"{row['scenario']}, {row['method']}: reduction {row['reduction']:.2f}, "
+            f"{row['steps']} steps ({row['stop']})"
+        )
+    else:
+        title = f"{row['scenario']}, {row['method']}: {row['reason'][:70]}"
+    _frame(ax, title)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return _save(fig, path)
+
+
+def _per_method(rows, methods, column) -> list[np.ndarray]:
+    return [
+        np.array(
+            [float(r[column]) for r in rows if r["method"] == m and r[column] not in (None, "")]
+        )
+        for m in methods
+    ]
+
+
+def _strip(ax, values: list[np.ndarray], log: bool = False) -> None:
+    rng = np.random.default_rng(0)  # jitter of the dots only
+    data = [v if v.size else np.array([np.nan]) for v in values]
+    ax.boxplot(data, widths=0.5, showfliers=False)
+    for i, v in enumerate(values, start=1):
+        ax.plot(i + rng.uniform(-0.12, 0.12, v.size), v, "o", ms=3, alpha=0.6, color="0.2")
+    if log:
+        ax.set_yscale("log")
+    ax.grid(alpha=0.3, axis="y")
+
+
+def plot_selection_time(result, path: str | Path) -> Path:
+    """Selection time per method, log scale (box plot with every scenario).
+
+    Parameters
+    ----------
+    result : experiments.compare.CompareResult
+    path : str or Path
+
+    Returns
+    -------
+    Path
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    _strip(ax, _per_method(result.rows, result.methods, "selection_s"), log=True)
+    ax.set_xticks(range(1, len(result.methods) + 1), result.methods)
+    ax.set_ylabel("selection time [s]")
+    ax.set_title("Selection time per method (best-sampled includes its closed loops)", fontsize=9)
+    return _save(fig, path)
+
+
+def plot_reduction(result, path: str | Path) -> Path:
+    """Closed-loop error reduction per method (box plot with every scenario).
+
+    Parameters
+    ----------
+    result : experiments.compare.CompareResult
+    path : str or Path
+
+    Returns
+    -------
+    Path
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    _strip(ax, _per_method(result.rows, result.methods, "reduction"))
+    ax.set_xticks(range(1, len(result.methods) + 1), result.methods)
+    ax.set_ylabel("closed-loop error reduction")
+    ax.set_title(f"Closed-loop reduction ({result.settings['controller']})", fontsize=9)
+    return _save(fig, path)
+
+
+def plot_score_vs_outcome(result, path: str | Path) -> Path:
+    """Each score's within-scenario rank against the sampled grasps' closed-loop reduction.
+
+    Parameters
+    ----------
+    result : experiments.compare.CompareResult
+    path : str or Path
+
+    Returns
+    -------
+    Path
+    """
+    from scipy.stats import rankdata
+
+    from experiments.compare import SCORES
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(SCORES), figsize=(11.0, 3.6), sharey=True)
+    labels = {
+        "distance": "paper distance key",
+        "fraction": "convex achievable fraction",
+        "combined": "combined convex score",
+    }
+    for ax, key in zip(axes, SCORES, strict=True):
+        for name, table in result.samples.items():
+            if len(table) < 2:
+                continue
+            score = np.array([t[key] for t in table])
+            rank = (rankdata(score) - 1) / (len(table) - 1)
+            ax.plot(rank, [t["reduction"] for t in table], "o", ms=3, alpha=0.6, label=name)
+        rhos = [r[f"rho_{key}"] for r in result.rows if r["method"] == result.methods[0]]
+        rhos = [float(v) for v in rhos if v is not None and v == v]
+        med = f"median rho {np.median(rhos):.2f}" if rhos else "rho undefined"
+        ax.set_title(f"{labels[key]} ({med})", fontsize=9)
+        ax.set_xlabel("score rank within the scenario (0 worst, 1 best)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("closed-loop reduction")
+    return _save(fig, path)
+
+
+def write_figures(result, folder: str | Path) -> dict[str, Path]:
+    """Every figure of the comparison into ``folder`` (cases under ``figures/``).
+
+    Parameters
+    ----------
+    result : experiments.compare.CompareResult
+    folder : str or Path
+
+    Returns
+    -------
+    dict of str to Path
+        ``selection_time``, ``reduction``, ``score_vs_outcome`` and one
+        ``case:<scenario>:<method>`` per row.
+    """
+    out = Path(folder)
+    files = {
+        "selection_time": plot_selection_time(result, out / "selection_time.png"),
+        "reduction": plot_reduction(result, out / "reduction.png"),
+        "score_vs_outcome": plot_score_vs_outcome(result, out / "score_vs_outcome.png"),
+    }
+    suite_name = result.settings["suite"]
+    for row in result.rows:
+        task = scenario(suite_name, row["scenario"]).task()
+        name = f"{row['scenario']}__{row['method']}.png"
+        files[f"case:{row['scenario']}:{row['method']}"] = plot_case(
+            task, row, out / "figures" / name
+        )
+    return files

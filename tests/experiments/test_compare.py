@@ -1,0 +1,221 @@
+"""The planner comparison on the quick suite: outputs, rows, determinism, executors.
+
+Cost control (CI, 2 cores): one full run of the ``quick`` suite (4 scenarios x 5
+methods, 2 worker processes, the quick fidelity of :data:`experiments.compare.FIDELITY`)
+is shared by every assertion on the outputs through a module-scoped fixture. The
+determinism checks rerun one scenario of it (``sponge-heart-offset``) with three
+methods (heuristic, random, best-sampled), which exercises every random draw of the
+sweep (the random grasp, the samples, the workcell noise), in-process and on a Dask
+LocalCluster, and compare those rows with the full run's rows of the same scenario.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from experiments.compare import (
+    COLUMNS,
+    METHODS,
+    TIME_COLUMNS,
+    derived_seed,
+    read_csv,
+    run_compare,
+)
+from experiments.compare_executors import LocalExecutor, make_executor, run_all
+from experiments.suites import QUICK, suite
+
+SUBSET = ["sponge-heart-offset"]
+SUBSET_METHODS = ("heuristic", "random", "best-sampled")
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("compare-quick")
+    result = run_compare("quick", workers=2, out=out, progress=False, seed=0)
+    return result, out
+
+
+def _stable(rows, scenarios=None, methods=None):
+    """CSV rows without the measured-time columns, optionally restricted."""
+    keep = [c for c in COLUMNS if c not in TIME_COLUMNS]
+    return [
+        [r[c] for c in keep]
+        for r in rows
+        if (scenarios is None or r["scenario"] in scenarios)
+        and (methods is None or r["method"] in methods)
+    ]
+
+
+def test_suites_hold_the_scenarios_the_issue_lists():
+    default = suite("default")
+    assert len(default) >= 30
+    assert [s.name for s in suite("quick")] == list(QUICK)
+    names = [s.name for s in default]
+    assert len(set(names)) == len(names)
+    offsets = [np.hypot(*s.offset) for s in default if np.any(s.offset)]
+    assert len(offsets) >= 4 and all(5.0 <= d <= 10.0 for d in offsets)
+    assert sum(abs(s.target_rotation) > 0 for s in default) >= 4
+    assert sum("pulling" in s.expect for s in default) >= 2
+    assert sum(s.name.startswith("kimia") for s in default) >= 4
+    # the task comes from the rendered frame through vision, offset and all
+    scn = suite("quick")[0]
+    task = scn.task()
+    assert scn.frame.rgb.shape == (480, 640, 3)
+    centroid = task.initial.mean(axis=0)
+    assert np.linalg.norm(centroid - scn.offset) < 1.5
+
+
+def test_every_output_is_written(quick):
+    result, out = quick
+    for name in ("results.csv", "report.md", "selection_time.png", "reduction.png"):
+        assert (out / name).stat().st_size > 0
+    assert (out / "score_vs_outcome.png").stat().st_size > 0
+    cases = sorted((out / "figures").glob("*.png"))
+    assert len(cases) == len(QUICK) * len(METHODS)
+    report = (out / "report.md").read_text()
+    for m in METHODS:
+        assert f"| {m} |" in report
+    for n in QUICK:
+        assert f"| {n} |" in report
+
+
+def test_csv_has_a_row_per_scenario_and_method_and_only_explained_gaps(quick):
+    result, out = quick
+    rows = read_csv(out / "results.csv")
+    assert [(r["scenario"], r["method"]) for r in rows] == [(n, m) for n in QUICK for m in METHODS]
+    assert list(rows[0]) == list(COLUMNS)
+    for r in rows:
+        missing = [c for c in COLUMNS if r[c] == "" and c != "reason"]
+        if missing:
+            assert r["reason"], f"{r['scenario']}/{r['method']} misses {missing} without a reason"
+        if r["found"] == "True":
+            for c in ("selection_s", "theta_c_deg", "phi_deg", "fc_free", "fc_hand"):
+                assert r[c] != ""
+    # every quick scenario has grasps: the planners find one on each
+    assert all(r["found"] == "True" for r in rows)
+
+
+def test_a_scenario_without_any_grasp_says_why(tmp_path):
+    result = run_compare(
+        "default",
+        scenarios=["sponge-grow"],
+        out=tmp_path,
+        progress=False,
+        figures=False,
+    )
+    rows = read_csv(tmp_path / "results.csv")
+    assert len(rows) == len(METHODS)
+    for r in rows:
+        assert r["found"] == "False"
+        assert r["reason"]
+        assert r["reduction"] == "" and r["final_error_mm"] == ""
+    heur = next(r for r in rows if r["method"] == "heuristic")
+    assert heur["reason"].startswith("regions")
+    assert "pulling" in (tmp_path / "report.md").read_text()
+    assert result.summary["heuristic"]["found"] == 0.0
+
+
+def test_random_is_clearly_worse_than_best_sampled(quick):
+    result, _ = quick
+    by = {(r["scenario"], r["method"]): r for r in result.rows}
+    best = np.array([by[(n, "best-sampled")]["reduction"] for n in QUICK])
+    rand = np.array([by[(n, "random")]["reduction"] for n in QUICK])
+    assert np.all(np.isfinite(best)) and np.all(np.isfinite(rand))
+    # best of the samples beats one independent draw on most scenarios, by a real margin
+    assert np.sum(rand < best) >= 3
+    assert np.median(rand / best) < 0.9
+    assert np.mean(best - rand) > 0.02
+
+
+def test_fractions_and_best_sampled_are_consistent(quick):
+    result, _ = quick
+    for n in QUICK:
+        rows = [r for r in result.rows if r["scenario"] == n]
+        ref = next(r for r in rows if r["method"] == "best-sampled")
+        table = result.samples[n]
+        assert math.isclose(ref["reduction"], max(t["reduction"] for t in table))
+        assert ref["fraction_of_best"] == 1.0
+        for r in rows:
+            if r["reduction"] is not None:
+                assert math.isclose(r["fraction_of_best"], r["reduction"] / ref["reduction"])
+        # the independent HiGHS check: the hand's pushes never do better than free forces
+        for r in rows:
+            assert r["fc_hand_margin"] <= r["fc_free_margin"] + 1e-9
+
+
+def test_same_seed_and_worker_count_do_not_change_the_results(quick, tmp_path):
+    full, out = quick
+    again = run_compare(
+        "quick",
+        methods=SUBSET_METHODS,
+        scenarios=SUBSET,
+        workers=1,
+        out=tmp_path,
+        progress=False,
+        seed=0,
+        figures=False,
+    )
+    assert again.settings["workers"] == 1
+    reference = _stable(read_csv(out / "results.csv"), SUBSET, SUBSET_METHODS)
+    assert _stable(read_csv(tmp_path / "results.csv")) == reference
+    assert again.samples == {SUBSET[0]: full.samples[SUBSET[0]]}
+
+
+def test_dask_local_cluster_gives_the_same_results(quick, tmp_path):
+    pytest.importorskip("distributed")
+    _, out = quick
+    run_compare(
+        "quick",
+        methods=SUBSET_METHODS,
+        scenarios=SUBSET,
+        workers=2,
+        executor="dask",
+        out=tmp_path,
+        progress=False,
+        seed=0,
+        figures=False,
+    )
+    reference = _stable(read_csv(out / "results.csv"), SUBSET, SUBSET_METHODS)
+    assert _stable(read_csv(tmp_path / "results.csv")) == reference
+
+
+def test_the_seed_changes_the_draws():
+    assert derived_seed(0, "a", "samples") == derived_seed(0, "a", "samples")
+    assert derived_seed(0, "a", "samples") != derived_seed(1, "a", "samples")
+    assert derived_seed(0, "a", "samples") != derived_seed(0, "b", "samples")
+    assert derived_seed(0, "a", "samples") != derived_seed(0, "a", "random")
+
+
+def test_local_executor_returns_every_result_in_item_order():
+    items = list(range(7))
+    serial = run_all(LocalExecutor(1), abs, [-i for i in items])
+    pool = LocalExecutor(2)
+    try:
+        parallel = run_all(pool, abs, [-i for i in items])
+    finally:
+        pool.close()
+    assert serial == parallel == items
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"suite": "nope"},
+        {"methods": ["heuristic", "magic"]},
+        {"methods": []},
+        {"controller": "pid"},
+        {"executor": "ray"},
+        {"scenarios": ["not-a-scenario"]},
+    ],
+)
+def test_bad_input_is_a_clear_value_error(kwargs):
+    with pytest.raises(ValueError):
+        run_compare(**({"suite": "quick", "progress": False} | kwargs))
+
+
+def test_bad_executor_settings_are_value_errors():
+    with pytest.raises(ValueError):
+        LocalExecutor(0)
+    with pytest.raises(ValueError):
+        make_executor("local", 1, scheduler="tcp://localhost:8786")
