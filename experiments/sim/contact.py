@@ -35,7 +35,7 @@ import numpy as np
 
 from planner.geometry import wrap_angle
 
-__all__ = ["ContactResult", "evaluate_contact"]
+__all__ = ["ContactResult", "evaluate_contact", "tip_resultants"]
 
 
 @dataclass(frozen=True)
@@ -161,3 +161,41 @@ def evaluate_contact(
     return ContactResult(
         force, stiffness, active, slip, direction, normal, tangential, theta, dist - radius, gap_t
     )
+
+
+def tip_resultants(con: ContactResult) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Each tip's resultant force on the sponge, split into normal and tangential parts.
+
+    Parameters
+    ----------
+    con : ContactResult
+        A converged contact state.
+
+    Returns
+    -------
+    normal : ndarray, shape (K,)
+        Component along the force-weighted mean contact normal, N (0 when open).
+    tangential : ndarray, shape (K,)
+        Signed component along the tangent of that normal, N.
+    status : tuple of str
+        ``"open"`` (no node in contact), ``"slip"`` (every node in contact slides) or
+        ``"stick"``, per tip.
+    """
+    theta = con.angle
+    n = np.stack([np.cos(theta), np.sin(theta)], axis=-1)  # (b, K, 2)
+    t = np.stack([-np.sin(theta), np.cos(theta)], axis=-1)
+    resultant = (con.normal[..., None] * n + con.tangential[..., None] * t).sum(axis=0)
+    mean_n = (con.normal[..., None] * n).sum(axis=0)
+    norm = np.linalg.norm(mean_n, axis=1)
+    closed = con.active.any(axis=0) & (norm > 0.0)
+    nbar = np.where(closed[:, None], mean_n / np.where(norm > 0.0, norm, 1.0)[:, None], 0.0)
+    tbar = np.column_stack([-nbar[:, 1], nbar[:, 0]])
+    normal = np.einsum("kd,kd->k", resultant, nbar)
+    tangential = np.einsum("kd,kd->k", resultant, tbar)
+    status = tuple(
+        "open"
+        if not closed[k]
+        else ("slip" if np.all(con.slip[con.active[:, k], k]) else "stick")
+        for k in range(theta.shape[1])
+    )
+    return normal, tangential, status

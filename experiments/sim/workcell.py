@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from experiments.sim.camera import WorkcellCamera
+from experiments.sim.contact import tip_resultants
 from experiments.sim.material import Foam
 from experiments.sim.mesh import SpongeMesh, mesh_contour
 from experiments.sim.solver import SimulationError, SolverOptions, SpongeSolver
@@ -318,25 +319,7 @@ class Workcell:
 
     def _make_state(self, travel: np.ndarray) -> SimState:
         s = self.solver
-        con = s.contact
-        theta = con.angle
-        n = np.stack([np.cos(theta), np.sin(theta)], axis=-1)  # (b, K, 2)
-        t = np.stack([-np.sin(theta), np.cos(theta)], axis=-1)
-        f = con.normal[..., None] * n + con.tangential[..., None] * t
-        resultant = f.sum(axis=0)  # (K, 2)
-        mean_n = (con.normal[..., None] * n).sum(axis=0)
-        norm = np.linalg.norm(mean_n, axis=1)
-        closed = con.active.any(axis=0)
-        nbar = np.where(closed[:, None], mean_n / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
-        tbar = np.column_stack([-nbar[:, 1], nbar[:, 0]])
-        fn = np.einsum("kd,kd->k", resultant, nbar)
-        ft = np.einsum("kd,kd->k", resultant, tbar)
-        status = tuple(
-            "open"
-            if not closed[k]
-            else ("slip" if np.all(con.slip[con.active[:, k], k]) else "stick")
-            for k in range(3)
-        )
+        fn, ft, status = tip_resultants(s.contact)
         pos = s.positions
         x = pos[self.mesh.boundary]
         dist = np.linalg.norm(x[:, None, :] - s.centres[None], axis=2)
