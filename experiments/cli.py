@@ -205,7 +205,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     handlers = {"demo": _cmd_demo, "plan": _cmd_plan, "bench": _cmd_bench, "hand": _cmd_hand}
     try:
         return handlers[args.command](args)
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError) as exc:  # planner.PlannerError is a ValueError
         print(f"shapegrasp {args.command}: {exc}", file=sys.stderr)
         return 2
 

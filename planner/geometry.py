@@ -14,7 +14,6 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from planner.validation import PlannerError
 
@@ -607,6 +606,8 @@ def _nearest_candidates(pts: np.ndarray, contour: np.ndarray, k: int):
     edge's endpoints, which would then be among the k nearest vertices.
     """
     n = contour.shape[0]
+    from scipy.spatial import cKDTree  # loaded on first use: import planner stays cheap
+
     vd, vi = cKDTree(contour).query(pts, k=k)
     cand = np.concatenate([vi, (vi - 1) % n], axis=1)
     nxt = (cand + 1) % n
