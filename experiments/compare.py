@@ -35,9 +35,11 @@ results are put back in a fixed order. Results therefore do not depend on the ex
 or on the number of workers (:mod:`experiments.compare_executors`); only the measured
 times (``selection_s``, ``loop_s``) vary between runs.
 
-Cost. One closed loop on the default 4 mm mesh takes about 2 s and a
-``best_open_loop`` about 30 s on this machine, so each suite has a :class:`Fidelity`:
-the mesh, the loop's step budget, ``samples`` and the open-loop search. ``quick`` (CI)
+Cost. Measured on this 2-core machine while others worked: one closed loop (30-step
+budget) takes about 1.8 s on the workcell's default 4 mm mesh and 1.2 s on a 6 mm one;
+a ``best_open_loop`` on the grid's 7 corner directions 2 mm apart takes about 29 s and
+7.5 s. Each suite therefore has a :class:`Fidelity`: the mesh, the loop's step budget,
+``samples`` and the open-loop search (:data:`FIDELITY`). ``quick`` (CI)
 uses a 6 mm mesh, 12 steps, 6 samples and the crudest open loop: the equal-travel
 ray only (``levels=(1,)``, 2 mm apart, no local search), so its open-loop reduction is a
 lower bound of the default one.
@@ -160,10 +162,14 @@ class Fidelity:
             raise ValueError(f"max_evaluations must be >= 0, received {self.max_evaluations!r}")
 
 
-#: The fidelity of each suite: the default suite's loop at the workcell's default mesh
-#: and the controller's default budget; the quick suite's coarser, for CI (module docs).
+#: The fidelity of each suite (module docstring). ``default``: a 6 mm mesh (about half
+#: the nodes of the workcell's 4 mm default; the control tests use it too), the
+#: controller's 30-step budget, the issue's 24 samples and the open-loop grid's corner
+#: directions (0 or 1 per finger) 2 mm apart without local search, which is what the
+#: 36-scenario suite affords on 2 shared cores (about a minute of CPU per scenario).
+#: ``quick``: 12 steps, 6 samples and the equal-travel open-loop ray only, for CI.
 FIDELITY = {
-    "default": Fidelity(),
+    "default": Fidelity(mesh_size=6.0, steps=30, samples=24, max_evaluations=0),
     "quick": Fidelity(mesh_size=6.0, steps=12, samples=6, levels=(1.0,), max_evaluations=0),
 }
 
@@ -309,6 +315,11 @@ def select_unit(args: tuple[_Config, str, str]) -> dict[str, Any]:
     return out
 
 
+def _unpack(args: tuple[_Config, str, Grasp]) -> tuple[_Config, str, Grasp, Task]:
+    cfg, name, grasp = args
+    return cfg, name, grasp, scenario(cfg.suite, name).task()
+
+
 def loop_unit(args: tuple[_Config, str, Grasp]) -> dict[str, Any]:
     """Work unit: the closed loop of one grasp on one scenario's workcell.
 
@@ -326,8 +337,7 @@ def loop_unit(args: tuple[_Config, str, Grasp]) -> dict[str, Any]:
     """
     from experiments.control import run_control
 
-    cfg, name, grasp = args
-    task = scenario(cfg.suite, name).task()
+    cfg, name, grasp, task = _unpack(args)
     start = time.perf_counter()
     try:
         run = run_control(
@@ -376,8 +386,7 @@ def open_loop_unit(args: tuple[_Config, str, Grasp]) -> dict[str, Any]:
     dict
         ``reduction`` and ``travel`` (3,) mm; or ``error`` when the search failed.
     """
-    cfg, name, grasp = args
-    task = scenario(cfg.suite, name).task()
+    cfg, name, grasp, task = _unpack(args)
     f = cfg.fidelity
     try:
         res = _best_open_loop()(

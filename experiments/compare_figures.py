@@ -94,6 +94,16 @@ def _strip(ax, values: list[np.ndarray], log: bool = False) -> None:
     ax.grid(alpha=0.3, axis="y")
 
 
+def _method_plot(result, column: str, ylabel: str, title: str, path, *, log: bool = False):
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    _strip(ax, _per_method(result.rows, result.methods, column), log=log)
+    ax.set_xticks(range(1, len(result.methods) + 1), result.methods)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    return _save(fig, path)
+
+
 def plot_selection_time(result, path: str | Path) -> Path:
     """Selection time per method, log scale (box plot with every scenario).
 
@@ -106,13 +116,8 @@ def plot_selection_time(result, path: str | Path) -> Path:
     -------
     Path
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    _strip(ax, _per_method(result.rows, result.methods, "selection_s"), log=True)
-    ax.set_xticks(range(1, len(result.methods) + 1), result.methods)
-    ax.set_ylabel("selection time [s]")
-    ax.set_title("Selection time per method (best-sampled includes its closed loops)", fontsize=9)
-    return _save(fig, path)
+    title = "Selection time per method (best-sampled includes its closed loops)"
+    return _method_plot(result, "selection_s", "selection time [s]", title, path, log=True)
 
 
 def plot_reduction(result, path: str | Path) -> Path:
@@ -127,13 +132,8 @@ def plot_reduction(result, path: str | Path) -> Path:
     -------
     Path
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    _strip(ax, _per_method(result.rows, result.methods, "reduction"))
-    ax.set_xticks(range(1, len(result.methods) + 1), result.methods)
-    ax.set_ylabel("closed-loop error reduction")
-    ax.set_title(f"Closed-loop reduction ({result.settings['controller']})", fontsize=9)
-    return _save(fig, path)
+    title = f"Closed-loop reduction ({result.settings['controller']})"
+    return _method_plot(result, "reduction", "closed-loop error reduction", title, path)
 
 
 def plot_score_vs_outcome(result, path: str | Path) -> Path:
