@@ -1284,6 +1284,9 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--samples", type=int, default=None, help="grasps sampled by best-sampled (suite default)"
     )
+    parser.add_argument(
+        "--scenarios", default=None, help="comma-separated scenario names of the suite (all)"
+    )
     parser.add_argument("--no-figures", action="store_true", help="write only the CSV and report")
 
 
@@ -1300,6 +1303,7 @@ def command(args) -> int:
         0 on success.
     """
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    names = None if args.scenarios is None else [n.strip() for n in args.scenarios.split(",")]
     result = run_compare(
         suite=args.suite,
         methods=methods,
@@ -1310,6 +1314,7 @@ def command(args) -> int:
         out=args.out,
         seed=args.seed,
         samples=args.samples,
+        scenarios=names,
         figures=not args.no_figures,
     )
     for line in summary_table(result):

@@ -116,6 +116,23 @@ def test_a_scenario_without_any_grasp_says_why(tmp_path):
     assert result.summary["heuristic"]["found"] == 0.0
 
 
+def test_command_line_options_run_the_sweep(tmp_path, capsys):
+    import argparse
+
+    from experiments.compare import add_arguments, command
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    args = parser.parse_args(
+        ["--scenarios", "sponge-grow", "--methods", "heuristic,random", "--out", str(tmp_path)]
+        + ["--no-figures", "--workers", "1", "--executor", "local", "--seed", "3"]
+    )
+    assert command(args) == 0
+    rows = read_csv(tmp_path / "results.csv")
+    assert [r["method"] for r in rows] == ["heuristic", "random"]
+    assert "| heuristic |" in capsys.readouterr().out
+
+
 def test_random_is_clearly_worse_than_best_sampled(quick):
     result, _ = quick
     by = {(r["scenario"], r["method"]): r for r in result.rows}
