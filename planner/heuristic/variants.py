@@ -31,6 +31,7 @@ given.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -104,13 +105,35 @@ def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class _RegionRules:
-    """How a variant cuts the target into regions: the arguments of
-    :func:`planner.heuristic.regions.find_regions` it fixes."""
+class _RegionRules(ABC):
+    """How a variant cuts the target into regions and places the normals: the arguments of
+    :func:`planner.heuristic.regions.find_regions` and
+    :func:`planner.heuristic.accurate.accurate_grasps` it fixes."""
 
     subdivision: str
     support: bool
     region_lines: bool
+    contact_lines: bool
+
+    def accurate(
+        self,
+        prep: PreparedTask,
+        regions: Regions,
+        triples: Triples,
+        hand: BarrettHand,
+        samples: RegionSamples,
+        turn_deg: float,
+    ) -> GraspArrays:
+        """Stage 4 with the variant's normals, then its rule on each contact's stretch."""
+        arrays, curvature = accurate_grasps(
+            prep, regions, triples, hand, samples, contact_lines=self.contact_lines
+        )
+        return arrays.subset(self.flat_contacts(prep, curvature, turn_deg))
+
+    @abstractmethod
+    def flat_contacts(self, prep: PreparedTask, curvature: np.ndarray, turn_deg: float):
+        """Boolean (K,) or a slice: the accurate grasps whose contacts are flat enough,
+        given each contact's line curvature (K, 3), mm."""
 
     def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
         """Grasp (and support) regions of one finger width for one threshold (mm)."""
@@ -134,6 +157,7 @@ class LiteralVariant(_RegionRules):
     subdivision: str = "disjoint"
     support: bool = False
     region_lines: bool = True
+    contact_lines: bool = False
 
     def region_counts(self, regions: Regions) -> dict[Stage, int]:
         """Only grasp regions."""
@@ -148,17 +172,9 @@ class LiteralVariant(_RegionRules):
         ratio = corner_curvature_ratio(turn_deg)
         return regions.curvature <= ratio * region_arc_length(prep, regions)
 
-    def accurate(
-        self,
-        prep: PreparedTask,
-        regions: Regions,
-        triples: Triples,
-        hand: BarrettHand,
-        samples: RegionSamples,
-        turn_deg: float,
-    ) -> GraspArrays:
-        """Accurate grasps with the regions' normals."""
-        return accurate_grasps(prep, regions, triples, hand, samples, contact_lines=False)[0]
+    def flat_contacts(self, prep: PreparedTask, curvature: np.ndarray, turn_deg: float):
+        """Every accurate grasp: the regions passed the curvature stage as a whole."""
+        return slice(None)
 
     def thresholds(self, distance: np.ndarray) -> list[float]:
         """The paper's mean distance only."""
@@ -175,6 +191,7 @@ class RobustVariant(_RegionRules):
     subdivision: str = "overlapping"
     support: bool = True
     region_lines: bool = False
+    contact_lines: bool = True
 
     def region_counts(self, regions: Regions) -> dict[Stage, int]:
         """Grasp regions and support regions."""
@@ -198,20 +215,9 @@ class RobustVariant(_RegionRules):
         curv = prep.lines_initial.curvature
         return np.array([curv[i].min() <= limit for i in regions.initial_idx])
 
-    def accurate(
-        self,
-        prep: PreparedTask,
-        regions: Regions,
-        triples: Triples,
-        hand: BarrettHand,
-        samples: RegionSamples,
-        turn_deg: float,
-    ) -> GraspArrays:
-        """Accurate grasps with each contact's own stretch: flat enough, and its normal."""
-        arrays, curvature = accurate_grasps(
-            prep, regions, triples, hand, samples, contact_lines=True
-        )
-        return arrays.subset(np.all(curvature <= window_curvature_limit(prep, turn_deg), axis=1))
+    def flat_contacts(self, prep: PreparedTask, curvature: np.ndarray, turn_deg: float):
+        """Grasps whose three contacts each sit on a stretch flatter than the threshold."""
+        return np.all(curvature <= window_curvature_limit(prep, turn_deg), axis=1)
 
     def thresholds(self, distance: np.ndarray) -> list[float]:
         """The mean distance, then ``mean - sigma/2`` and ``mean - sigma``."""
