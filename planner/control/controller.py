@@ -58,12 +58,14 @@ class ControlOptions:
     Parameters
     ----------
     max_steps : int
-        Step budget (30).
+        Step budget (40: at 2 mm a step, twice the 20 mm stroke).
     tolerance : float
         Stop below this contour error, mm (0.5 mm: about half a Kinect pixel at 600 mm,
         the level of the tracking noise).
     patience : int
-        Stop after this many steps without improving the best error (5).
+        Stop after this many steps without improving the best error (10: after a bad
+        step the trust radius halves, and a few steps go to shrinking it before the
+        model, or the adaptive model's update, turns the step).
     min_improvement : float
         Least decrease of the best error that counts as an improvement, mm (0.02).
     gain : float
@@ -97,7 +99,7 @@ class ControlOptions:
         ``max_step`` throughout.
     """
 
-    max_steps: int = 30
+    max_steps: int = 40
     tolerance: float = 0.5
     patience: int = 10
     min_improvement: float = 0.02
