@@ -89,6 +89,7 @@ def evaluate_contact(
     active: np.ndarray,
     slip: np.ndarray,
     direction: np.ndarray,
+    return_map: bool = False,
 ) -> ContactResult:
     """Penalty contact forces of rigid round tips on boundary nodes for a given active set.
 
@@ -111,6 +112,9 @@ def evaluate_contact(
         The active set: pairs in contact, and which of them slip.
     direction : ndarray, shape (b, K)
         Slip direction (+1 / -1) of the slipping pairs.
+    return_map : bool
+        Decide stick / slip here by the return map of each pair's trial force (then
+        ``slip`` and ``direction`` are ignored) instead of taking them as given.
 
     Returns
     -------
@@ -138,8 +142,14 @@ def evaluate_contact(
         psi = anchors[i, j]
         psi = np.where(np.isnan(psi), theta[i, j], psi)
         gt = radius * wrap_angle(theta[i, j] - psi)
-        sl = slip[i, j]
-        s = direction[i, j]
+        if return_map:
+            # stick / slip by the return map at this iterate (the force is continuous
+            # across the cone's edge); the direction of sliding is the trial's
+            sl = np.abs(kt * gt) > mu * np.maximum(fn, 0.0)
+            s = np.sign(gt)
+        else:
+            sl = slip[i, j]
+            s = direction[i, j]
         ft = np.where(sl, -s * mu * fn, -kt * gt)
         f = fn[:, None] * n + ft[:, None] * t
         nn = n[:, :, None] * n[:, None, :]
@@ -158,6 +168,11 @@ def evaluate_contact(
         normal[i, j] = fn
         tangential[i, j] = ft
         gap_t[i, j] = gt
+        if return_map:
+            slip = np.zeros((b, k), dtype=bool)
+            slip[i, j] = sl
+            direction = np.zeros((b, k))
+            direction[i, j] = np.where(sl, s, 0.0)
     return ContactResult(
         force, stiffness, active, slip, direction, normal, tangential, theta, dist - radius, gap_t
     )
@@ -193,9 +208,7 @@ def tip_resultants(con: ContactResult) -> tuple[np.ndarray, np.ndarray, tuple[st
     normal = np.einsum("kd,kd->k", resultant, nbar)
     tangential = np.einsum("kd,kd->k", resultant, tbar)
     status = tuple(
-        "open"
-        if not closed[k]
-        else ("slip" if np.all(con.slip[con.active[:, k], k]) else "stick")
+        "open" if not closed[k] else ("slip" if np.all(con.slip[con.active[:, k], k]) else "stick")
         for k in range(theta.shape[1])
     )
     return normal, tangential, status

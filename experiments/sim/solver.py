@@ -97,13 +97,14 @@ class SolverOptions:
     tangential: float = 0.1
     support: float = 1e-3
     max_increment: float = 1.0
-    min_increment: float = 1.0 / 32.0
+    min_increment: float = 1.0 / 16.0
     max_newton: int = 15
-    max_updates: int = 20
+    max_updates: int = 12
     force_tol: float = 1e-6
     contact_tol: float = 1e-4
     cone_tol: float = 0.01
     cycle_tol: float = 0.05
+    friction: str = "active-set"
 
     def __post_init__(self) -> None:
         names = (
@@ -124,6 +125,10 @@ class SolverOptions:
         if self.min_increment > self.max_increment:
             raise ValueError(
                 f"min_increment {self.min_increment} exceeds max_increment {self.max_increment}"
+            )
+        if self.friction not in ("return-map", "active-set"):
+            raise ValueError(
+                f"friction must be 'return-map' or 'active-set', received {self.friction!r}"
             )
         for name in ("max_newton", "max_updates"):
             if int(getattr(self, name)) < 2:
@@ -239,6 +244,7 @@ class SpongeSolver:
             active,
             slip,
             direction,
+            return_map=self.options.friction == "return-map",
         )
 
     def _residual(self, u, centres, anchors, state, tangent: bool):
@@ -312,6 +318,8 @@ class SpongeSolver:
                 np.where(active & slip, (1.0 - band) * cap - direction * trial - tol, -1.0),
             ]
         )
+        if self.options.friction == "return-map":
+            violation[2:] = -1.0  # stick / slip is settled inside Newton
         bad = violation > 0.0
         self._violation = float(violation.max()) + tol
         if not bad.any():

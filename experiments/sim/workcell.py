@@ -310,11 +310,11 @@ class Workcell:
             self._reason = "the deformed boundary folds over itself (refine the mesh)"
         if not self._lost:
             for k in range(3):
-                if self._was_closed[k] and not closed[k] and travel[k] >= before[k]:
+                if self._was_closed[k] and not closed[k] and travel[k] > before[k]:
                     self._lost = True
                     self._reason = f"{FINGERS[k]} lost contact while pushing (slipped off)"
                     break
-        self._was_closed |= closed
+        self._was_closed = closed
         self._state = self._make_state(travel)
 
     def _make_state(self, travel: np.ndarray) -> SimState:

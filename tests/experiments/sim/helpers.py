@@ -38,23 +38,27 @@ def selected(name: str) -> tuple:
 
 
 def failing_grasp() -> Grasp:
-    """Two fingers on the top face of the demo sponge, each 52 deg off the normal.
+    """F1 and F2 both on the top face of the demo sponge, pushing mostly along it.
 
-    F1 and F2 push from (-45, 35) and (45, 35) toward the centre (beta = atan(45 / 35),
-    outside the 45 deg friction cone), F3 from (0, -35) straight up.
+    The paths meet at (0, 30), 5 mm under the top face (y = 35): F1 from (-40, 35) at
+    83 deg and F2 from (-10, 35) at 63 deg from the face's normal (both outside the
+    45 deg cone, both toward +x); F3 from (0, -35) pushes straight up. Nothing but
+    friction holds the fingers' push along the face. (Not a spread the BH8-262 can
+    make: F1 and F2 are not mirror images about F3's path; the simulator only needs the
+    contacts and the convergence point.)
     """
-    contacts = np.array([[-45.0, 35.0], [45.0, 35.0], [0.0, -35.0]])
+    contacts = np.array([[-40.0, 35.0], [-10.0, 35.0], [0.0, -35.0]])
+    convergence = np.array([0.0, 30.0])
     normals = np.array([[0.0, -1.0], [0.0, -1.0], [0.0, 1.0]])
-    push = -contacts / np.linalg.norm(contacts, axis=1, keepdims=True)
+    push = convergence - contacts
+    push /= np.linalg.norm(push, axis=1, keepdims=True)
     beta = np.arccos(np.einsum("kd,kd->k", push, normals))
-    theta_c = -0.5 * np.pi
-    phi = theta_c - np.arctan2(35.0, -45.0) + 2.0 * np.pi
     return Grasp(
         contacts=contacts,
         target_contacts=contacts.copy(),
         normals=normals,
-        theta_c=theta_c,
-        phi=float(phi),
-        convergence=np.zeros(2),
+        theta_c=-0.5 * np.pi,
+        phi=0.5 * np.pi,
+        convergence=convergence,
         beta=beta,
     )
