@@ -33,7 +33,6 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
@@ -48,45 +47,6 @@ from planner.types import GraspArrays
 from planner.validation import check_choice
 
 __all__ = ["LITERAL", "ROBUST", "LiteralVariant", "RobustVariant", "Variant", "variant_named"]
-
-
-class Variant(Protocol):
-    """The rules that tell one reading of the cascade from another."""
-
-    name: str
-    least_primary: int
-
-    def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
-        """Grasp (and support) regions for one distance threshold (mm)."""
-        ...
-
-    def region_counts(self, regions: Regions) -> dict[Stage, int]:
-        """The funnel entries of the regions stage."""
-        ...
-
-    def triples(self, regions: Regions) -> Triples:
-        """Triples of regions that pass Algorithm 1."""
-        ...
-
-    def flat_regions(self, prep: PreparedTask, regions: Regions, turn_deg: float) -> np.ndarray:
-        """Boolean (R,): the regions the curvature stage keeps."""
-        ...
-
-    def accurate(
-        self,
-        prep: PreparedTask,
-        regions: Regions,
-        triples: Triples,
-        hand: BarrettHand,
-        samples: RegionSamples,
-        turn_deg: float,
-    ) -> GraspArrays:
-        """Stage 4 with the variant's normal and contact-curvature rules."""
-        ...
-
-    def thresholds(self, distance: np.ndarray) -> list[float]:
-        """Region thresholds (mm) tried in turn, from the target's distance map."""
-        ...
 
 
 def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
@@ -105,15 +65,39 @@ def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class _RegionRules(ABC):
-    """How a variant cuts the target into regions and places the normals: the arguments of
-    :func:`planner.heuristic.regions.find_regions` and
-    :func:`planner.heuristic.accurate.accurate_grasps` it fixes."""
+class Variant(ABC):
+    """The rules that tell one reading of the cascade from another (one interface).
 
+    Attributes
+    ----------
+    name : str
+        ``"robust"`` or ``"literal"``.
+    least_primary : int
+        Grasp regions needed for the cascade to go on.
+    subdivision, support, region_lines : str, bool, bool
+        Arguments of :func:`planner.heuristic.regions.find_regions`.
+    contact_lines : bool
+        Normals from each contact's own stretch (True) or from its region's line
+        (:func:`planner.heuristic.accurate.accurate_grasps`).
+    """
+
+    name: str
+    least_primary: int
     subdivision: str
     support: bool
     region_lines: bool
     contact_lines: bool
+
+    def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
+        """Grasp (and support) regions of one finger width for one threshold (mm)."""
+        return find_regions(
+            prep,
+            hand.finger_width,
+            subdivision=self.subdivision,
+            threshold=threshold,
+            support=self.support,
+            region_lines=self.region_lines,
+        )
 
     def accurate(
         self,
@@ -131,24 +115,29 @@ class _RegionRules(ABC):
         return arrays.subset(self.flat_contacts(prep, curvature, turn_deg))
 
     @abstractmethod
+    def region_counts(self, regions: Regions) -> dict[Stage, int]:
+        """The funnel entries of the regions stage."""
+
+    @abstractmethod
+    def triples(self, regions: Regions) -> Triples:
+        """Triples of regions that pass Algorithm 1."""
+
+    @abstractmethod
+    def flat_regions(self, prep: PreparedTask, regions: Regions, turn_deg: float) -> np.ndarray:
+        """Boolean (R,): the regions the curvature stage keeps."""
+
+    @abstractmethod
     def flat_contacts(self, prep: PreparedTask, curvature: np.ndarray, turn_deg: float):
         """Boolean (K,) or a slice: the accurate grasps whose contacts are flat enough,
         given each contact's line curvature (K, 3), mm."""
 
-    def find_regions(self, prep: PreparedTask, hand: BarrettHand, threshold: float) -> Regions:
-        """Grasp (and support) regions of one finger width for one threshold (mm)."""
-        return find_regions(
-            prep,
-            hand.finger_width,
-            subdivision=self.subdivision,
-            threshold=threshold,
-            support=self.support,
-            region_lines=self.region_lines,
-        )
+    @abstractmethod
+    def thresholds(self, distance: np.ndarray) -> list[float]:
+        """Region thresholds (mm) tried in turn, from the target's distance map."""
 
 
 @dataclass(frozen=True)
-class LiteralVariant(_RegionRules):
+class LiteralVariant(Variant):
     """The paper as written (see the module docstring): disjoint finger-width regions
     with their own best-fit lines."""
 
@@ -182,7 +171,7 @@ class LiteralVariant(_RegionRules):
 
 
 @dataclass(frozen=True)
-class RobustVariant(_RegionRules):
+class RobustVariant(Variant):
     """The default reading (see the module docstring): overlapping finger-width windows
     plus support regions, normals of each contact's own stretch."""
 
