@@ -74,3 +74,15 @@ def test_no_retraction_when_the_error_asks_for_pulling():
 def test_cvxpy_step_refuses_a_singular_hessian():
     with pytest.raises(ValueError, match="positive definite"):
         StepQP().solve(np.zeros((3, 3)), np.ones(3), np.zeros(3), np.ones(3))
+
+
+def test_importing_the_controllers_does_not_load_cvxpy():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, planner.control, vision.observer; "
+        "from planner.control import ShapeController; "
+        "sys.exit(1 if 'cvxpy' in sys.modules else 0)"
+    )
+    assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
