@@ -1,0 +1,59 @@
+"""The project's contour error, the error reduction, and the open-loop reference."""
+
+import numpy as np
+import pytest
+
+from experiments.sim import Workcell, contour_error, error_reduction
+from experiments.sim.openloop import best_open_loop
+from hand import BarrettHand
+from tests.experiments.sim.helpers import selected
+
+
+def _circle(r, n=720, centre=(0.0, 0.0)):
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.column_stack([centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)])
+
+
+def test_contour_error_known_answers():
+    assert contour_error(_circle(10.0), _circle(10.0)) == pytest.approx(0.0, abs=1e-12)
+    assert contour_error(_circle(10.0), _circle(12.0, n=97)) == pytest.approx(2.0, abs=5e-3)
+    square = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]])
+    # vertices of a square against a polyline through its edge midpoints: measured to the
+    # other polyline (not its vertices), both ways
+    diamond = np.array([[5.0, 0.0], [10.0, 5.0], [5.0, 10.0], [0.0, 5.0]])
+    expected = 0.5 * (5.0 / np.sqrt(2.0) + 0.0)
+    assert contour_error(square, diamond) == pytest.approx(expected)
+    a, b = _circle(20.0, n=50), _circle(15.0, n=301, centre=(3.0, -2.0))
+    assert contour_error(a, b) == contour_error(b, a)
+
+
+def test_error_reduction():
+    assert error_reduction(4.0, 1.0) == 0.75
+    assert error_reduction(2.0, 3.0) == -0.5
+    with pytest.raises(ValueError):
+        error_reduction(0.0, 1.0)
+    with pytest.raises(ValueError):
+        error_reduction(1.0, -1.0)
+
+
+def test_open_loop_reference_is_the_best_simulated_travel_it_found():
+    task, grasp = selected("cross-ellipse")
+    hand = BarrettHand(stroke=8.0)
+    result = best_open_loop(
+        grasp, task, hand=hand, mesh_size=8.0, levels=(0.0, 1.0), max_evaluations=4
+    )
+    assert result.error < result.initial_error
+    assert result.reduction == pytest.approx(1.0 - result.error / result.initial_error)
+    assert np.all(result.travel >= 0.0) and np.all(result.travel <= 8.0)
+    assert result.simulations >= 7 and result.evaluations > result.simulations
+    cell = Workcell(task, grasp, hand=hand, mesh_size=8.0)
+    cell.hand.move(result.travel)
+    assert contour_error(cell.state.contour, task.target) == result.error
+
+
+def test_open_loop_refuses_bad_options():
+    task, grasp = selected("cross-ellipse")
+    with pytest.raises(ValueError, match="levels"):
+        best_open_loop(grasp, task, levels=(0.0, 0.5))
+    with pytest.raises(ValueError, match="sweep_step"):
+        best_open_loop(grasp, task, sweep_step=0.0)
