@@ -34,6 +34,7 @@ solves the new tangent in few iterations, and refreshed when it does not.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -137,7 +138,10 @@ class SolverOptions:
 
 @dataclass
 class IncrementLog:
-    """Statistics of the solver: increments, Newton iterations, cuts, LU reuse."""
+    """Statistics of the solver: increments, Newton iterations, cuts, LU reuse, seconds.
+
+    ``seconds`` holds the wall time of each accepted increment (failed tries excluded).
+    """
 
     increments: int = 0
     iterations: list[int] = field(default_factory=list)
@@ -146,6 +150,7 @@ class IncrementLog:
     factorisations: int = 0
     reused: int = 0
     accepted_violation: float = 0.0
+    seconds: list[float] = field(default_factory=list)
 
 
 class SpongeSolver:
@@ -418,6 +423,7 @@ class SpongeSolver:
         while done < 1.0 - 1e-12:
             step = min(step, 1.0 - done)
             centres_next = start + (done + step) * (target - start)
+            tic = time.perf_counter()
             try:
                 u, con, it, anchors = self._solve_increment(centres_next)
             except SimulationError as err:
@@ -430,6 +436,7 @@ class SpongeSolver:
                 self.log.cuts += 1
                 continue
             self._commit(u, con, centres_next, anchors)
+            self.log.seconds.append(time.perf_counter() - tic)
             self.log.increments += 1
             self.log.iterations.append(it)
             self.log.travel += step * total
