@@ -51,3 +51,11 @@ def test_frames_are_reproducible_and_noise_changes_between_them():
     a, b = cell.render(), cell.render()
     assert not np.array_equal(a.rgb, b.rgb)
     assert np.array_equal(a.object_mask, b.object_mask)
+
+
+def test_write_figure_writes_a_png(tmp_path):
+    from experiments.sim import FIGURE_NAME, write_figure
+
+    path = write_figure(tmp_path / "out", travel=4.0)
+    assert path == tmp_path / "out" / FIGURE_NAME
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 20_000
