@@ -79,9 +79,9 @@ def best_open_loop(
     levels: tuple[float, ...] = (0.0, 0.5, 1.0),
     sweep_step: float = 2.0,
     grid_mesh_size: float | None = None,
-    patience: int = 3,
-    min_step: float = 0.25,
-    max_evaluations: int = 12,
+    patience: int = 2,
+    min_step: float = 0.5,
+    max_evaluations: int = 8,
 ) -> OpenLoopResult:
     """The finger travels, fixed and applied together, that minimise the contour error.
 
