@@ -75,7 +75,8 @@ def run(quick: bool = False) -> None:
     )
     print(
         f"  linear solves: {log.factorisations} LU factorisations, "
-        f"{log.reused} GMRES solves on a reused LU"
+        f"{log.reused} GMRES solves on a reused LU; largest accepted contact-state "
+        f"violation {log.accepted_violation:.3g} N"
     )
     # the split of one Newton iteration at the final state
     solver = cell.solver

@@ -89,7 +89,6 @@ def evaluate_contact(
     active: np.ndarray,
     slip: np.ndarray,
     direction: np.ndarray,
-    return_map: bool = False,
 ) -> ContactResult:
     """Penalty contact forces of rigid round tips on boundary nodes for a given active set.
 
@@ -112,9 +111,6 @@ def evaluate_contact(
         The active set: pairs in contact, and which of them slip.
     direction : ndarray, shape (b, K)
         Slip direction (+1 / -1) of the slipping pairs.
-    return_map : bool
-        Decide stick / slip here by the return map of each pair's trial force (then
-        ``slip`` and ``direction`` are ignored) instead of taking them as given.
 
     Returns
     -------
@@ -142,14 +138,8 @@ def evaluate_contact(
         psi = anchors[i, j]
         psi = np.where(np.isnan(psi), theta[i, j], psi)
         gt = radius * wrap_angle(theta[i, j] - psi)
-        if return_map:
-            # stick / slip by the return map at this iterate (the force is continuous
-            # across the cone's edge); the direction of sliding is the trial's
-            sl = np.abs(kt * gt) > mu * np.maximum(fn, 0.0)
-            s = np.sign(gt)
-        else:
-            sl = slip[i, j]
-            s = direction[i, j]
+        sl = slip[i, j]
+        s = direction[i, j]
         ft = np.where(sl, -s * mu * fn, -kt * gt)
         f = fn[:, None] * n + ft[:, None] * t
         nn = n[:, :, None] * n[:, None, :]
@@ -168,11 +158,6 @@ def evaluate_contact(
         normal[i, j] = fn
         tangential[i, j] = ft
         gap_t[i, j] = gt
-        if return_map:
-            slip = np.zeros((b, k), dtype=bool)
-            slip[i, j] = sl
-            direction = np.zeros((b, k))
-            direction[i, j] = np.where(sl, s, 0.0)
     return ContactResult(
         force, stiffness, active, slip, direction, normal, tangential, theta, dist - radius, gap_t
     )

@@ -105,7 +105,6 @@ class SolverOptions:
     contact_tol: float = 1e-4
     cone_tol: float = 0.01
     cycle_tol: float = 0.05
-    friction: str = "active-set"
 
     def __post_init__(self) -> None:
         names = (
@@ -126,10 +125,6 @@ class SolverOptions:
         if self.min_increment > self.max_increment:
             raise ValueError(
                 f"min_increment {self.min_increment} exceeds max_increment {self.max_increment}"
-            )
-        if self.friction not in ("return-map", "active-set"):
-            raise ValueError(
-                f"friction must be 'return-map' or 'active-set', received {self.friction!r}"
             )
         for name in ("max_newton", "max_updates"):
             if int(getattr(self, name)) < 2:
@@ -249,7 +244,6 @@ class SpongeSolver:
             active,
             slip,
             direction,
-            return_map=self.options.friction == "return-map",
         )
 
     def _residual(self, u, centres, anchors, state, tangent: bool):
@@ -323,8 +317,6 @@ class SpongeSolver:
                 np.where(active & slip, (1.0 - band) * cap - direction * trial - tol, -1.0),
             ]
         )
-        if self.options.friction == "return-map":
-            violation[2:] = -1.0  # stick / slip is settled inside Newton
         bad = violation > 0.0
         self._violation = float(violation.max()) + tol
         if not bad.any():
