@@ -1,1 +1,6 @@
-"""Command line, scenario suites, simulated bench, comparisons, benchmarks and figures."""
+"""Command line, scenario suites, simulated bench, comparisons, benchmarks and figures.
+
+A package of modules, imported by name (``experiments.scenarios``, ``experiments.cli``, ...).
+"""
+
+__all__: list[str] = []
