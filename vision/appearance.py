@@ -16,16 +16,19 @@ the same two-cycle level set a richer region competition:
 - **data speed** (:meth:`MixtureAppearance.log_ratio`): the log-likelihood ratio of a
   pixel's features under the inside and outside mixtures, clipped to ``[-cap, cap]``
   so that no single pixel (a specular spot, a dead pixel) outvotes its neighbours in the
-  smoothing cycle. The object's mixture also holds a broad *novelty* component (the
-  whole crop's single Gaussian, inflated), so that a colour the outside does not explain
-  counts for the object: the parts of a multi-coloured object the first front has not
-  reached yet.
+  smoothing cycle.
 
-Defaults (chosen on general grounds, not on any benchmark image): 5 components, 8 EM
-iterations, 4000 samples, a variance floor of 4 grey levels squared (the camera noise
-of a Kinect colour image is about 2 grey levels), a cap of 8 nats, a novelty weight of
-0.05 and a texture window of 1.5 px. The single-Gaussian model of the paper stays the
-baseline, selected with ``region_model="gaussian"`` in :func:`vision.detect_contour`.
+Defaults (chosen on general grounds, not on any benchmark image): 5 components, 5 EM
+iterations (2 for a refit on a new frame), 1200 samples (about 20 per parameter of a
+five-component mixture in four dimensions), a variance floor of 4 grey levels squared
+(the camera noise of a Kinect colour image is about 2 grey levels), a cap of 8 nats and
+a texture window of 1.5 px. The single-Gaussian model of the paper stays the baseline,
+selected with ``region_model="gaussian"`` in :func:`vision.detect_contour`.
+
+A first interior grown from the seed's colour stops at a multi-coloured object's other
+colours; :meth:`MixtureAppearance.local_parts` finds the outside colours that may be
+such parts and :meth:`MixtureAppearance.adopt` hands them to the object (the caller
+decides, with depth: :func:`vision.mixture.refine_region`).
 """
 
 from __future__ import annotations
@@ -181,9 +184,9 @@ class GaussianMixture:
         samples: np.ndarray,
         *,
         n_components: int = 5,
-        iterations: int = 8,
+        iterations: int = 5,
         variance_floor: float = 4.0,
-        max_samples: int = 4000,
+        max_samples: int = 1200,
         seed: int = 0,
     ) -> GaussianMixture:
         """Fit by expectation-maximisation from a k-means++ start.
@@ -235,9 +238,9 @@ class GaussianMixture:
         self,
         samples: np.ndarray,
         *,
-        iterations: int = 3,
+        iterations: int = 2,
         variance_floor: float = 4.0,
-        max_samples: int = 4000,
+        max_samples: int = 1200,
         seed: int = 0,
     ) -> GaussianMixture:
         """EM on new samples started from this mixture (components keep their order).
@@ -378,19 +381,12 @@ class MixtureAppearance:
     ----------
     inside, outside : GaussianMixture
         The object's and the surroundings' models.
-    novelty : GaussianMixture
-        Broad single Gaussian over both regions (covariance inflated by 4): a colour
-        neither model explains well counts for the object through it.
-    novelty_weight : float
-        Its weight in the object's mixture.
     cap : float
         The log ratio is clipped to ``[-cap, cap]`` nats.
     """
 
     inside: GaussianMixture
     outside: GaussianMixture
-    novelty: GaussianMixture
-    novelty_weight: float = 0.05
     cap: float = 8.0
 
     @classmethod
@@ -401,7 +397,6 @@ class MixtureAppearance:
         outside: np.ndarray,
         *,
         n_components: int = 5,
-        novelty_weight: float = 0.05,
         cap: float = 8.0,
         variance_floor: float = 4.0,
     ) -> MixtureAppearance:
@@ -415,8 +410,6 @@ class MixtureAppearance:
             Pixels of the object and of its surroundings (each non-empty).
         n_components : int
             Components per region.
-        novelty_weight : float
-            Weight of the novelty component in the object's mixture, in ``[0, 1)``.
         cap : float
             Clip of the log ratio, nats (> 0).
         variance_floor : float
@@ -427,15 +420,12 @@ class MixtureAppearance:
         MixtureAppearance
         """
         f, ins, out = _check_masks(features, inside, outside)
-        if not (0.0 <= novelty_weight < 1.0) or not cap > 0:
-            raise ValueError("novelty_weight must be in [0, 1) and cap > 0")
+        if not cap > 0:
+            raise ValueError(f"cap must be > 0 nats, received {cap!r}")
         opts = dict(n_components=n_components, variance_floor=variance_floor)
-        both = f[ins | out]
         return cls(
             GaussianMixture.fit(f[ins], seed=1, **opts),
             GaussianMixture.fit(f[out], seed=2, **opts),
-            _novelty(both, variance_floor),
-            float(novelty_weight),
             float(cap),
         )
 
@@ -470,10 +460,114 @@ class MixtureAppearance:
         return MixtureAppearance(
             self.inside.blend(self.inside.refit(f[ins], seed=1, **opts), rate),
             self.outside.blend(self.outside.refit(f[out], seed=2, **opts), rate),
-            self.novelty.blend(_novelty(f[ins | out], variance_floor), rate),
-            self.novelty_weight,
             self.cap,
         )
+
+    def local_parts(
+        self,
+        near: np.ndarray,
+        far: np.ndarray,
+        around: np.ndarray,
+        around_angles: np.ndarray,
+        *,
+        ratio: float = 0.1,
+        least: float = 0.05,
+        sectors: int = 16,
+        surround: float = 0.75,
+    ) -> list[np.ndarray]:
+        """Outside colours found only on one side of the object: candidates for its parts.
+
+        A first interior grown from the seed's colour stops at the object's other
+        colours, which then fill part of the ring around it. The background surrounds
+        the object and goes on beyond the ring; an object's part does neither. Outside
+        components whose means lie within 3 pooled standard deviations of each other
+        count as one colour (a surface under a light gradient splits into several). An
+        outside colour is a candidate when it explains a share ``s_near >= least`` of the
+        ring's pixels, less than ``ratio * s_near`` of the pixels farther out (``far``),
+        and holds at least a tenth of the pixels in fewer than ``surround`` of
+        ``sectors`` equal angular sectors about the object, counted on a band
+        ``around`` it twice the ring's width.
+
+        Parameters
+        ----------
+        near, far : ndarray, shape (N, C) and (M, C)
+            Features of the ring around the object and of a band farther out.
+        around : ndarray, shape (L, C)
+            Features of the band of the angular count.
+        around_angles : ndarray, shape (L,)
+            Angle of each of its pixels about the object's centroid, radians.
+        ratio, least, sectors, surround
+            Thresholds, as above.
+
+        Returns
+        -------
+        list of ndarray of int
+            The outside components of each candidate colour (never all of them).
+        """
+        out = self.outside
+        c = out.means.shape[1]
+        share_near = out._responsibilities(_check_samples(near, c)).mean(0)
+        share_far = out._responsibilities(_check_samples(far, c)).mean(0)
+        resp_around = out._responsibilities(_check_samples(around, c))
+        sector = np.mod(np.asarray(around_angles), 2.0 * np.pi) * (sectors / (2.0 * np.pi))
+        sector = np.minimum(sector.astype(int), sectors - 1)
+        per_sector = np.zeros((sectors, resp_around.shape[1]))
+        np.add.at(per_sector, sector, resp_around)
+        counts = np.bincount(sector, minlength=sectors)[:, None]
+        group = _similar_groups(out)
+        merge = np.eye(int(group.max()) + 1)[group]  # (K, G): components -> colours
+        held = (per_sector @ merge >= 0.1 * np.maximum(counts, 1)) & (counts > 0)
+        coverage = held.sum(0) / max(int((counts > 0).sum()), 1)
+        sn, sf = share_near @ merge, share_far @ merge
+        local = (sn >= least) & (sf < ratio * sn) & (coverage < surround)
+        if local.all():
+            return []
+        return [np.flatnonzero(group == g) for g in np.flatnonzero(local)]
+
+    def adopt(self, components: np.ndarray) -> MixtureAppearance:
+        """The models with some outside components moved to the object's mixture.
+
+        Parameters
+        ----------
+        components : ndarray of int
+            Indices into ``outside`` (not all of them).
+
+        Returns
+        -------
+        MixtureAppearance
+        """
+        out, ins = self.outside, self.inside
+        moved = np.zeros(out.weights.size, dtype=bool)
+        moved[np.asarray(components, dtype=int)] = True
+        if not moved.any():
+            return self
+        if moved.all():
+            raise ValueError("adopt would leave the outside without a component")
+        w_in = np.concatenate([ins.weights, out.weights[moved]])
+        w_out = out.weights[~moved]
+        return MixtureAppearance(
+            GaussianMixture(
+                w_in / w_in.sum(),
+                np.concatenate([ins.means, out.means[moved]]),
+                np.concatenate([ins.covs, out.covs[moved]]),
+            ),
+            GaussianMixture(w_out / w_out.sum(), out.means[~moved], out.covs[~moved]),
+            self.cap,
+        )
+
+    def outside_component(self, features: np.ndarray) -> np.ndarray:
+        """The most responsible outside component of each feature vector.
+
+        Parameters
+        ----------
+        features : ndarray, shape (N, C)
+
+        Returns
+        -------
+        ndarray of int, shape (N,)
+        """
+        x = _check_samples(features, self.outside.means.shape[1], keep_float32=True)
+        return np.argmax(self.outside._component_log(x), axis=0)
 
     def log_ratio(self, features: np.ndarray) -> np.ndarray:
         """Data speed: ``log p_in(x) - log p_out(x)``, clipped, per pixel.
@@ -494,20 +588,22 @@ class MixtureAppearance:
                 f"features must have shape (H, W, {self.inside.means.shape[1]}), received {f.shape}"
             )
         x = f.reshape(-1, f.shape[2])
-        w = self.novelty_weight
-        log_in = np.logaddexp(
-            np.log1p(-w) + self.inside.log_likelihood(x),
-            (np.log(w) if w > 0 else -np.inf) + self.novelty.log_likelihood(x),
-        )
+        log_in = self.inside.log_likelihood(x)
         ratio = np.clip(log_in - self.outside.log_likelihood(x), -self.cap, self.cap)
         return ratio.reshape(f.shape[:2]).astype(np.float32)
 
 
-def _novelty(samples: np.ndarray, floor: float) -> GaussianMixture:
-    x = _check_samples(samples)
-    mean = x.mean(axis=0)
-    cov = np.atleast_2d(np.cov(x.T, bias=True)) if x.shape[0] > 1 else np.zeros((x.shape[1],) * 2)
-    return GaussianMixture(np.ones(1), mean[None], (4.0 * cov + floor * np.eye(x.shape[1]))[None])
+def _similar_groups(gm: GaussianMixture, within: float = 3.0) -> np.ndarray:
+    """Group label of each component: single linkage of means closer than ``within``
+    pooled standard deviations (Mahalanobis, the mean of the two covariances)."""
+    k = gm.weights.size
+    group = np.arange(k)
+    for i in range(k):
+        for j in range(i + 1, k):
+            d = gm.means[i] - gm.means[j]
+            if d @ np.linalg.solve(0.5 * (gm.covs[i] + gm.covs[j]), d) < within * within:
+                group[group == group[j]] = group[i]
+    return np.unique(group, return_inverse=True)[1]
 
 
 def _check_masks(features, inside, outside):

@@ -23,7 +23,7 @@ import numpy as np
 
 from vision.appearance import GaussianMixture
 
-__all__ = ["DepthCue", "check_depth", "known_depth"]
+__all__ = ["DepthCue", "behind_seed", "check_depth", "known_depth"]
 
 
 def check_depth(depth: np.ndarray, shape: tuple[int, ...], *, name: str = "depth") -> np.ndarray:
@@ -78,6 +78,44 @@ def known_depth(depth: np.ndarray) -> np.ndarray:
     ndarray of bool, shape (H, W)
     """
     return np.isfinite(depth)
+
+
+def behind_seed(
+    depth: np.ndarray, seed_xy: tuple[float, float], *, step: float = 12.0, radius: int = 3
+) -> np.ndarray:
+    """Pixels whose reading lies clearly farther from the camera than the seed's surface.
+
+    The object lies above the palm: what reads more than ``step`` mm deeper than the
+    surface under the seed (the median of the readings within ``radius`` px of it) is
+    not the object. Pixels without a reading are never marked.
+
+    Parameters
+    ----------
+    depth : ndarray, shape (H, W)
+        Depth from :func:`check_depth`, mm.
+    seed_xy : tuple of float
+        The seed ``(x, y)``, px.
+    step : float
+        Least depth step below the object's surface, mm (12 mm: a third of a kitchen
+        sponge's thickness, five times the Kinect's noise at 0.6 m).
+    radius : int
+        Half-size of the window about the seed, px; it grows (up to 8 times) until it
+        holds a reading.
+
+    Returns
+    -------
+    ndarray of bool, shape (H, W)
+        All False when there is no reading near the seed.
+    """
+    d = np.asarray(depth, dtype=np.float32)
+    h, w = d.shape
+    x, y = int(round(seed_xy[0])), int(round(seed_xy[1]))
+    for r in radius * (1 << np.arange(4)):
+        patch = d[max(y - r, 0) : y + r + 1, max(x - r, 0) : x + r + 1]
+        readings = patch[np.isfinite(patch)]
+        if readings.size:
+            return np.nan_to_num(d, nan=-np.inf) > float(np.median(readings)) + step
+    return np.zeros((h, w), dtype=bool)
 
 
 @dataclass(frozen=True)

@@ -128,7 +128,7 @@ def outline_of_mask(mask: np.ndarray) -> np.ndarray:
     return outline[::-1] if signed_area(outline) < 0 else outline
 
 
-def join_components(mask: np.ndarray, *, min_fraction: float = 0.05) -> np.ndarray:
+def join_components(mask: np.ndarray, *, min_fraction: float = 0.05, width: int = 2) -> np.ndarray:
     """One region from an object split into parts (by a pole, a finger, a shadow).
 
     Parameters
@@ -137,6 +137,8 @@ def join_components(mask: np.ndarray, *, min_fraction: float = 0.05) -> np.ndarr
         The object's pixels, possibly in several 4-connected parts.
     min_fraction : float
         Parts smaller than this fraction of the largest are dropped.
+    width : int
+        Thickness of the joining strips, px (OpenCV line thickness, >= 1).
 
     Returns
     -------
@@ -144,6 +146,8 @@ def join_components(mask: np.ndarray, *, min_fraction: float = 0.05) -> np.ndarr
         The largest part and every part kept, each joined to the largest by a straight
         strip two pixels wide between their nearest boundary pixels.
     """
+    if width < 1:
+        raise ValueError(f"width must be >= 1 px, received {width}")
     m = np.asarray(mask, dtype=bool)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(m.astype(np.uint8), connectivity=4)
     if n <= 2:
@@ -160,7 +164,7 @@ def join_components(mask: np.ndarray, *, min_fraction: float = 0.05) -> np.ndarr
         d2 = ((src[:, None, :] - target[None, :, :]) ** 2).sum(axis=2)
         i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
         out[part] = 1
-        cv2.line(out, tuple(int(v) for v in src[i]), tuple(int(v) for v in target[j]), 1, 2)
+        cv2.line(out, tuple(int(v) for v in src[i]), tuple(int(v) for v in target[j]), 1, width)
     return out.astype(bool)
 
 

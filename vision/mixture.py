@@ -1,0 +1,467 @@
+"""Tracking that keeps the object: remembered appearance, a motion band, a shape prior.
+
+:func:`track_region` is the mixture model's tracking step behind
+:func:`vision.track_contour`. The fast two-cycle level set (:mod:`vision.levelset`) runs
+from the previous contour, as in the paper's loop, with a data speed made of
+
+- the colour-and-texture log ratio of appearance models (:mod:`vision.appearance`) that
+  were fitted on the first frame and are updated slowly (``update_rate`` of the way
+  toward each new frame's refit), so one frame cannot redefine what the object looks
+  like;
+- the depth log ratio (:mod:`vision.depthcue`) where the frame has depth (0 at holes);
+- a shape prior ``-shape_weight * d / band``, ``d`` the signed distance (px, positive
+  outside) to the previous contour: the farther a pixel lies from where the object was,
+  the stronger the evidence it needs to change sides;
+
+and a hard **motion band**: the contour moves at most ``band`` px per frame. Pixels
+farther than ``band`` outside the previous contour are frozen exterior, those farther
+inside are forced to stay interior. ``band`` defaults to ``band_fraction`` (0.15) of the
+square root of the previous area, at least ``min_band`` (4 px): about 15 % of the
+object's size per frame. The smoothing cycle of the level set is the smoothness prior.
+
+Regions the caller knows are hidden (the fingertips, ``occluders``) carry no data: the
+prior alone holds the contour there, and they never enter a model update.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from vision.appearance import MixtureAppearance, appearance_features, colour_features
+from vision.depthcue import DepthCue, behind_seed, known_depth
+from vision.levelset import LevelSetResult, fast_level_set
+
+__all__ = ["TrackState", "TrackingOptions", "occluder_mask", "refine_region", "track_region"]
+
+
+@dataclass
+class TrackState:
+    """What tracking remembers between frames (mutable; pass the same one every frame).
+
+    Attributes
+    ----------
+    appearance : MixtureAppearance or None
+        Colour-and-texture models; fitted on the first frame tracked (or by detection).
+    depth : DepthCue or None
+        Depth models, once a frame with depth has been seen.
+    frames : int
+        Frames tracked with this state.
+    previous_grey : ndarray or None
+        The last frame, grey, for the motion prediction (Lucas-Kanade flow of corners
+        inside the object, median).
+    """
+
+    appearance: MixtureAppearance | None = None
+    depth: DepthCue | None = None
+    frames: int = 0
+    previous_grey: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class TrackingOptions:
+    """Parameters of :func:`track_region` (see the module docstring).
+
+    Attributes
+    ----------
+    band : float or None
+        Most the contour moves in one frame, px; None: ``max(min_band, band_fraction *
+        sqrt(area))`` of the previous contour.
+    band_fraction, min_band : float
+        The default band's fraction of the object's size and its least value, px.
+    shape_weight : float
+        Prior, in nats, against a pixel at the band's edge changing sides.
+    update_rate : float
+        Fraction of the way the models move toward each new frame, in ``[0, 1]``.
+    guard : int
+        Pixels either side of the contour left out of the model updates (mixed edge
+        pixels).
+    predict_motion : bool
+        Whether to move the previous contour by the predicted motion first.
+    min_support : float
+        Least fraction of the new interior's visible pixels within the band whose data
+        speed is positive (they look like the object) for the object to count as found.
+    """
+
+    band: float | None = None
+    band_fraction: float = 0.15
+    min_band: float = 4.0
+    shape_weight: float = 3.0
+    update_rate: float = 0.1
+    guard: int = 2
+    predict_motion: bool = True
+    min_support: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.band is not None and not (math.isfinite(self.band) and self.band > 0):
+            raise ValueError(f"band must be > 0 px, received {self.band!r}")
+        if not (self.band_fraction > 0 and self.min_band > 0 and self.shape_weight >= 0):
+            raise ValueError("band_fraction and min_band must be > 0, shape_weight >= 0")
+        if not 0.0 <= self.update_rate <= 1.0:
+            raise ValueError(f"update_rate must be in [0, 1], received {self.update_rate!r}")
+
+    def band_for(self, area: float) -> float:
+        """The motion band for an object of ``area`` px^2."""
+        if self.band is not None:
+            return float(self.band)
+        return max(self.min_band, self.band_fraction * math.sqrt(max(area, 0.0)))
+
+
+def occluder_mask(occluders, shape: tuple[int, int], offset=(0, 0)) -> np.ndarray:
+    """Pixels hidden by the caller's occluders.
+
+    Parameters
+    ----------
+    occluders : None, ndarray of bool (H, W), or array_like (K, 3)
+        A mask of the full image, or discs ``(x, y, radius)`` in pixels (fingertips).
+    shape : tuple of int
+        ``(h, w)`` of the crop to return.
+    offset : tuple of int
+        ``(x0, y0)`` of the crop in the image.
+
+    Returns
+    -------
+    ndarray of bool, shape (h, w)
+    """
+    h, w = shape
+    out = np.zeros((h, w), dtype=bool)
+    if occluders is None:
+        return out
+    arr = np.asarray(occluders)
+    if arr.dtype == bool and arr.ndim == 2:
+        x0, y0 = offset
+        sub = arr[y0 : y0 + h, x0 : x0 + w]
+        out[: sub.shape[0], : sub.shape[1]] = sub
+        return out
+    discs = np.asarray(occluders, dtype=np.float64).reshape(-1, 3) if arr.size else np.zeros((0, 3))
+    if not np.all(np.isfinite(discs)) or np.any(discs[:, 2] < 0):
+        raise ValueError("occluders must be discs (x, y, radius >= 0) in pixels or a bool mask")
+    yy, xx = np.mgrid[:h, :w]
+    for x, y, r in discs:
+        out |= (xx + offset[0] - x) ** 2 + (yy + offset[1] - y) ** 2 <= r * r
+    return out
+
+
+def _signed_distance(mask: np.ndarray) -> np.ndarray:
+    """Distance to the mask's boundary, px: positive outside, negative inside."""
+    m = mask.astype(np.uint8)
+    out = cv2.distanceTransform(1 - m, cv2.DIST_L2, 3)
+    ins = cv2.distanceTransform(m, cv2.DIST_L2, 3)
+    return np.where(mask, -ins + 0.5, out - 0.5).astype(np.float32)
+
+
+def _predict_shift(
+    previous_grey: np.ndarray | None, grey: np.ndarray, previous: np.ndarray, band: float
+) -> np.ndarray:
+    """Median motion of corners inside the previous mask (pyramidal Lucas-Kanade), px.
+
+    Zero without a previous frame, with fewer than 8 tracked corners, or when the
+    median exceeds the object's size (a failed flow).
+    """
+    if previous_grey is None or previous_grey.shape != grey.shape:
+        return np.zeros(2)
+    size = max(4.0 * band, 8.0)
+    x0, y0, x1, y1 = _crop_box(previous, size)  # the object and as far as it may move
+    m = cv2.erode(previous[y0:y1, x0:x1].astype(np.uint8), np.ones((5, 5), np.uint8))
+    before, after = previous_grey[y0:y1, x0:x1], grey[y0:y1, x0:x1]
+    pts = cv2.goodFeaturesToTrack(before, 200, 0.01, 5, mask=m)
+    if pts is None or len(pts) < 8:
+        return np.zeros(2)
+    win = int(min(31, max(9, 2 * round(band) + 1)))
+    new, status, _ = cv2.calcOpticalFlowPyrLK(
+        before, after, pts, None, winSize=(win, win), maxLevel=3
+    )
+    ok = status.ravel() == 1
+    if ok.sum() < 8:
+        return np.zeros(2)
+    shift = np.median((new - pts).reshape(-1, 2)[ok], axis=0)
+    return shift if np.hypot(*shift) <= size else np.zeros(2)
+
+
+def _crop_box(mask: np.ndarray, pad: float) -> tuple[int, int, int, int]:
+    ys, xs = np.nonzero(mask)
+    h, w = mask.shape
+    p = int(math.ceil(pad))
+    return (
+        max(int(xs.min()) - p, 0),
+        max(int(ys.min()) - p, 0),
+        min(int(xs.max()) + p + 1, w),
+        min(int(ys.max()) + p + 1, h),
+    )
+
+
+def track_region(
+    image: np.ndarray,
+    previous_mask: np.ndarray,
+    state: TrackState,
+    options: TrackingOptions,
+    *,
+    depth: np.ndarray | None = None,
+    occluders=None,
+) -> tuple[np.ndarray, tuple[int, int, int, int], np.ndarray, LevelSetResult]:
+    """One tracking step (see the module docstring).
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), uint8
+        The new BGR frame.
+    previous_mask : ndarray of bool, shape (H, W)
+        The previous contour's interior.
+    state : TrackState
+        Updated in place (models, last frame, frame count).
+    options : TrackingOptions
+        Band, prior and update rate.
+    depth : ndarray, shape (H, W), optional
+        Depth from :func:`vision.depthcue.check_depth` (NaN = unknown), mm.
+    occluders : optional
+        As in :func:`occluder_mask`, in image pixels.
+
+    Returns
+    -------
+    inside : ndarray of bool, shape (h, w)
+        The new interior in the crop (every component the level set kept).
+    box : tuple of int
+        The crop ``(x0, y0, x1, y1)``.
+    colour : ndarray, shape (h, w, 3), float32
+        The crop's colour features (for the sub-pixel step).
+    result : LevelSetResult
+        The level set's outcome on the crop.
+    """
+    prev_full = np.asarray(previous_mask, dtype=bool)
+    band = options.band_for(float(prev_full.sum()))
+    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    shift = (
+        _predict_shift(state.previous_grey, grey, prev_full, band)
+        if options.predict_motion
+        else np.zeros(2)
+    )
+    state.previous_grey = grey
+    if np.any(np.abs(shift) >= 0.5):
+        move = np.float32([[1, 0, shift[0]], [0, 1, shift[1]]])
+        h, w = prev_full.shape
+        moved = cv2.warpAffine(prev_full.astype(np.uint8), move, (w, h), flags=cv2.INTER_NEAREST)
+        prev_full = moved.astype(bool) if moved.any() else prev_full
+    box = _crop_box(prev_full, 2.0 * band + options.guard + 4)
+    x0, y0, x1, y1 = box
+    prev = prev_full[y0:y1, x0:x1]
+    crop = image[y0:y1, x0:x1]
+    sd = _signed_distance(prev)
+    hidden = occluder_mask(occluders, prev.shape, box[:2])
+    colour = colour_features(crop)
+    feats = appearance_features(crop, colour=colour)
+    crop_depth = None if depth is None else depth[y0:y1, x0:x1]
+    inner, outer = _model_regions(sd, hidden, band, options.guard)
+    if not inner.any() or not outer.any():
+        raise ValueError("the tracked object is too small or too hidden to model")
+    if state.appearance is None:
+        state.appearance = MixtureAppearance.fit(feats, inner, outer)
+    if crop_depth is not None and state.depth is None:
+        state.depth = DepthCue.fit(crop_depth, inner, outer)
+    near = np.abs(sd) <= band
+    data = np.zeros(prev.shape, dtype=np.float32)
+    data[near] = _band_log_ratio(state.appearance, feats, near)
+    if crop_depth is not None and state.depth is not None:
+        data[near] += state.depth.log_ratio(crop_depth[near][:, None])[:, 0]
+    data[hidden] = 0.0
+    speed = data - np.float32(options.shape_weight / band) * sd
+    speed[sd < -band] = np.float32(1e3)  # beyond the band inside: stays interior
+    valid = sd <= band
+    result = fast_level_set(colour, prev & valid, valid=valid, speed=speed, max_iter=400)
+    inside = result.inside
+    seen = inside & near & ~hidden
+    support = float((data[seen] > 0).mean()) if seen.any() else 0.0
+    if support < options.min_support:
+        raise ValueError(
+            f"the tracked object was lost: only {100 * support:.0f} % of its pixels near the "
+            f"contour still look like it (< {100 * options.min_support:.0f} %)"
+        )
+    if options.update_rate > 0:
+        inner, outer = _model_regions(_signed_distance(inside), hidden, band, options.guard)
+        if inner.sum() >= 10 and outer.sum() >= 10:
+            state.appearance = state.appearance.updated(feats, inner, outer, options.update_rate)
+            if crop_depth is not None and state.depth is not None:
+                state.depth = state.depth.updated(crop_depth, inner, outer, options.update_rate)
+    state.frames += 1
+    return inside, box, colour, result
+
+
+#: Bands of more pixels than this get their colour speed from a half-resolution image.
+HALF_RESOLUTION_PIXELS = 40_000
+
+
+def _band_log_ratio(model: MixtureAppearance, feats: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """The appearance log ratio at the band's pixels, shape (near.sum(),).
+
+    A band of more than :data:`HALF_RESOLUTION_PIXELS` pixels (a large object) is
+    evaluated on the features averaged over 2 x 2 pixels and interpolated back: four
+    times fewer mixture evaluations; the level set's boundary then rests on a speed
+    smoothed over a pixel, which the sub-pixel step refines.
+    """
+    if near.sum() <= HALF_RESOLUTION_PIXELS or min(near.shape) < 8:
+        return model.log_ratio(feats[near][:, None, :])[:, 0]
+    h, w = near.shape
+    small = cv2.resize(feats, ((w + 1) // 2, (h + 1) // 2), interpolation=cv2.INTER_AREA)
+    ratio = cv2.resize(model.log_ratio(small), (w, h), interpolation=cv2.INTER_LINEAR)
+    return ratio[near]
+
+
+def _model_regions(sd, hidden, band: float, guard: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pixels that fit the inside model and the outside ring (``2 band`` wide)."""
+    inner = (sd < -guard) & ~hidden
+    outer = (sd > guard) & (sd <= 2.0 * band + guard) & ~hidden
+    return inner, outer
+
+
+def _component_at(inside: np.ndarray, seed: tuple[float, float]) -> np.ndarray:
+    """The 4-connected component under the seed, else the largest one."""
+    n, labels = cv2.connectedComponents(inside.astype(np.uint8), connectivity=4)
+    if n <= 1:
+        return np.zeros_like(inside, dtype=bool)
+    sx = min(max(int(round(seed[0])), 0), inside.shape[1] - 1)
+    sy = min(max(int(round(seed[1])), 0), inside.shape[0] - 1)
+    label = labels[sy, sx]
+    if label == 0:
+        label = 1 + int(np.argmax(np.bincount(labels.ravel(), minlength=n)[1:]))
+    return labels == label
+
+
+def refine_region(
+    image: np.ndarray,
+    initial: np.ndarray,
+    seed: tuple[float, float],
+    *,
+    depth: np.ndarray | None = None,
+    rounds: int = 2,
+    ring_fraction: float = 0.25,
+    min_ring: float = 6.0,
+    guard: int = 2,
+) -> tuple[np.ndarray, tuple[int, int, int, int], np.ndarray, LevelSetResult, TrackState]:
+    """Detection with the mixture model: refit, rerun the level set, keep the seed's part.
+
+    Each round fits the object's mixture on the current interior (``guard`` px in from
+    its edge) and the surroundings' on a ring ``max(min_ring, ring_fraction *
+    sqrt(area))`` px wide outside it, adds the depth cue where ``depth`` is given, and
+    runs the fast level set with that speed from the current interior within a band of
+    two rings either side of it (beyond the band inside, pixels stay interior); the
+    component under the seed is kept. In the first
+    round, when there is depth, the parts of the surroundings that are only local (a
+    colour of the ring that is rare two to four rings out and does not surround the
+    object: the other colours of a multi-coloured object, which the first interior,
+    grown from the seed's colour, stopped at; :meth:`MixtureAppearance.local_parts`)
+    are handed to the object's mixture when their readings lie at the object's depth,
+    not behind it (:func:`vision.depthcue.behind_seed`), and taking them in brings the
+    object's centroid nearer the seed (the user points at the object's middle). Without
+    depth nothing is handed over: colour alone cannot tell a second colour of the
+    object from a palm beside it.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), uint8
+        BGR frame.
+    initial : ndarray of bool, shape (H, W)
+        First interior (from the paper's single-Gaussian stages).
+    seed : tuple of float
+        The user's seed ``(x, y)``, px.
+    depth : ndarray, shape (H, W), optional
+        From :func:`vision.depthcue.check_depth`, mm (NaN = unknown).
+    rounds : int
+        Refit rounds (>= 1).
+    ring_fraction, min_ring : float
+        Width of the surroundings' ring: fraction of the object's size, least px.
+    guard : int
+        Pixels either side of the contour left out of the fits.
+
+    Returns
+    -------
+    inside : ndarray of bool, shape (h, w)
+        The object's pixels in the last crop.
+    box : tuple of int
+        That crop ``(x0, y0, x1, y1)``.
+    colour : ndarray, shape (h, w, 3), float32
+        Its colour features.
+    result : LevelSetResult
+        The last level set.
+    state : TrackState
+        The models of the last round, for tracking to start from.
+    """
+    if rounds < 1:
+        raise ValueError(f"rounds must be >= 1, received {rounds}")
+    mask = np.asarray(initial, dtype=bool)
+    if not mask.any():
+        raise ValueError("the initial region of the refinement is empty")
+    state = TrackState()
+    for k in range(rounds):
+        ring = max(min_ring, ring_fraction * math.sqrt(float(mask.sum())))
+        reach = 4.0 * ring if k == 0 else 2.0 * ring
+        box = _crop_box(mask, reach + guard + 4)
+        x0, y0, x1, y1 = box
+        prev = mask[y0:y1, x0:x1]
+        sd = _signed_distance(prev)
+        crop = image[y0:y1, x0:x1]
+        colour = colour_features(crop)
+        feats = appearance_features(crop, colour=colour)
+        inner = sd < -guard
+        outer = (sd > guard) & (sd <= ring + guard)
+        if inner.sum() < 10 or outer.sum() < 10:
+            inner, outer = prev, ~prev
+        if not outer.any():
+            raise ValueError("the object fills the whole image: no surroundings to model")
+        state.appearance = MixtureAppearance.fit(feats, inner, outer)
+        if k == 0 and depth is not None:
+            behind = behind_seed(depth, seed)[y0:y1, x0:x1]
+            known = known_depth(depth[y0:y1, x0:x1])
+            state.appearance = _adopt_parts(
+                state.appearance, feats, sd, ring, guard, seed, box, behind, known
+            )
+        band = 2.0 * ring
+        near = np.abs(sd) <= band
+        speed = np.zeros(prev.shape, dtype=np.float32)
+        speed[near] = _band_log_ratio(state.appearance, feats, near)
+        if depth is not None:
+            crop_depth = depth[y0:y1, x0:x1]
+            state.depth = DepthCue.fit(crop_depth, inner, outer)
+            if state.depth is not None:
+                speed[near] += state.depth.log_ratio(crop_depth[near][:, None])[:, 0]
+        speed[sd < -band] = np.float32(1e3)  # beyond the band inside: stays interior
+        valid = sd <= band
+        result = fast_level_set(colour, prev & valid, valid=valid, speed=speed, max_iter=400)
+        inside = _component_at(result.inside, (seed[0] - x0, seed[1] - y0))
+        if not inside.any():
+            raise ValueError("no object found at the seed: the mixture level set lost it")
+        mask = np.zeros_like(mask)
+        mask[y0:y1, x0:x1] = inside
+    state.previous_grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    return inside, box, colour, result, state
+
+
+def _adopt_parts(model, feats, sd, ring, guard, seed, box, behind, known):
+    """The first round's hand-over of the object's other colours (see refine_region)."""
+    far = (sd > 2.0 * ring + guard) & (sd <= 4.0 * ring + guard)
+    outer = (sd > guard) & (sd <= ring + guard)
+    around = (sd > guard) & (sd <= 2.0 * ring + guard)
+    inner = sd < 0
+    if far.sum() < 10:
+        return model
+    ys, xs = np.nonzero(around)
+    centre = np.array([np.mean(v) for v in np.nonzero(inner)][::-1])
+    angles = np.arctan2(ys - centre[1], xs - centre[0])
+    parts = model.local_parts(feats[outer], feats[far], feats[around], angles)
+    if not parts:
+        return model
+    which = model.outside_component(feats[around])
+    seed_xy = np.array([seed[0] - box[0], seed[1] - box[1]])
+    n_in = float(inner.sum())
+    taken = []
+    for comps in parts:
+        sel = np.isin(which, comps)
+        read = sel & known[ys, xs]
+        if read.sum() < 0.5 * sel.sum() or behind[ys, xs][read].mean() >= 0.2:
+            continue  # a part lies on the object: at its depth, not behind it
+        part = np.array([xs[sel].mean(), ys[sel].mean()])
+        union = (n_in * centre + sel.sum() * part) / (n_in + sel.sum())
+        if np.hypot(*(union - seed_xy)) < np.hypot(*(centre - seed_xy)):
+            taken.append(comps)
+    return model.adopt(np.concatenate(taken)) if taken else model
