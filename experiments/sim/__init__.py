@@ -8,13 +8,13 @@ project's contour error and the open-loop reference.
 """
 
 from experiments.sim.camera import WorkcellCamera
-from experiments.sim.error import contour_error, error_reduction
 from experiments.sim.figure import FIGURE_NAME, write_figure
 from experiments.sim.material import Foam
 from experiments.sim.mesh import SpongeMesh, mesh_contour
 from experiments.sim.openloop import OpenLoopResult, best_open_loop
 from experiments.sim.solver import SimulationError, SolverOptions
 from experiments.sim.workcell import SimState, SimulatedHand, Workcell
+from planner.control import contour_error, error_reduction
 
 __all__ = [
     "FIGURE_NAME",

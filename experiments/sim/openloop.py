@@ -30,12 +30,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from experiments.sim.error import contour_error, error_reduction
 from experiments.sim.material import Foam
 from experiments.sim.solver import SimulationError, SolverOptions
 from experiments.sim.workcell import Workcell
 from hand import BarrettHand
 from planner import Grasp, Task
+from planner.control import contour_error, error_reduction
 
 __all__ = ["OpenLoopResult", "best_open_loop"]
 
