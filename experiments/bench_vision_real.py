@@ -1,7 +1,8 @@
 """Vision front end on real photographs: ``shapegrasp bench vision --real DIR``.
 
 Runs ``vision.detect_contour`` (and ``track_contour`` on video) on a folder of real
-images with ground-truth masks, side by side with three peers on the same images:
+images with ground-truth masks, with the mixture region model ("ours") and the paper's
+single-Gaussian model ("paper"), side by side with three peers on the same images:
 
 - ``cv2.grabCut`` given the true bounding box grown by 10 % (5 iterations), the
   interactive-segmentation reference, which is told far more than our single seed;
@@ -15,8 +16,9 @@ Two folder layouts are read (nothing is copied; the data's licences forbid it):
   255 object, any other value an unknown band left out of the scores);
 - DAVIS style: one sub-folder per sequence holding ``NNNNN.jpg`` frames and ``NNNNN.png``
   masks (non-zero object), or one such sequence folder itself. Tracking starts from the
-  ground-truth contour of the first frame; grabCut tracks with its box from its own
-  previous result.
+  ground-truth contour of the first frame (ours fits its appearance models on that
+  frame and keeps them, updated slowly, in a ``vision.mixture.TrackState``); grabCut tracks with
+  its box from its own previous result.
 
 The seed of each image is the mask's interior point farthest from its boundary. Scores:
 intersection over union outside the unknown band, and the boundary error, the mean over
@@ -34,6 +36,8 @@ import cv2
 import numpy as np
 
 from vision import detect_contour, fill_contour, read_rgb, track_contour
+from vision.mixture import TrackState
+from vision.repair import join_components, outline_of_mask
 
 __all__ = [
     "GRABCUT_GROUPS",
@@ -160,12 +164,14 @@ def _timed(fn: Callable[[], np.ndarray], truth, known) -> Score:
     return Score(iou(pred, truth, known), boundary_error(pred, truth), seconds)
 
 
-def _ours(image: np.ndarray, seed: tuple[float, float]) -> np.ndarray:
-    return fill_contour(detect_contour(image, seed), image.shape[:2])
+def _ours(image: np.ndarray, seed: tuple[float, float], region_model: str) -> np.ndarray:
+    return fill_contour(detect_contour(image, seed, region_model=region_model), image.shape[:2])
 
 
-def _methods(with_skimage: bool) -> tuple[str, ...]:
-    return ("ours", "grabCut", "MCV", "flood") if with_skimage else ("ours", "grabCut", "flood")
+def _methods(with_skimage: bool, peers: bool = True) -> tuple[str, ...]:
+    if not peers:
+        return ("ours", "paper")
+    return ("ours", "paper", "grabCut") + (("MCV",) if with_skimage else ()) + ("flood",)
 
 
 def _has_skimage() -> bool:
@@ -221,31 +227,37 @@ def _report_images(scores: dict[str, dict[str, Score]], methods: tuple[str, ...]
             for m in methods
         )
         print(f"  {label:<20} n={len(names):<3} {cells}")
-    both = [n for n in scores if scores[n]["ours"].iou >= 0.8 and scores[n]["grabCut"].iou >= 0.8]
+    both = [n for n in scores if "grabCut" in scores[n]
+            and scores[n]["ours"].iou >= 0.8 and scores[n]["grabCut"].iou >= 0.8]
     if both:
         print(f"  boundary error where ours and grabCut both reach IoU >= 0.8 ({len(both)}): "
               f"ours {np.mean([scores[n]['ours'].boundary for n in both]):.2f} px, grabCut "
               f"{np.mean([scores[n]['grabCut'].boundary for n in both]):.2f} px")
 
 
-def run_images(folder: Path) -> dict[str, dict[str, Score]]:
-    """Detection on a GrabCut-style folder; prints the per-image table and medians."""
-    pairs = _pairs(folder)
+def run_images(
+    folder: Path, *, names: tuple[str, ...] | None = None, peers: bool = True
+) -> dict[str, dict[str, Score]]:
+    """Detection on a GrabCut-style folder; prints the per-image table and medians.
+
+    ``names`` restricts the run to those images; ``peers=False`` runs ours only.
+    """
+    pairs = [p for p in _pairs(folder) if names is None or p[0] in names]
     if not pairs:
         raise ValueError(f"{folder} holds no images/NAME + masks/NAME.png pairs")
-    methods = _methods(_has_skimage())
+    methods = _methods(_has_skimage(), peers)
     scores: dict[str, dict[str, Score]] = {}
     for name, img_path, mask_path in pairs:
         image = read_rgb(img_path)
         truth, known = _read_mask(mask_path)
         seed = seed_of(truth)
         row = {
-            "ours": _timed(lambda image=image, seed=seed: _ours(image, seed), truth, known),
-            "grabCut": _timed(lambda image=image, t=truth: grabcut_segment(image, t), truth,
-                              known),
-            "flood": _timed(lambda image=image, s=seed: flood_fill_segment(image, s), truth,
-                            known),
+            label: _timed(lambda i=image, s=seed, m=model: _ours(i, s, m), truth, known)
+            for label, model in (("ours", "mixture"), ("paper", "gaussian"))
         }
+        if peers:
+            row["grabCut"] = _timed(lambda i=image, t=truth: grabcut_segment(i, t), truth, known)
+            row["flood"] = _timed(lambda i=image, s=seed: flood_fill_segment(i, s), truth, known)
         if "MCV" in methods:
             row["MCV"] = _timed(lambda i=image, s=seed, t=truth: _chan_vese(i, s, t), truth, known)
         scores[name] = row
@@ -254,31 +266,36 @@ def run_images(folder: Path) -> dict[str, dict[str, Score]]:
 
 
 def _contour_of(mask: np.ndarray) -> np.ndarray:
-    found, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    c = max(found, key=cv2.contourArea).reshape(-1, 2).astype(np.float64)
-    return c[::-1] if c.shape[0] > 2 and _signed_area(c) < 0 else c
-
-
-def _signed_area(c: np.ndarray) -> float:
-    x, y = c[:, 0], c[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    """One contour of the whole ground-truth object: parts split by an occluder (a pole
+    in front of a dog) are joined by thin strips, as a user would outline it."""
+    return outline_of_mask(join_components(mask))
 
 
 def _track_sequence(frames: list[tuple[Path, Path]]) -> dict[str, list[float]]:
     truth0, _ = _read_mask(frames[0][1])
-    contour, gc_prev = _contour_of(truth0), truth0
-    out: dict[str, list[float]] = {"ours": [], "grabCut": [], "ours ms": [], "grabCut ms": []}
+    first = _contour_of(truth0)
+    gc_prev = truth0
+    out: dict[str, list[float]] = {"grabCut": [], "grabCut ms": []}
+    runs = {}
+    for label, model in (("ours", "mixture"), ("paper", "gaussian")):
+        state = TrackState()
+        if model == "mixture":  # the models are fitted on the frame the contour belongs to
+            track_contour(read_rgb(frames[0][0]), first, region_model=model, state=state)
+        runs[label] = (model, state, first)
+        out[label], out[f"{label} ms"] = [], []
     for img_path, mask_path in frames[1:]:
         image = read_rgb(img_path)
         truth, known = _read_mask(mask_path)
-        t0 = time.perf_counter()
-        try:
-            contour = track_contour(image, contour)
-            pred = fill_contour(contour, image.shape[:2])
-        except ValueError:
-            pred = np.zeros(image.shape[:2], bool)
-        out["ours ms"].append(1e3 * (time.perf_counter() - t0))
-        out["ours"].append(iou(pred, truth, known))
+        for label, (model, state, contour) in runs.items():
+            t0 = time.perf_counter()
+            try:
+                contour = track_contour(image, contour, region_model=model, state=state)
+                pred = fill_contour(contour, image.shape[:2])
+            except ValueError:
+                pred = np.zeros(image.shape[:2], bool)
+            runs[label] = (model, state, contour)
+            out[f"{label} ms"].append(1e3 * (time.perf_counter() - t0))
+            out[label].append(iou(pred, truth, known))
         t0 = time.perf_counter()
         gc = grabcut_segment(image, gc_prev) if gc_prev.any() else gc_prev
         out["grabCut ms"].append(1e3 * (time.perf_counter() - t0))
@@ -293,21 +310,28 @@ def run_video(folder: Path) -> dict[str, dict[str, list[float]]]:
     if not seqs:
         raise ValueError(f"{folder} holds no sequence of NNNNN.jpg frames with NNNNN.png masks")
     results = {}
-    print(f"{'sequence':<12}{'frames':>7}{'ours IoU':>10}{'grabCut IoU':>13}{'ours ms':>9}"
-          f"{'grabCut ms':>12}")
+    print(f"{'sequence':<12}{'frames':>7}{'ours IoU':>10}{'ours min':>10}{'paper IoU':>11}"
+          f"{'grabCut IoU':>13}{'ours ms':>9}{'paper ms':>10}{'grabCut ms':>12}")
     for name, frames in seqs.items():
         r = _track_sequence(frames)
         results[name] = r
-        print(f"{name:<12}{len(frames):>7}{np.mean(r['ours']):10.3f}{np.mean(r['grabCut']):13.3f}"
-              f"{np.median(r['ours ms']):9.1f}{np.median(r['grabCut ms']):12.1f}")
+        print(f"{name:<12}{len(frames):>7}{np.mean(r['ours']):10.3f}{np.min(r['ours']):10.3f}"
+              f"{np.mean(r['paper']):11.3f}{np.mean(r['grabCut']):13.3f}"
+              f"{np.median(r['ours ms']):9.1f}{np.median(r['paper ms']):10.1f}"
+              f"{np.median(r['grabCut ms']):12.1f}")
     return results
 
 
-def run_real(folder: str | Path) -> dict:
-    """Benchmark on a real-image folder: detection (GrabCut style) or tracking (DAVIS style)."""
+def run_real(
+    folder: str | Path, *, names: tuple[str, ...] | None = None, peers: bool = True
+) -> dict:
+    """Benchmark on a real-image folder: detection (GrabCut style) or tracking (DAVIS style).
+
+    ``names`` and ``peers`` restrict a GrabCut-style run (see :func:`run_images`).
+    """
     folder = Path(folder)
     if not folder.is_dir():
         raise ValueError(f"--real expects a folder, received {str(folder)!r}")
     if (folder / "images").is_dir() and (folder / "masks").is_dir():
-        return run_images(folder)
+        return run_images(folder, names=names, peers=peers)
     return run_video(folder)

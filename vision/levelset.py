@@ -325,6 +325,17 @@ def _cycle(
     return moved_in.size > 0 or moved_out.size > 0
 
 
+def _fixed_speed(grid: _Grid, speed, shape: tuple[int, int]):
+    """Look-up of a given speed image at flat grid indices (0 on the padding)."""
+    sp = np.asarray(speed, dtype=np.float64)
+    if sp.shape != shape or not np.all(np.isfinite(sp)):
+        raise ValueError(f"speed must be a finite array of shape {shape}, received {sp.shape}")
+    flat = grid.pad_array(sp, 0.0).ravel()
+    if grid.canon is not None:
+        flat = flat[grid.canon]
+    return flat.__getitem__
+
+
 def fast_level_set(
     features: np.ndarray,
     initial: np.ndarray,
@@ -338,6 +349,7 @@ def fast_level_set(
     smooth_radius: int = 1,
     smooth_sigma: float = 1.0,
     variance_floor: float = 1.0,
+    speed: np.ndarray | None = None,
 ) -> LevelSetResult:
     """Evolve a curve by the fast two-cycle level set (Shi and Karl 2008).
 
@@ -367,6 +379,11 @@ def fast_level_set(
         Standard deviation of that Gaussian, in pixels.
     variance_floor : float
         Added to the diagonal of each region's covariance, in squared feature units.
+    speed : ndarray, shape (H, W), optional
+        A fixed data speed for cycle one, > 0 where a pixel belongs inside (the log
+        ratio of richer region models, :mod:`vision.appearance`), in place of the
+        Fisher speed of the two Gaussian models; the Gaussian models are still kept
+        (``separation``, the sub-pixel step). Cycle two is unchanged.
 
     Returns
     -------
@@ -383,6 +400,7 @@ def fast_level_set(
     regions = _Regions(feat_flat, valid_idx[phi[valid_idx] < 0], valid_idx, variance_floor)
     ls = _FastLevelSet(grid, phi)
     win_offsets, win_weights = _gaussian_offsets(grid, smooth_radius, smooth_sigma)
+    data_speed = regions.speed if speed is None else _fixed_speed(grid, speed, init.shape)
 
     def smoothed(idx: np.ndarray) -> np.ndarray:
         vals = np.clip(phi[grid.window(idx, win_offsets)], -3, 3).astype(np.float64)
@@ -396,8 +414,8 @@ def fast_level_set(
             moved = _cycle(
                 ls,
                 regions,
-                outside_stays=lambda idx: regions.speed(idx) <= 0.0,
-                inside_stays=lambda idx: regions.speed(idx) >= 0.0,
+                outside_stays=lambda idx: data_speed(idx) <= 0.0,
+                inside_stays=lambda idx: data_speed(idx) >= 0.0,
             )
             regions.refresh()
             if not moved:

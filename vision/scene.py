@@ -33,6 +33,13 @@ from scipy.special import ndtri
 
 from planner.geometry import check_contour, resample, rotate
 from vision.camera import KinectCamera, PalmView
+from vision.effects import (
+    SCOURING_COLOUR,
+    finger_shadow,
+    pore_darkening,
+    scouring_weight,
+    specular_weight,
+)
 from vision.frame import Frame
 from vision.moments import contour_moments, fill_contour
 
@@ -406,6 +413,19 @@ class SceneLayout:
     fingertip_radius : float
         Radius of the drawn tips, mm (default 11.5, half the BH8-262 finger width,
         ``hand.BarrettHand().finger_width / 2``).
+    scouring : float
+        Real-life effects (:mod:`vision.effects`; 0 or None leaves the frame as without
+        them). Share of the sponge's width covered by a green scouring layer along one
+        long side, ``[0, 1)``.
+    pores : float
+        Strength of large dark pores, ``[0, 1]``.
+    specular : float
+        Peak strength of a specular highlight on the sponge, ``[0, 1]``.
+    shadow : float
+        Fraction of the light a finger's shadow takes over the palm and a third of the
+        sponge, ``[0, 1)``.
+    palm_colour : tuple of int, optional
+        The palm's BGR colour (default a neutral grey).
     """
 
     object_depth: float = 600.0
@@ -420,8 +440,33 @@ class SceneLayout:
     texture: float = 1.0
     fingertips: np.ndarray | None = None
     fingertip_radius: float = 0.5 * _FINGER_WIDTH_MM
+    scouring: float = 0.0
+    pores: float = 0.0
+    specular: float = 0.0
+    shadow: float = 0.0
+    palm_colour: tuple[int, int, int] | None = None
 
     def __post_init__(self) -> None:
+        for name, top, closed in (
+            ("scouring", 1.0, False),
+            ("pores", 1.0, True),
+            ("specular", 1.0, True),
+            ("shadow", 1.0, False),
+        ):
+            value = getattr(self, name)
+            if not (
+                math.isfinite(value) and 0.0 <= value and (value <= top if closed else value < top)
+            ):
+                raise ValueError(
+                    f"{name} must be in [0, {top:g}{']' if closed else ')'}, received {value!r}"
+                )
+        if self.palm_colour is not None:
+            palm = np.asarray(self.palm_colour, dtype=np.float64)
+            if palm.shape != (3,) or np.any(palm < 0) or np.any(palm > 255):
+                raise ValueError(
+                    f"palm_colour must be a BGR triple in [0, 255], received {self.palm_colour!r}"
+                )
+            object.__setattr__(self, "palm_colour", tuple(int(round(v)) for v in palm))
         if not (math.isfinite(self.object_depth) and self.object_depth > 0):
             raise ValueError(f"object_depth must be positive mm, received {self.object_depth}")
         if self.target_style not in ("filled", "outline"):
@@ -536,7 +581,7 @@ def render_scene(
     canvas[:] = _TABLE
     labels = np.zeros((h, w), dtype=np.uint8)
     palm_r = _PALM_RADIUS_MM / cam.mm_per_px(z.palm)
-    _draw_palm(canvas, labels, palm_c, palm_r)
+    _draw_palm(canvas, labels, palm_c, palm_r, lay.palm_colour or _PALM)
     keep_out = [_box_of(object_px, w, h, pad=12)]
     if lay.clutter:
         spread = _finger_spread(layout_rng)
@@ -557,6 +602,9 @@ def render_scene(
         _draw_sponge(canvas, labels, object_px, object_mask, obox, lay)
     if lay.fingertips is not None:
         _draw_fingertips(canvas, labels, view, lay.fingertips, lay.fingertip_radius)
+    if lay.shadow > 0 and obox is not None:
+        dark = finger_shadow((h, w), object_px, _FINGER_WIDTH_MM / view.mm_per_px, lay.shadow)
+        canvas[:] = np.clip(canvas * dark[..., None] + 0.5, 0, 255).astype(np.uint8)
     rgb = _sensor_image(canvas, sen, layout_rng, rng)
     depth = _depth_map(labels, rng, z, sen.depth_holes)
     target_mask = None if target_px is None else fill_contour(target_px, (h, w))
@@ -576,10 +624,10 @@ def render_scene(
     )
 
 
-def _draw_palm(canvas, labels, palm_c, palm_r) -> None:
-    """The grey disc of the palm."""
+def _draw_palm(canvas, labels, palm_c, palm_r, colour) -> None:
+    """The disc of the palm (grey unless the layout says otherwise)."""
     centre = _fixed(np.array([palm_c]))[0, 0]
-    cv2.circle(canvas, centre, int(palm_r * 16), _PALM, -1, cv2.LINE_AA, 4)
+    cv2.circle(canvas, centre, int(palm_r * 16), colour, -1, cv2.LINE_AA, 4)
     cv2.circle(labels, centre, int(palm_r * 16), _L_PALM, -1, cv2.LINE_8, 4)
 
 
@@ -626,7 +674,18 @@ def _draw_sponge(canvas, labels, object_px, object_mask, obox, layout: SceneLayo
     ys = (np.arange(y0, y1) - anchor[1]) % tile.shape[0]
     xs = (np.arange(x0, x1) - anchor[0]) % tile.shape[1]
     tex = 1.0 + np.float32(layout.texture) * (tile[np.ix_(ys, xs)] - 1.0)
+    if layout.pores > 0:
+        tex = tex * pore_darkening(obox, anchor, layout.pores)
     colour_map = tex[..., None] * np.asarray(_sponge_colour(layout.colour), np.float32)
+    if layout.scouring > 0:
+        pad = scouring_weight(object_px, obox, layout.scouring)[..., None]
+        fibres = tile[np.ix_((ys + 128) % tile.shape[0], (xs + 128) % tile.shape[1])]
+        fibres = 1.0 + 1.5 * np.float32(layout.texture) * (fibres - 1.0)
+        green = fibres[..., None] * np.asarray(SCOURING_COLOUR, np.float32)
+        colour_map = colour_map * (1.0 - pad) + green * pad
+    if layout.specular > 0:
+        shine = specular_weight(object_px, obox, layout.specular)[..., None]
+        colour_map = colour_map * (1.0 - shine) + np.float32(250.0) * shine
     _blend(canvas, obox, _coverage(object_px, obox), colour_map)
     labels[y0:y1, x0:x1][object_mask[y0:y1, x0:x1]] = _L_OBJECT
 

@@ -16,6 +16,22 @@ half-way point of a blurred step edge).
 Colour statistics are taken on intensity and two opponent channels (linear in the camera's
 values), where a saturated sponge and a grey palm differ even when their grey levels
 match; the speed is the Fisher discriminant of the inside and outside colour models.
+
+Region models (``region_model``):
+
+- ``"gaussian"``: the paper's, one Gaussian colour model per region, the Fisher speed
+  above, in both stages; tracking re-segments the previous contour's neighbourhood;
+- ``"mixture"`` (default): the same two stages, then the full-resolution level set runs
+  again with the log ratio of colour-and-texture Gaussian mixtures fitted on the
+  interior and a ring around it (:mod:`vision.appearance`), plus the depth cue where a
+  ``depth`` image is given (:mod:`vision.depthcue`; the pixels clearly behind the seed's
+  surface are first cut away, holes are unknown). Tracking keeps the mixtures from
+  detection, updated slowly, moves the contour within a band around the previous one
+  (after a Lucas-Kanade motion prediction), pulls it toward the previous contour (shape
+  prior) and ignores the pixels the caller marks as hidden (:mod:`vision.mixture`).
+
+A previous contour given to :func:`track_contour` may touch itself at one-pixel necks,
+as ``cv2.findContours`` chains do: it is repaired (:func:`vision.repair.repair_contour`).
 """
 
 from __future__ import annotations
@@ -26,10 +42,14 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from planner.geometry import check_contour, first_self_intersection, signed_area
+from planner.geometry import signed_area
+from vision.appearance import check_region_model, colour_features
+from vision.depthcue import behind_seed, check_depth
 from vision.levelset import LevelSetResult, RegionModel, discriminant, fast_level_set
 from vision.logpolar import LogPolar
+from vision.mixture import TrackingOptions, TrackState, refine_region, track_region
 from vision.moments import fill_contour
+from vision.repair import join_components, repair_contour, simple_polygon
 
 __all__ = [
     "DetectionDetails",
@@ -112,35 +132,6 @@ def check_image(image: np.ndarray, *, name: str = "image") -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
-_OPPONENT = np.array(
-    [[1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0], [-0.5, 0.0, 0.5], [-0.5, 1.0, -0.5]], dtype=np.float32
-).T  # rows of the input are (B, G, R)
-
-
-def colour_features(image_bgr: np.ndarray) -> np.ndarray:
-    """Per-pixel colour features for the level set: intensity and two opponent channels.
-
-    ``(I, R - B, G - (R + B) / 2)`` with ``I = (R + G + B) / 3``: grey surfaces (the palm,
-    the fingers) have both opponent channels near 0 whatever their brightness, while a
-    saturated sponge does not. The transform is linear in the camera's values, so a
-    blurred edge, a linear mixture of the two colours, stays a linear mixture of their
-    features and its midpoint is where the feature is half-way.
-
-    Parameters
-    ----------
-    image_bgr : ndarray, shape (H, W, 3), uint8
-        BGR image.
-
-    Returns
-    -------
-    ndarray, shape (H, W, 3), float32
-        Features in grey levels.
-    """
-    h, w = image_bgr.shape[:2]
-    flat = image_bgr.reshape(-1, 3).astype(np.float32)
-    return (flat @ _OPPONENT).reshape(h, w, 3)
-
-
 def _check_seed(seed_xy, shape: tuple[int, ...]) -> tuple[float, float]:
     try:
         seed = np.asarray(seed_xy, dtype=np.float64).reshape(-1)
@@ -169,6 +160,9 @@ def detect_contour(
     min_separation: float = 2.0,
     subpixel: bool = True,
     return_details: bool = False,
+    region_model: str = "mixture",
+    depth: np.ndarray | None = None,
+    state: TrackState | None = None,
 ) -> np.ndarray | tuple[np.ndarray, DetectionDetails]:
     """Find the contour of the object under a seed point (paper III-C, Fig. 5a).
 
@@ -186,11 +180,21 @@ def detect_contour(
         on its own if the full-resolution level set reaches its edge.
     min_separation : float
         Least distance between the inside and outside mean colours, in pooled standard
-        deviations, for an object to count as found.
+        deviations, for an object to count as found (the coarse stage; with the
+        single-Gaussian model the full-resolution stage too).
     subpixel : bool
         Whether to refine the pixel boundary to sub-pixel edges.
     return_details : bool
         Whether to return :class:`DetectionDetails` as well.
+    region_model : {"mixture", "gaussian"}
+        The mixture of colour and texture (default) or the paper's single Gaussian per
+        region (see the module docstring).
+    depth : ndarray, shape (H, W), optional
+        Depth registered to the image, mm; 0 or NaN = no reading (unknown). Used by the
+        mixture model.
+    state : vision.mixture.TrackState, optional
+        Filled with the mixture model's appearance (and depth) models, for
+        :func:`track_contour` to start from.
 
     Returns
     -------
@@ -208,15 +212,20 @@ def detect_contour(
     """
     img = check_image(image)
     seed = _check_seed(seed_xy, img.shape)
+    mixture = check_region_model(region_model) == "mixture"
+    _check_state(state)
+    depth_mm = None if depth is None else check_depth(depth, img.shape)
     h, w = img.shape[:2]
     lp = LogPolar.covering(img.shape, seed, coarse_size)
     n_rho, n_theta = lp.size
     lp_img = lp.warp(img)
     valid = lp.valid_mask(img.shape)
+    lp_feats = colour_features(lp_img)
     front = np.zeros((n_theta, n_rho), dtype=bool)
-    front[:, : n_rho // 2] = True  # vertical initial front: object left, background right
+    # vertical initial front at the object's extent: object left, background right
+    front[:, : _front_column(lp, lp_feats, valid)] = True
     coarse = fast_level_set(
-        colour_features(lp_img),
+        lp_feats,
         front & valid,
         valid=valid,
         periodic_rows=True,
@@ -241,11 +250,13 @@ def detect_contour(
     initial = lp.unwarp(inside, img.shape, box=box)
     fine, box, feats = _fine_level_set(img, initial, box)
     mask = _select_component(fine.inside, (seed[0] - box[0], seed[1] - box[1]))
-    if not mask.any() or fine.separation < min_separation:
+    if not mask.any() or (fine.separation < min_separation and not mixture):
         raise ValueError(
             f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the full-resolution "
             f"level set lost it (colour separation {fine.separation:.2f})"
         )
+    if mixture:
+        mask, box, feats, fine = _detect_mixture(img, mask, box, seed, depth_mm, state)
     contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel)
     if not return_details:
         return contour
@@ -261,6 +272,14 @@ def track_contour(
     min_separation: float = 2.0,
     subpixel: bool = True,
     return_details: bool = False,
+    region_model: str = "mixture",
+    depth: np.ndarray | None = None,
+    occluders=None,
+    state: TrackState | None = None,
+    band: float | None = None,
+    shape_weight: float = 3.0,
+    update_rate: float = 0.1,
+    predict_motion: bool = True,
 ) -> np.ndarray | tuple[np.ndarray, DetectionDetails]:
     """Follow an object's contour from the previous frame (shape-control loop).
 
@@ -268,18 +287,44 @@ def track_contour(
     ----------
     image : ndarray, shape (H, W, 3) or (H, W), uint8
         The new BGR (or grey) frame.
-    previous : array_like, shape (M, 2)
-        The contour in the previous frame, pixels.
+    previous : array_like, shape (M, 2) or (M, 1, 2)
+        The contour in the previous frame, pixels; a ``cv2.findContours`` chain (int32,
+        self-contact at one-pixel necks) is repaired, not refused.
     margin : float
-        Pixels added around the previous contour's bounding box; the crop grows on its
-        own when the object leaves it.
+        Single-Gaussian model: pixels added around the previous contour's bounding box;
+        the crop grows on its own when the object leaves it.
     min_separation : float
-        Least distance between the inside and outside mean colours, in pooled standard
-        deviations, for the object to count as still there.
+        Single-Gaussian model: least distance between the inside and outside mean
+        colours, in pooled standard deviations, for the object to count as still there.
     subpixel : bool
         Whether to refine the pixel boundary to sub-pixel edges.
     return_details : bool
         Whether to return :class:`DetectionDetails` as well.
+    region_model : {"mixture", "gaussian"}
+        The tracking of :mod:`vision.mixture` (default) or the paper's re-segmentation
+        with one Gaussian per region. The options below are the mixture model's.
+    depth : ndarray, shape (H, W), optional
+        Depth registered to the image, mm; 0 or NaN = no reading (unknown).
+    occluders : ndarray of bool (H, W) or array_like (K, 3), optional
+        Pixels the caller knows are hidden (the fingertips), as a mask or as discs
+        ``(x, y, radius)`` in pixels: they carry no data, the shape prior holds the
+        contour there, and they never enter the models.
+    state : vision.mixture.TrackState, optional
+        The appearance models kept between frames (from :func:`detect_contour`'s
+        ``state``, or fitted on the first call); updated in place. Without it, each call
+        fits fresh models on the previous contour.
+    band : float, optional
+        Most the contour moves per frame, px (default 15 % of the square root of the
+        previous area, at least 4 px), around the previous contour moved by the motion
+        prediction.
+    shape_weight : float
+        Shape prior: the evidence, in nats, a pixel at the band's edge needs to change
+        sides.
+    update_rate : float
+        Fraction of the way the appearance models move toward each new frame, [0, 1].
+    predict_motion : bool
+        Whether to move the previous contour by the median Lucas-Kanade flow of the
+        corners inside it before the band is placed.
 
     Returns
     -------
@@ -291,37 +336,109 @@ def track_contour(
     Raises
     ------
     ValueError
-        For a malformed image or contour, a contour outside the image, or when the
-        object is lost.
+        For a malformed image, contour, depth, occluders or option, a contour outside
+        the image, or when the object is lost.
     """
     img = check_image(image)
-    prev = check_contour(previous, name="previous")
+    prev = repair_contour(previous, name="previous")
+    mixture = check_region_model(region_model) == "mixture"
+    _check_state(state)
     h, w = img.shape[:2]
     x0, y0 = prev.min(axis=0) - margin
     x1, y1 = prev.max(axis=0) + margin + 1
     if x1 < 0 or y1 < 0 or x0 > w - 1 or y0 > h - 1:
         raise ValueError(f"previous contour lies outside the {w} x {h} image")
-    box = _clip_box((x0, y0, x1, y1), w, h)
-    initial = fill_contour(prev - np.array(box[:2], dtype=np.float64), _box_shape(box))
-    if not initial.any():
-        raise ValueError("previous contour covers no pixel of the image")
-    fine, box, feats = _fine_level_set(img, initial, box)
-    offset = np.array(box[:2], dtype=np.float64)
-    mask = _select_overlap(fine.inside, fill_contour(prev - offset, _box_shape(box)))
+    if mixture:
+        options = TrackingOptions(
+            band=band,
+            shape_weight=shape_weight,
+            update_rate=update_rate,
+            predict_motion=predict_motion,
+        )
+        depth_mm = None if depth is None else check_depth(depth, img.shape)
+        prev_mask = fill_contour(prev, (h, w))
+        if not prev_mask.any():
+            raise ValueError("previous contour covers no pixel of the image")
+        inside, box, feats, fine = track_region(
+            img,
+            prev_mask,
+            TrackState() if state is None else state,
+            options,
+            depth=depth_mm,
+            occluders=occluders,
+        )
+        # strips wider than twice the sub-pixel step's reach (3 px): it cannot cross them
+        mask = join_components(inside, width=7)
+        if mask.sum() < 0.1 * prev_mask.sum():
+            raise ValueError("the tracked object was lost: the level set all but vanished")
+    else:
+        box = _clip_box((x0, y0, x1, y1), w, h)
+        initial = fill_contour(prev - np.array(box[:2], dtype=np.float64), _box_shape(box))
+        if not initial.any():
+            raise ValueError("previous contour covers no pixel of the image")
+        fine, box, feats = _fine_level_set(img, initial, box)
+        offset = np.array(box[:2], dtype=np.float64)
+        mask = _select_overlap(fine.inside, fill_contour(prev - offset, _box_shape(box)))
+        if fine.separation < min_separation:
+            raise ValueError(
+                f"the tracked object was lost: its colour no longer separates from the "
+                f"background (separation {fine.separation:.2f})"
+            )
     if not mask.any():
         raise ValueError("the tracked object was lost: the level set vanished")
-    if fine.separation < min_separation:
-        raise ValueError(
-            f"the tracked object was lost: its colour no longer separates from the "
-            f"background (separation {fine.separation:.2f})"
-        )
     contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel)
     if not return_details:
         return contour
     return contour, DetectionDetails(None, None, None, None, box, fine, pixel)
 
 
+def _check_state(state) -> None:
+    if state is not None and not isinstance(state, TrackState):
+        raise ValueError(
+            f"state must be a vision.mixture.TrackState, received {type(state).__name__}"
+        )
+
+
+def _detect_mixture(img, mask, box, seed, depth_mm, state):
+    """The mixture stage of detection, from the single-Gaussian stage's interior."""
+    h, w = img.shape[:2]
+    full = np.zeros((h, w), dtype=bool)
+    full[box[1] : box[3], box[0] : box[2]] = mask
+    if depth_mm is not None:
+        cut = full & ~behind_seed(depth_mm, seed)
+        part = _select_component(cut, seed)
+        full = part if part.any() else full
+    inside, box, feats, fine, found = refine_region(img, full, seed, depth=depth_mm)
+    if state is not None:
+        state.appearance, state.depth = found.appearance, found.depth
+        state.previous_grey, state.frames = found.previous_grey, 0
+    return inside, box, feats, fine
+
+
 # --------------------------------------------------------------------------- stages
+
+
+def _front_column(lp: LogPolar, feats: np.ndarray, valid: np.ndarray) -> int:
+    """Column of the coarse stage's first front, scaled to the object's extent.
+
+    Along each ray (row) of the log-polar image, the first change of colour between
+    neighbouring samples, beyond 3 px from the seed, that reaches half the ray's
+    strongest marks where the object most likely ends (the object's boundary is the
+    first strong edge out from the seed); the front starts at the median of those
+    columns over the rays, so that it lies near the object's boundary whatever the
+    object's size (a fixed column would put it at a fixed distance from the seed).
+    Samples next to the image's border (interpolated with the outside) are left out.
+    """
+    f = cv2.GaussianBlur(feats, (3, 3), 0)
+    step = np.sqrt((np.diff(f, axis=1) ** 2).sum(axis=2))
+    inside = valid.copy()
+    inside[:, 1:] &= valid[:, :-1]
+    inside[:, :-1] &= valid[:, 1:]
+    step[~(inside[:, 1:] & inside[:, :-1])] = 0.0
+    first = max(2, int(math.ceil(lp.rho_scale * math.log1p(3.0))))
+    step[:, :first] = 0.0
+    strong = step >= 0.5 * step.max(axis=1, keepdims=True)
+    return int(np.median(np.argmax(strong, axis=1))) + 1
 
 
 def _check_found(result: LevelSetResult, min_separation: float, lp: LogPolar, where: str):
@@ -434,9 +551,9 @@ def _contour_from_mask(
         raise ValueError(f"the object found is too small for a contour ({int(mask.sum())} pixels)")
     pixel = chain + offset
     if not subpixel:
-        return _simple(pixel), pixel
+        return simple_polygon(pixel), pixel
     refined = _subpixel_edges(feats, mask, chain, fine.inside_model, fine.outside_model)
-    return _simple(refined + offset), pixel
+    return simple_polygon(refined + offset), pixel
 
 
 def _edge_field(
@@ -507,29 +624,3 @@ def _subpixel_edges(
     edges = chain + offset[:, None] * normal
     # light [1, 2, 1] smoothing of the edge points along the contour (noise)
     return 0.25 * (np.roll(edges, 1, axis=0) + 2.0 * edges + np.roll(edges, -1, axis=0))
-
-
-def _simple(contour: np.ndarray, max_loops: int = 64) -> np.ndarray:
-    """A simple counter-clockwise polygon: cut the small loops where the curve crosses."""
-    c = np.asarray(contour, dtype=np.float64)
-    for _ in range(max_loops):
-        try:
-            return check_contour(c)
-        except ValueError:
-            pass
-        step = np.diff(np.vstack([c, c[:1]]), axis=0)
-        c = c[np.any(np.abs(step) > 1e-9, axis=1)]
-        if signed_area(c) < 0:
-            c = c[::-1]
-        pair = first_self_intersection(c)
-        if pair is None:
-            break
-        i, j = pair
-        n = c.shape[0]
-        if j - i <= n - (j - i):  # drop the shorter side of the crossing
-            c = np.concatenate([c[: i + 1], c[j + 1 :]])
-        else:
-            c = c[i + 1 : j + 1]
-        if c.shape[0] < 3:
-            break
-    return check_contour(c)

@@ -1,0 +1,131 @@
+"""Tracking that keeps the object (issue 13): memory, motion band, occluders, repair."""
+
+import cv2
+import numpy as np
+import pytest
+
+from planner.geometry import nearest_on_contour, signed_area
+from vision import SceneLayout, detect_contour, fill_contour, render_scene, track_contour
+from vision.mixture import TrackState
+from vision.scene import ellipse, rounded_rectangle
+
+
+def iou(a, b):
+    return (a & b).sum() / (a | b).sum()
+
+
+def _pushed(shape_mm, angles, depth_mm, sigma=14.0):
+    """The shape dented by fingers pushing ``depth_mm`` inward at polar ``angles``.
+
+    Returns the dented contour and the fingertip centres touching it (mm).
+    """
+    c = shape_mm.copy()
+    theta = np.arctan2(c[:, 1], c[:, 0])
+    radius = np.hypot(c[:, 0], c[:, 1])
+    tips = []
+    for a in angles:
+        gap = np.angle(np.exp(1j * (theta - a)))
+        dent = depth_mm * np.exp(-0.5 * (gap * radius / sigma) ** 2)
+        c -= (dent / radius)[:, None] * c
+        k = int(np.argmin(np.abs(gap)))
+        tips.append(c[k] * (1.0 + 11.5 / np.hypot(*c[k])))
+    return c, np.array(tips)
+
+
+def test_push_sequence_with_fingers_occluding_is_tracked_every_frame():
+    obj = ellipse(55.0, 38.0, n=360)
+    angles = np.deg2rad([90.0, 210.0, 330.0])
+    first = render_scene(obj, seed=0, layout=SceneLayout(colour="yellow", texture=1.5))
+    state = TrackState()
+    contour = detect_contour(first.rgb, first.object_seed, depth=first.depth, state=state)
+    view = SceneLayout().view(first.camera)
+    for step in range(1, 31):
+        shape, tips = _pushed(obj, angles, 0.5 * step)
+        layout = SceneLayout(colour="yellow", texture=1.5, fingertips=tips)
+        frame = render_scene(shape, seed=step, layout=layout)
+        tips_px = view.pixels_from_palm(tips)
+        radius_px = layout.fingertip_radius / view.mm_per_px
+        occluders = np.column_stack([tips_px, np.full(3, radius_px + 2.0)])
+        contour = track_contour(
+            frame.rgb, contour, depth=frame.depth, occluders=occluders, state=state
+        )
+        score = iou(fill_contour(contour, frame.shape), frame.object_mask)
+        assert score >= 0.97, f"frame {step}: IoU {score:.4f}"
+    assert state.frames == 30
+
+
+def test_findcontours_chain_with_a_one_pixel_neck_is_accepted():
+    frame = render_scene(rounded_rectangle(90.0, 60.0, 8.0), seed=4)
+    mask = frame.object_mask.astype(np.uint8)
+    ys, xs = np.nonzero(mask)
+    cy = int(np.median(ys))
+    mask[cy, xs.max() + 1 : xs.max() + 12] = 1  # a one-pixel spur out of the object
+    found, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    chain = max(found, key=cv2.contourArea)  # (N, 1, 2) int32, touches itself
+    for region_model in ("mixture", "gaussian"):
+        contour = track_contour(frame.rgb, chain, region_model=region_model)
+        assert signed_area(contour) > 0
+        assert iou(fill_contour(contour, frame.shape), frame.object_mask) >= 0.97
+
+
+def test_contour_moves_at_most_the_band_per_frame():
+    """A flat-coloured object (no corners for the motion prediction) jumps 25 px: the
+    contour follows by at most the band."""
+    obj = rounded_rectangle(90.0, 60.0, 8.0)
+    layout = SceneLayout(colour="green", texture=0.0)
+    first = render_scene(obj, seed=0, layout=layout)
+    previous = detect_contour(first.rgb, first.object_seed)
+    moved = render_scene(obj + [25.0, 0.0], seed=1, layout=layout)
+    band = 6.0
+    contour = track_contour(moved.rgb, previous, band=band)
+    moved_by = nearest_on_contour(contour, previous)[0]
+    assert moved_by.max() <= band + 1.5
+    assert moved_by.max() >= band - 1.5  # it did move toward the object, to the band
+
+
+def test_hidden_region_keeps_the_previous_contour():
+    obj = ellipse(50.0, 35.0)
+    layout = SceneLayout(colour="red")
+    first = render_scene(obj, seed=0, layout=layout)
+    previous = detect_contour(first.rgb, first.object_seed)
+    smaller = render_scene(obj * 0.9, seed=1, layout=layout)
+    right = previous[np.argmax(previous[:, 0])]
+    occluders = np.array([[right[0], right[1], 12.0]])
+    contour = track_contour(smaller.rgb, previous, occluders=occluders)
+    near = np.hypot(*(contour - right).T) < 6.0
+    assert near.any()  # the contour still reaches its old place under the occluder
+    far = np.hypot(*(contour - right).T) > 20.0
+    truth = smaller.object_px
+    assert nearest_on_contour(contour[far], truth)[0].mean() < 1.5
+
+
+def test_appearance_models_are_kept_and_updated_slowly():
+    obj = ellipse(50.0, 35.0)
+    first = render_scene(obj, seed=0, layout=SceneLayout(colour="orange"))
+    state = TrackState()
+    contour = detect_contour(first.rgb, first.object_seed, state=state)
+    before = state.appearance
+    assert before is not None
+    # the sponge turns red in one frame: the models move only 10 % of the way
+    red = render_scene(obj, seed=1, layout=SceneLayout(colour="red"))
+    track_contour(red.rgb, contour, state=state, update_rate=0.1)
+    moved = np.abs(state.appearance.inside.means - before.inside.means).max()
+    fresh = TrackState()
+    track_contour(red.rgb, contour, state=fresh, update_rate=1.0)
+    full = np.abs(fresh.appearance.inside.means - before.inside.means).max()
+    assert 0 < moved < 0.3 * full
+
+
+def test_bad_tracking_options_are_refused():
+    frame = render_scene(ellipse(50.0, 35.0), seed=0)
+    c = detect_contour(frame.rgb, frame.object_seed)
+    with pytest.raises(ValueError, match="region_model"):
+        track_contour(frame.rgb, c, region_model="snake")
+    with pytest.raises(ValueError, match="band"):
+        track_contour(frame.rgb, c, band=-1.0)
+    with pytest.raises(ValueError, match="occluders"):
+        track_contour(frame.rgb, c, occluders=[[1.0, 2.0, -3.0]])
+    with pytest.raises(ValueError, match="depth"):
+        track_contour(frame.rgb, c, depth=np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="state"):
+        track_contour(frame.rgb, c, state="models")
