@@ -13,7 +13,8 @@ import numpy as np
 __all__ = ["BENCHES", "METHODS", "build_parser", "main", "print_result"]
 
 
-BENCHES = ("planner", "convex", "vision")
+BENCHES = ("planner", "convex", "vision", "sim", "control")
+CONTROLLERS = ("diminishing-rigidity", "adaptive")
 METHODS = ("heuristic", "exhaustive", "convex")
 
 
@@ -42,6 +43,11 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="shapegrasp-out", help="folder for the figures")
     demo.add_argument("--method", default="heuristic", choices=METHODS)
     demo.add_argument("--seed", type=int, default=0, help="seed of the rendered scene")
+    demo.add_argument(
+        "--control",
+        action="store_true",
+        help="end with the closed shape-control loop on the simulated workcell (into OUT/control)",
+    )
     plan = sub.add_parser("plan", help="plan a grasp from an RGB-D frame on disk")
     plan.add_argument("--rgb", required=True, help="colour image (PNG or JPG)")
     plan.add_argument("--depth", required=True, help="depth: 16-bit PNG in mm, or .npy")
@@ -58,6 +64,50 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="benchmarks: ratios against baselines in one process")
     bench.add_argument("which", nargs="?", default="planner", choices=(*BENCHES, "all"))
     bench.add_argument("--quick", action="store_true", help="fewer repeats and a smaller suite")
+    bench.add_argument(
+        "--real",
+        metavar="DIR",
+        default=None,
+        help="bench vision on real photographs: a GrabCut-style folder (images/, masks/) or a "
+        "DAVIS-style folder of sequences (NNNNN.jpg + NNNNN.png)",
+    )
+    sim = sub.add_parser(
+        "sim", help="squeeze the demo sponge on the simulated workcell and draw it with its forces"
+    )
+    sim.add_argument("--out", default="shapegrasp-out", help="folder for the figure")
+    sim.add_argument("--travel", type=float, default=12.0, help="finger travel, mm")
+    control = sub.add_parser(
+        "control",
+        help="the whole system on the simulated workcell: frame, vision, task, grasp, closed loop",
+    )
+    control.add_argument(
+        "--task", default="demo", help="demo, or a canonical task (sponge-heart, round-heart, "
+        "cross-ellipse, square-squeeze, sponge-diamond)"
+    )
+    control.add_argument("--method", default="heuristic", choices=METHODS)
+    control.add_argument("--controller", default="diminishing-rigidity", choices=CONTROLLERS)
+    control.add_argument("--steps", type=int, default=40, help="step budget of the loop")
+    control.add_argument("--out", default="shapegrasp-out/control", help="folder for the outputs")
+    control.add_argument("--seed", type=int, default=0, help="seed of the rendered frames")
+    compare = sub.add_parser(
+        "compare", help="planner comparison scored by the closed loop on the simulated workcell"
+    )
+    compare.add_argument("--suite", default="default", choices=("default", "quick"))
+    compare.add_argument(
+        "--methods",
+        default="heuristic,convex,exhaustive,random,best-sampled",
+        help="comma-separated methods",
+    )
+    compare.add_argument("--scenarios", default=None, help="comma-separated subset of the suite")
+    compare.add_argument("--controller", default="adaptive", choices=CONTROLLERS)
+    compare.add_argument("--workers", type=int, default=1, help="processes or Dask workers")
+    compare.add_argument("--executor", default="local", choices=("local", "dask"))
+    compare.add_argument(
+        "--scheduler", default=None, help="Dask scheduler ADDRESS (default: an in-process cluster)"
+    )
+    compare.add_argument("--samples", type=int, default=None, help="grasps of best-sampled")
+    compare.add_argument("--seed", type=int, default=0)
+    compare.add_argument("--out", default="shapegrasp-out/compare", help="folder for the outputs")
     hand = sub.add_parser("hand", help="print the Barrett hand geometry: y(phi) over the spread")
     hand.add_argument("--step", type=float, default=15.0, help="spread step in degrees")
     return parser
@@ -131,7 +181,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     result = plan(task, method=args.method)
     print_result(result)
     _write_figures(result, task, details, frame, Path(args.out))
-    return 0 if result.best is not None else 1
+    if result.best is None:
+        return 1
+    if args.control:
+        from experiments.control import command
+
+        return command("demo", method=args.method, out=Path(args.out) / "control", seed=args.seed)
+    return 0
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -173,10 +229,61 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             bench_convex.run_force_closure_bench(n=n)
             bench_convex.run_evaluation_bench(n=n)
             bench_planner.run_convex_comparison(repeats=3 if args.quick else 7)
-        else:
+        elif name == "vision" and args.real:
+            from experiments.bench_vision_real import run_real
+
+            run_real(args.real)
+        elif name == "vision":
             from experiments import bench_vision
 
             bench_vision.run(repeats=5 if args.quick else 20)
+        elif name == "sim":
+            from experiments import bench_sim
+
+            bench_sim.run(quick=args.quick)
+        else:
+            from experiments import bench_control
+
+            bench_control.run(quick=args.quick)
+    return 0
+
+
+def _cmd_sim(args: argparse.Namespace) -> int:
+    from experiments.sim import write_figure
+
+    print(f"wrote {write_figure(args.out, travel=args.travel)}")
+    return 0
+
+
+def _cmd_control(args: argparse.Namespace) -> int:
+    from experiments.control import command
+
+    return command(
+        args.task,
+        method=args.method,
+        controller=args.controller,
+        steps=args.steps,
+        out=args.out,
+        seed=args.seed,
+    )
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from experiments.compare import run_compare
+
+    run_compare(
+        suite=args.suite,
+        methods=[m.strip() for m in args.methods.split(",") if m.strip()],
+        controller=args.controller,
+        workers=args.workers,
+        executor=args.executor,
+        scheduler=args.scheduler,
+        out=args.out,
+        seed=args.seed,
+        samples=args.samples,
+        scenarios=args.scenarios.split(",") if args.scenarios else None,
+    )
+    print(f"wrote {Path(args.out) / 'results.csv'} and {Path(args.out) / 'report.md'}")
     return 0
 
 
@@ -202,7 +309,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
-    handlers = {"demo": _cmd_demo, "plan": _cmd_plan, "bench": _cmd_bench, "hand": _cmd_hand}
+    handlers = {
+        "demo": _cmd_demo,
+        "plan": _cmd_plan,
+        "bench": _cmd_bench,
+        "hand": _cmd_hand,
+        "sim": _cmd_sim,
+        "control": _cmd_control,
+        "compare": _cmd_compare,
+    }
     try:
         return handlers[args.command](args)
     except (ValueError, FileNotFoundError) as exc:  # planner.PlannerError is a ValueError
