@@ -28,7 +28,7 @@ from planner.control import ControlResult, ControlStep, ShapeController, contour
 from planner.control.controller import STOPS
 from planner.geometry import nearest_on_contour
 from vision.camera import PalmView
-from vision.observer import ContourObserver
+from vision import ContourObserver
 
 FINAL = "#7b2d8e"  # purple, Fig. 12's final contour
 CONTROLLER_NAMES = ("diminishing-rigidity", "adaptive")

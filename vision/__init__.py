@@ -12,6 +12,7 @@ from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.io import load_frame, read_depth, read_rgb, save_frame
 from vision.moments import ShapeMoments, contour_moments, fill_contour
+from vision.observer import ContourObserver
 from vision.scene import (
     FINGERTIP_COLOUR,
     FINGERTIP_HEIGHT,
@@ -39,6 +40,7 @@ __all__ = [
     "SensorModel",
     "ShapeMoments",
     "TaskDetails",
+    "ContourObserver",
     "align_target",
     "contour_depth",
     "contour_moments",

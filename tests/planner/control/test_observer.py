@@ -16,7 +16,7 @@ from planner.convex.reshaping import default_stiffness
 from planner.geometry import nearest_on_contour
 from tests.planner.control.fakes import LinearHand
 from vision import render_scene
-from vision.observer import ContourObserver
+from vision import ContourObserver
 
 
 @cache
