@@ -27,8 +27,8 @@ from planner import Grasp, Task, plan
 from planner.control import ControlResult, ControlStep, ShapeController, contour_error
 from planner.control.controller import STOPS
 from planner.geometry import nearest_on_contour
-from vision.camera import PalmView
 from vision import ContourObserver
+from vision.camera import PalmView
 
 FINAL = "#7b2d8e"  # purple, Fig. 12's final contour
 CONTROLLER_NAMES = ("diminishing-rigidity", "adaptive")

@@ -15,8 +15,7 @@ from planner.control import ShapeController, contour_error
 from planner.convex.reshaping import default_stiffness
 from planner.geometry import nearest_on_contour
 from tests.planner.control.fakes import LinearHand
-from vision import render_scene
-from vision import ContourObserver
+from vision import ContourObserver, render_scene
 
 
 @cache
