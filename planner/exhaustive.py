@@ -7,8 +7,10 @@ contact is the first point its path meets. Each sampled grasp is then evaluated 
 criteria of the heuristic cascade: curvature of the finger-width stretch around each
 contact (same threshold), friction angle against the normal of that stretch's best-fit
 line (``beta < alpha``), no contact where the target lies farther from the palm centre
-than the object (the fingers can only push, as the cascade's region elimination), and
-the same distance-first ranking (:mod:`planner.heuristic.ranking`).
+than the object or where the finger's ray from the palm centre misses the target (the
+fingers can only push, as the cascade's region elimination), force closure by the hand's
+own pushes (as the convex planner: at ``phi = 90`` deg F1 and F2 push head-on and nothing
+opposes F3), and the same distance-first ranking (:mod:`planner.heuristic.ranking`).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from planner.heuristic.ranking import (
     rank_and_build,
     separated,
 )
-from planner.pipeline import Stage, StageFailure, StageLog
+from planner.pipeline import Stage, StageFailure, StageLog, check_work_to_do
 from planner.prepared import PreparedTask, prepare_task
 from planner.types import GraspArrays, PlanDetails, PlanResult, Task
 from planner.validation import PlannerError, check_count
@@ -41,6 +43,8 @@ _EMPTY = {
     Stage.CURVATURE: "every sampled grasp has a contact on a stretch more curved than the "
     "threshold",
     Stage.FRICTION_CONES: "no sampled grasp has every beta < alpha",
+    Stage.FORCE_CLOSURE_HAND: "no sampled grasp is held by the hand's own pushes (at phi = "
+    "90 deg nothing opposes F3)",
 }
 
 
@@ -192,11 +196,7 @@ def _sample_and_rank(
     prep: PreparedTask, hand: BarrettHand, opt: ExhaustiveOptions, log: StageLog
 ) -> list:
     """Sampling, the cascade's filters on every sample, and the ranking."""
-    far = float(prep.distance_target.max())
-    if far <= prep.spacing_target:
-        raise StageFailure(
-            Stage.PREPARE, f"the target already matches the object (largest gap {far:.2f} mm)"
-        )
+    check_work_to_do(prep)
     arrays, flat, push = sample_grasps(prep, hand, opt)
     log.count(Stage.SAMPLED_GRASPS, len(arrays))
     log.lap(Stage.SAMPLING)
@@ -211,6 +211,11 @@ def _sample_and_rank(
     arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
     log.count(Stage.FRICTION_CONES, len(arrays))
     log.lap(Stage.FRICTION_CONES)
+    from planner.convex.evaluate import hand_holds
+
+    arrays = arrays.subset(hand_holds(arrays.contacts, arrays.normals, arrays.convergence, hand.mu))
+    log.count(Stage.FORCE_CLOSURE_HAND, len(arrays))
+    log.lap(Stage.FORCE_CLOSURE_HAND)
     if len(arrays) == 0:
         stage = next(name for name, n in log.funnel.items() if n == 0)
         log.lap(Stage.RANKING)

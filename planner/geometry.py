@@ -15,10 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from planner.validation import PlannerError
+from planner.validation import PlannerError, as_real_array
 
 __all__ = [
     "TWO_PI",
+    "anchor_index",
     "angle_in_interval",
     "arc_distance",
     "arc_lengths",
@@ -137,10 +138,7 @@ def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
         When the input is not numeric, has the wrong shape, holds NaN or infinite
         values, has fewer than 3 distinct points, zero area, or intersects itself.
     """
-    try:
-        arr = np.array(contour, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise PlannerError(f"{name} must be a numeric (N, 2) array: {exc}") from None
+    arr = as_real_array(f"{name} (an (N, 2) array)", contour, copy=True)
     if arr.ndim == 3 and arr.shape[1] == 1 and arr.shape[2] == 2:
         arr = arr[:, 0, :]
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -324,6 +322,33 @@ def resample(
     x = np.interp(t, s, closed[:, 0])
     y = np.interp(t, s, closed[:, 1])
     return np.column_stack([x, y])
+
+
+def anchor_index(contour: np.ndarray, centre: Any = (0.0, 0.0)) -> int:
+    """The vertex a resampling starts from, chosen independently of the start vertex.
+
+    The vertex farthest from ``centre``; among vertices within a relative ``1e-9`` of
+    that distance (symmetric shapes), the one of smallest polar angle in ``[0, 2 pi)``.
+    The choice depends only on the set of vertices and the centre, so a contour whose
+    start index is shifted, or whose point order is reversed, gives the same vertex; it
+    moves with the contour under rotation, translation and scaling about the centre
+    (except between tied vertices).
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+    centre : array_like, shape (2,)
+        Reference point (the palm centre for the planners).
+
+    Returns
+    -------
+    int
+        Index of the anchor vertex in ``contour``.
+    """
+    r, theta = polar_from_cartesian(contour, centre)
+    tied = np.flatnonzero(r >= r.max() * (1.0 - 1e-9))
+    return int(tied[np.argmin(theta[tied])])
 
 
 def arc_distance(s_a: np.ndarray, s_b: np.ndarray, total: float) -> np.ndarray:

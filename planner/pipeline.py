@@ -35,6 +35,7 @@ __all__ = [
     "Stage",
     "StageFailure",
     "StageLog",
+    "check_work_to_do",
     "off_centre_hint",
 ]
 
@@ -212,6 +213,12 @@ class Pipeline:
         start = time.perf_counter()
         prep = prepared if prepared is not None else prepare_task(task, hand, points=self.points)
         prepare_time = time.perf_counter() - start
+        try:
+            check_work_to_do(prep)
+        except StageFailure as failure:
+            log = StageLog()
+            log.timings[Stage.PREPARE] = prepare_time
+            return log.result(self.method, PlanDetails(prepared=prep), failure)
         thresholds = self.thresholds(prep)
         first_reason = None
         for attempt, threshold in enumerate(thresholds):
@@ -242,6 +249,31 @@ class Pipeline:
         except StageFailure as failure:
             return log.result(self.method, details, failure)
         return log.result(self.method, details, None, grasps)
+
+
+def check_work_to_do(prep: PreparedTask) -> None:
+    """End the run before any stage when the target already matches the object.
+
+    The one "nothing to do" test of every planner (:meth:`PreparedTask.already_matches`:
+    no target point farther than one sampling step from the initial contour). It is run
+    on the resampled contours, so a target that is the object with its start index
+    shifted, or moved by far less than a sampling step, is recognised.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+
+    Raises
+    ------
+    StageFailure
+        At :attr:`Stage.PREPARE` when there is nothing to reshape.
+    """
+    if prep.already_matches():
+        raise StageFailure(
+            Stage.PREPARE,
+            f"the target already matches the object (largest gap {prep.largest_gap:.2f} mm, "
+            f"within one sampling step of {prep.spacing_target:.2f} mm): nothing to reshape",
+        )
 
 
 def off_centre_hint(prep: PreparedTask) -> str | None:

@@ -40,12 +40,16 @@ def plan(
     Raises
     ------
     PlannerError
-        For an unknown method or option, or a task that is not a :class:`Task`.
+        For an unknown method or option, a task that is not a :class:`Task`, or a hand
+        that is not a :class:`hand.BarrettHand`.
     """
     if not isinstance(task, Task):
         raise PlannerError(f"task must be a planner.Task, received {type(task).__name__}")
     check_choice("method", method, METHODS)
-    hand = hand or BarrettHand()
+    if hand is None:
+        hand = BarrettHand()
+    elif not isinstance(hand, BarrettHand):
+        raise PlannerError(f"hand must be a hand.BarrettHand, received {type(hand).__name__}")
     if method == "heuristic":
         from planner.heuristic import HeuristicOptions, plan_heuristic
 

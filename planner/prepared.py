@@ -1,7 +1,9 @@
 """Per-task geometry computed once and shared by every planner.
 
 Both contours of a :class:`~planner.types.Task` are resampled to points equally spaced by
-arc length, and the maps that the heuristic cascade, the exhaustive baseline and the
+arc length, starting from the vertex of :func:`planner.geometry.anchor_index` (the vertex
+farthest from the palm centre), so that the start index and the point order of the input
+change nothing; and the maps that the heuristic cascade, the exhaustive baseline and the
 convex planner all read are computed once: the initial-to-target distance projected on
 the target contour (paper III-D, Fig. 6), the same distance on the initial contour, the
 push/pull side of every point in polar coordinates about the palm centre, and the
@@ -16,6 +18,7 @@ import numpy as np
 
 from hand import BarrettHand
 from planner.geometry import (
+    anchor_index,
     arc_lengths,
     fit_line,
     nearest_on_contour,
@@ -25,9 +28,42 @@ from planner.geometry import (
     resample,
 )
 from planner.types import Task
-from planner.validation import PlannerError
+from planner.validation import check_count
 
-__all__ = ["LineFits", "PreparedTask", "prepare_task", "window_line_fits"]
+__all__ = [
+    "MAX_POINTS",
+    "LineFits",
+    "PreparedTask",
+    "anchored_resample",
+    "prepare_task",
+    "window_line_fits",
+]
+
+#: Most points on a resampled contour: the paper uses 360; the cascade's region search
+#: grows with the square of this, so 10**7 would run for hours.
+MAX_POINTS = 5000
+
+
+def anchored_resample(contour: np.ndarray, centre: np.ndarray, points: int) -> np.ndarray:
+    """Resample a contour to ``points`` equally spaced points from its anchor vertex.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed counter-clockwise contour, mm.
+    centre : ndarray, shape (2,)
+        Palm centre, mm (the anchor is the vertex farthest from it,
+        :func:`planner.geometry.anchor_index`).
+    points : int
+        Number of output points.
+
+    Returns
+    -------
+    ndarray, shape (points, 2)
+        The same points whatever the start index of ``contour``.
+    """
+    start = anchor_index(contour, centre)
+    return resample(np.roll(contour, -start, axis=0), points)
 
 
 @dataclass(frozen=True)
@@ -119,6 +155,16 @@ class PreparedTask:
         """
         return _pull_flags(self.initial, self.target, self.centre, points_outside=False)
 
+    @property
+    def largest_gap(self) -> float:
+        """Largest distance from a target point to the initial contour, mm."""
+        return float(self.distance_target.max())
+
+    def already_matches(self) -> bool:
+        """Whether the target already matches the object: no target point is farther
+        from the initial contour than one sampling step (nothing to reshape)."""
+        return self.largest_gap <= self.spacing_target
+
 
 def window_line_fits(
     contour: np.ndarray, spacing: float, width: float, at: np.ndarray | None = None
@@ -158,9 +204,14 @@ def window_line_fits(
 def _pull_flags(
     points: np.ndarray, other: np.ndarray, centre: np.ndarray, points_outside: bool
 ) -> np.ndarray:
-    """Compare each point's radius with ``other``'s outermost radius at the same angle."""
+    """Compare each point's radius with ``other``'s outermost radius at the same angle.
+
+    Where the ray from the centre misses ``other``, pushing cannot reach it: the point is
+    flagged (as pulling needed) in both directions.
+    """
     r, theta = polar_from_cartesian(points, centre)
-    r_other = np.nan_to_num(radial_hits(other, centre, theta), nan=0.0)
+    missed = np.inf if not points_outside else 0.0
+    r_other = np.nan_to_num(radial_hits(other, centre, theta), nan=missed)
     return r > r_other if points_outside else r < r_other
 
 
@@ -174,17 +225,17 @@ def prepare_task(task: Task, hand: BarrettHand | None = None, *, points: int = 3
     hand : BarrettHand, optional
         Supplies the finger width of the line-fit windows (default hand if None).
     points : int
-        Number of equally spaced points on each resampled contour (>= 24).
+        Number of equally spaced points on each resampled contour (24 to
+        :data:`MAX_POINTS`).
 
     Returns
     -------
     PreparedTask
     """
     hand = hand or BarrettHand()
-    if int(points) < 24:
-        raise PlannerError(f"points must be at least 24, received {points}")
-    initial = resample(task.initial, int(points))
-    target = resample(task.target, int(points))
+    check_count("points", points, 24, most=MAX_POINTS)
+    initial = anchored_resample(task.initial, task.centre, int(points))
+    target = anchored_resample(task.target, task.centre, int(points))
     per_i = perimeter(initial)
     per_t = perimeter(target)
     sp_i = per_i / initial.shape[0]

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from planner.geometry import check_contour, rotation_matrix
-from planner.validation import PlannerError
+from planner.validation import PlannerError, as_real_array
 
 if TYPE_CHECKING:
     from planner.convex.evaluate import ConvexEvaluation
@@ -26,7 +26,7 @@ __all__ = ["Grasp", "GraspArrays", "PlanDetails", "PlanResult", "Task"]
 
 
 def _check_centre(centre: Any) -> np.ndarray:
-    arr = np.asarray(centre, dtype=np.float64)
+    arr = as_real_array("centre", centre)
     if arr.shape != (2,) or not np.all(np.isfinite(arr)):
         raise PlannerError(f"centre must be a finite (x, y) pair in mm, received {centre!r}")
     return arr

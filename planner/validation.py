@@ -13,7 +13,13 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["PlannerError", "check_array", "check_choice", "check_count", "check_positive"]
+__all__ = [
+    "PlannerError",
+    "as_real_array",
+    "check_array",     "check_choice",
+    "check_count",
+    "check_positive",
+]
 
 
 class PlannerError(ValueError):
@@ -59,8 +65,8 @@ def check_choice(
     return value
 
 
-def check_count(name: str, value: object, least: int) -> int:
-    """An integer option of at least ``least`` (booleans refused).
+def check_count(name: str, value: object, least: int, *, most: int | None = None) -> int:
+    """An integer option of at least ``least`` and at most ``most`` (booleans refused).
 
     Parameters
     ----------
@@ -70,6 +76,8 @@ def check_count(name: str, value: object, least: int) -> int:
         The value received.
     least : int
         Smallest accepted value.
+    most : int, optional
+        Largest accepted value (no bound if None).
 
     Returns
     -------
@@ -78,10 +86,12 @@ def check_count(name: str, value: object, least: int) -> int:
     Raises
     ------
     PlannerError
-        When ``value`` is not an integer ``>= least``.
+        When ``value`` is not an integer in ``[least, most]``.
     """
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-        raise PlannerError(f"{name} must be an integer >= {least}, received {value!r}")
+    bad = isinstance(value, bool) or not isinstance(value, (int, np.integer))
+    if bad or value < least or (most is not None and value > most):
+        bound = f">= {least}" if most is None else f"in [{least}, {most}]"
+        raise PlannerError(f"{name} must be an integer {bound}, received {value!r}")
     return int(value)
 
 
@@ -116,6 +126,39 @@ def check_positive(name: str, value: object, *, allow_zero: bool = False) -> flo
     return x
 
 
+def as_real_array(name: str, value: Any, *, copy: bool = False) -> np.ndarray:
+    """``value`` as a float64 array; complex, non-numeric and ragged input refused.
+
+    Parameters
+    ----------
+    name : str
+        Name of the argument, for the message.
+    value : array_like
+        The value received.
+    copy : bool
+        Whether to always return a copy.
+
+    Returns
+    -------
+    ndarray of float64
+
+    Raises
+    ------
+    PlannerError
+        For complex values (numpy would drop the imaginary part with only a warning),
+        or values that are not numbers.
+    """
+    try:
+        raw = np.asarray(value)
+        if np.iscomplexobj(raw):
+            raise PlannerError(f"{name} must be real, received complex values")
+        return np.array(raw, dtype=np.float64, copy=copy or None)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, PlannerError):
+            raise
+        raise PlannerError(f"{name} must be a numeric array, received {value!r}") from None
+
+
 def check_array(
     name: str, value: Any, shape: tuple[int | str, ...], *, finite: bool = True
 ) -> np.ndarray:
@@ -143,10 +186,7 @@ def check_array(
     PlannerError
         For another number of axes, another length on a fixed axis, or a non-finite entry.
     """
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise PlannerError(f"{name} must be a numeric array, received {value!r}") from None
+    arr = as_real_array(name, value)
     expected = "(" + ", ".join(str(s) for s in shape) + ")"
     if arr.ndim != len(shape) or any(
         isinstance(s, int) and a != s for a, s in zip(arr.shape, shape, strict=True)

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from hand import BarrettHand
-from planner.convex.forceclosure import MARGIN_TOL, force_closure_batch
+from planner.convex.forceclosure import MARGIN_TOL, OPTIMAL, force_closure_batch
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness, rank_grasps
 from planner.validation import PlannerError, check_choice, check_positive
 
@@ -46,6 +46,7 @@ __all__ = [
     "ConvexEvaluation",
     "combined_score",
     "evaluate_candidates",
+    "hand_holds",
     "push_directions",
 ]
 
@@ -184,6 +185,36 @@ def push_directions(contacts: np.ndarray, convergence: np.ndarray) -> np.ndarray
     if np.any(norm <= 1e-9):
         raise PlannerError("a contact coincides with its grasp's convergence point")
     return v / norm
+
+
+def hand_holds(
+    contacts: np.ndarray, normals: np.ndarray, convergence: np.ndarray, mu: float
+) -> np.ndarray:
+    """Whether the hand's own pushes hold each grasp (hand-restricted force closure).
+
+    Each finger pushes along its path toward the convergence point; the grasp is held
+    when those pushes, with friction ``mu``, reach force closure by a margin above
+    :data:`~planner.convex.forceclosure.MARGIN_TOL` (the fast 2D closed form, degenerate
+    grasps by HiGHS). A grasp whose test did not end with an optimal status is not held.
+
+    Parameters
+    ----------
+    contacts, normals : ndarray, shape (K, 3, 2)
+        Contacts (mm) and inward normals.
+    convergence : ndarray, shape (K, 2)
+        Convergence points, mm.
+    mu : float
+        Friction coefficient.
+
+    Returns
+    -------
+    ndarray of bool, shape (K,)
+    """
+    c, n, conv = _check_grasps(contacts, normals, convergence)
+    if c.shape[0] == 0:
+        return np.zeros(0, dtype=bool)
+    held = force_closure_batch(c, n, mu, directions=push_directions(c, conv), method="fast")
+    return held.feasible & (held.status == OPTIMAL)
 
 
 def evaluate_candidates(

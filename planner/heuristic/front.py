@@ -56,10 +56,7 @@ def no_regions_reason(prep: PreparedTask, regions: Regions) -> str:
     -------
     str
     """
-    far = float(prep.distance_target.max())
-    if far <= prep.spacing_target:
-        why = f"the target already matches the object (largest gap {far:.2f} mm)"
-    elif regions.pull_runs:
+    if regions.pull_runs:
         why = (
             "the target lies outside the object (pulling needed) wherever the contours "
             "are far apart"

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from hand import BarrettHand
-from planner.geometry import cast_finger_paths
+from planner.geometry import cast_finger_paths, nearest_on_contour
 from planner.prepared import PreparedTask
 from planner.types import Grasp, GraspArrays
 
@@ -31,6 +31,7 @@ __all__ = [
     "friction_angles",
     "interpolate_on_contour",
     "lexicographic_order",
+    "on_input_contour",
     "rank_and_build",
     "separated",
     "target_contacts",
@@ -230,6 +231,7 @@ def build_in_order(
         else:
             tpts, tbeta = target[0][idx], target[1][idx]
         ok = _paths_meet_contacts(prep, sub, hand, contact_tolerance)
+        exact = on_input_contour(prep, sub, hand)
         for j in np.flatnonzero(ok):
             if len(grasps) >= max_grasps:
                 break
@@ -238,6 +240,7 @@ def build_in_order(
                 _grasp(
                     sub,
                     int(j),
+                    exact[j],
                     tpts[j],
                     tbeta[j],
                     float(arrays.distance[i] if score is None else score[i]),
@@ -319,6 +322,38 @@ def rank_and_build(
     return grasps, rejected
 
 
+def on_input_contour(prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand) -> np.ndarray:
+    """The candidates' contacts moved onto the task's own (not resampled) initial contour.
+
+    Candidates are found on the resampled contour, whose chords cut inside the input
+    contour (by millimetres on a large object). Each contact is moved along its finger
+    path to where that path meets the input contour (the push direction and so ``beta``
+    are unchanged); where that hit is more than a sampling step away (a path grazing the
+    contour), to the nearest point of the input contour instead.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    arrays : GraspArrays
+    hand : BarrettHand
+
+    Returns
+    -------
+    ndarray, shape (K, 3, 2)
+        Contacts on ``prep.task.initial``, mm.
+    """
+    contour = prep.task.initial
+    paths = hand.finger_paths(arrays.theta_c, arrays.phi, prep.centre)
+    hits = cast_finger_paths(arrays.convergence, paths.directions, contour)[0]
+    gap = np.linalg.norm(hits - arrays.contacts, axis=-1)
+    near = np.isfinite(gap) & (gap <= prep.spacing_initial)
+    if np.all(near):
+        return hits
+    flat = arrays.contacts.reshape(-1, 2)
+    projected = nearest_on_contour(flat, contour)[1].reshape(arrays.contacts.shape)
+    return np.where(near[..., None], hits, projected)
+
+
 def _paths_meet_contacts(
     prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand, tol: float
 ) -> np.ndarray:
@@ -331,13 +366,14 @@ def _paths_meet_contacts(
 def _grasp(
     arrays: GraspArrays,
     i: int,
+    contacts: np.ndarray,
     tpts: np.ndarray,
     tbeta: np.ndarray,
     score: float,
     extras: dict,
 ) -> Grasp:
     return Grasp(
-        contacts=arrays.contacts[i].copy(),
+        contacts=contacts.copy(),
         target_contacts=tpts.copy(),
         normals=arrays.normals[i].copy(),
         theta_c=float(arrays.theta_c[i]),

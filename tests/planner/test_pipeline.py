@@ -23,9 +23,9 @@ def test_stage_failure_carries_the_stage_and_the_reason_text():
 @pytest.mark.parametrize("method", ["heuristic", "convex", "exhaustive"])
 def test_a_target_equal_to_the_object_fails_at_a_named_stage(method):
     result = plan(Task(ellipse(40.0, 30.0), ellipse(40.0, 30.0)), method=method)
-    expected = Stage.PREPARE if method == "exhaustive" else Stage.REGIONS
-    assert result.best is None and result.failed_stage is expected
-    assert result.reason.startswith(f"{expected}: ")
+    # one "nothing to do" test before any planner runs (issue 12, defect 3)
+    assert result.best is None and result.failed_stage is Stage.PREPARE
+    assert result.reason.startswith(f"{Stage.PREPARE}: ")
     assert isinstance(result.details, PlanDetails)
 
 
