@@ -315,8 +315,15 @@ class GaussianMixture:
         for k in range(self.weights.size):
             chol = np.linalg.cholesky(self.covs[k])
             whiten = np.linalg.inv(chol)  # z = L^-1 (x - mu) has unit covariance
-            z = whiten.astype(x.dtype) @ xt
-            z -= (whiten @ self.means[k]).astype(x.dtype)[:, None]
+            shift = (whiten @ self.means[k]).astype(x.dtype)
+            w = whiten.astype(x.dtype)
+            # row by row, elementwise: the same sums in the same order on any machine and
+            # thread count (a BLAS product may split them differently)
+            z = np.empty_like(xt)
+            for i in range(c):
+                z[i] = w[i, 0] * xt[0] - shift[i]
+                for j in range(1, c):
+                    z[i] += w[i, j] * xt[j]
             z *= z
             const = np.log(max(self.weights[k], 1e-300)) - 0.5 * (
                 2.0 * np.log(np.diag(chol)).sum() + c * np.log(2.0 * np.pi)

@@ -19,9 +19,10 @@ match; the speed is the Fisher discriminant of the inside and outside colour mod
 
 Region models (``region_model``):
 
-- ``"gaussian"``: the paper's, one Gaussian colour model per region, the Fisher speed
-  above, in both stages; tracking re-segments the previous contour's neighbourhood;
-- ``"mixture"`` (default): the same two stages, then the full-resolution level set runs
+- ``"gaussian"`` (detection's default): the paper's, one Gaussian colour model per
+  region, the Fisher speed above, in both stages; tracking re-segments the previous
+  contour's neighbourhood;
+- ``"mixture"`` (tracking's default): the same two stages, then the full-resolution level set runs
   again with the log ratio of colour-and-texture Gaussian mixtures fitted on the
   interior and a ring around it (:mod:`vision.appearance`), plus the depth cue where a
   ``depth`` image is given (:mod:`vision.depthcue`; the pixels clearly behind the seed's
@@ -160,7 +161,7 @@ def detect_contour(
     min_separation: float = 2.0,
     subpixel: bool = True,
     return_details: bool = False,
-    region_model: str = "mixture",
+    region_model: str = "gaussian",
     depth: np.ndarray | None = None,
     state: TrackState | None = None,
 ) -> np.ndarray | tuple[np.ndarray, DetectionDetails]:
@@ -186,15 +187,17 @@ def detect_contour(
         Whether to refine the pixel boundary to sub-pixel edges.
     return_details : bool
         Whether to return :class:`DetectionDetails` as well.
-    region_model : {"mixture", "gaussian"}
-        The mixture of colour and texture (default) or the paper's single Gaussian per
-        region (see the module docstring).
+    region_model : {"gaussian", "mixture"}
+        The paper's single Gaussian per region (default: on rendered scenes it is as
+        accurate and three to five times faster, and the task definition and the
+        experiments rest on it) or the mixture of colour and texture, for real
+        photographs, multi-coloured objects and depth (see the module docstring).
     depth : ndarray, shape (H, W), optional
-        Depth registered to the image, mm; 0 or NaN = no reading (unknown). Used by the
-        mixture model.
+        Depth registered to the image, mm; 0 or NaN = no reading (unknown). Mixture
+        model only.
     state : vision.mixture.TrackState, optional
         Filled with the mixture model's appearance (and depth) models, for
-        :func:`track_contour` to start from.
+        :func:`track_contour` to start from. Mixture model only.
 
     Returns
     -------
@@ -214,6 +217,7 @@ def detect_contour(
     seed = _check_seed(seed_xy, img.shape)
     mixture = check_region_model(region_model) == "mixture"
     _check_state(state)
+    _check_mixture_only(mixture, depth=depth, state=state)
     depth_mm = None if depth is None else check_depth(depth, img.shape)
     h, w = img.shape[:2]
     lp = LogPolar.covering(img.shape, seed, coarse_size)
@@ -302,7 +306,8 @@ def track_contour(
         Whether to return :class:`DetectionDetails` as well.
     region_model : {"mixture", "gaussian"}
         The tracking of :mod:`vision.mixture` (default) or the paper's re-segmentation
-        with one Gaussian per region. The options below are the mixture model's.
+        with one Gaussian per region. The options below are the mixture model's
+        (``depth``, ``occluders`` and ``state`` are refused with the other).
     depth : ndarray, shape (H, W), optional
         Depth registered to the image, mm; 0 or NaN = no reading (unknown).
     occluders : ndarray of bool (H, W) or array_like (K, 3), optional
@@ -343,6 +348,7 @@ def track_contour(
     prev = repair_contour(previous, name="previous")
     mixture = check_region_model(region_model) == "mixture"
     _check_state(state)
+    _check_mixture_only(mixture, depth=depth, occluders=occluders, state=state)
     h, w = img.shape[:2]
     x0, y0 = prev.min(axis=0) - margin
     x1, y1 = prev.max(axis=0) + margin + 1
@@ -390,6 +396,17 @@ def track_contour(
     if not return_details:
         return contour
     return contour, DetectionDetails(None, None, None, None, box, fine, pixel)
+
+
+def _check_mixture_only(mixture: bool, **options) -> None:
+    """The paper's single-Gaussian model takes no depth, occluders or state: refuse them
+    rather than ignore them."""
+    given = [name for name, value in options.items() if value is not None]
+    if given and not mixture:
+        raise ValueError(
+            f"{', '.join(given)} need region_model='mixture' (the single-Gaussian model "
+            f"of the paper uses colour only)"
+        )
 
 
 def _check_state(state) -> None:

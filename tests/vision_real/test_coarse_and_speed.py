@@ -53,6 +53,4 @@ def test_level_set_speed_must_match_the_grid():
     with pytest.raises(ValueError, match="speed"):
         fast_level_set(np.zeros((5, 5, 3)), np.ones((5, 5), bool), speed=np.zeros((4, 5)))
     with pytest.raises(ValueError, match="speed"):
-        fast_level_set(
-            np.zeros((5, 5, 3)), np.ones((5, 5), bool), speed=np.full((5, 5), np.nan)
-        )
+        fast_level_set(np.zeros((5, 5, 3)), np.ones((5, 5), bool), speed=np.full((5, 5), np.nan))

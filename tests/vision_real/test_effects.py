@@ -49,7 +49,9 @@ EFFECTS = {
 @pytest.mark.parametrize("seed", [0, 1])
 def test_each_effect_is_detected(name, seed):
     frame = render_scene(SPONGE, seed=seed, layout=SceneLayout(**EFFECTS[name]))
-    contour = detect_contour(frame.rgb, frame.object_seed, depth=frame.depth)
+    contour = detect_contour(
+        frame.rgb, frame.object_seed, region_model="mixture", depth=frame.depth
+    )
     assert iou(fill_contour(contour, frame.shape), frame.object_mask) >= 0.97
 
 
@@ -66,11 +68,11 @@ def test_each_effect_changes_the_frame():
 def test_two_coloured_sponge_is_found_whole_from_a_seed_on_one_colour(region_model):
     """The seed lies on the yellow; the coarse front starts at the sponge's extent (its
     strongest edge along the rays), not a fixed distance from the seed, so both region
-    models take the green layer in, with depth or without."""
+    models take the green layer in (the mixture with depth or without)."""
     frame = render_scene(SPONGE, seed=1, layout=SceneLayout(colour="yellow", scouring=0.5))
     seed, truth = frame.object_seed, frame.object_mask
     assert frame.rgb[int(seed[1]), int(seed[0]), 1] > 150  # the seed is on the yellow
-    for depth in (None, frame.depth):
+    for depth in (None, frame.depth) if region_model == "mixture" else (None,):
         contour = detect_contour(frame.rgb, seed, region_model=region_model, depth=depth)
         assert iou(fill_contour(contour, frame.shape), truth) >= 0.97
 
@@ -82,11 +84,17 @@ PALM_LIKE = SceneLayout(colour=(70, 120, 150), palm_colour=(78, 124, 146), clutt
 def test_palm_close_to_the_sponge_is_separated_by_depth_only(seed):
     frame = render_scene(SPONGE, seed=seed, layout=PALM_LIKE)
     truth = frame.object_mask
-    with_depth = detect_contour(frame.rgb, frame.object_seed, depth=frame.depth)
+    with_depth = detect_contour(
+        frame.rgb, frame.object_seed, region_model="mixture", depth=frame.depth
+    )
     assert iou(fill_contour(with_depth, frame.shape), truth) >= 0.97
     try:
         without = iou(
-            fill_contour(detect_contour(frame.rgb, frame.object_seed), frame.shape), truth
+            fill_contour(
+                detect_contour(frame.rgb, frame.object_seed, region_model="mixture"),
+                frame.shape,
+            ),
+            truth,
         )
     except ValueError:
         without = 0.0
@@ -97,7 +105,7 @@ def test_depth_holes_are_unknown_not_near():
     """Holes over the palm (0 or NaN) must not pull the palm into the object."""
     frame = render_scene(SPONGE, seed=2, layout=PALM_LIKE, sensor=SensorModel(depth_holes=0.3))
     depth = np.nan_to_num(frame.depth, nan=0.0)  # a Kinect's 0 = no reading
-    contour = detect_contour(frame.rgb, frame.object_seed, depth=depth)
+    contour = detect_contour(frame.rgb, frame.object_seed, region_model="mixture", depth=depth)
     assert iou(fill_contour(contour, frame.shape), frame.object_mask) >= 0.97
 
 

@@ -37,7 +37,9 @@ def test_push_sequence_with_fingers_occluding_is_tracked_every_frame():
     angles = np.deg2rad([90.0, 210.0, 330.0])
     first = render_scene(obj, seed=0, layout=SceneLayout(colour="yellow", texture=1.5))
     state = TrackState()
-    contour = detect_contour(first.rgb, first.object_seed, depth=first.depth, state=state)
+    contour = detect_contour(
+        first.rgb, first.object_seed, region_model="mixture", depth=first.depth, state=state
+    )
     view = SceneLayout().view(first.camera)
     for step in range(1, 31):
         shape, tips = _pushed(obj, angles, 0.5 * step)
@@ -103,7 +105,7 @@ def test_appearance_models_are_kept_and_updated_slowly():
     obj = ellipse(50.0, 35.0)
     first = render_scene(obj, seed=0, layout=SceneLayout(colour="orange"))
     state = TrackState()
-    contour = detect_contour(first.rgb, first.object_seed, state=state)
+    contour = detect_contour(first.rgb, first.object_seed, region_model="mixture", state=state)
     before = state.appearance
     assert before is not None
     # the sponge turns red in one frame: the models move only 10 % of the way
@@ -129,3 +131,8 @@ def test_bad_tracking_options_are_refused():
         track_contour(frame.rgb, c, depth=np.zeros((3, 3)))
     with pytest.raises(ValueError, match="state"):
         track_contour(frame.rgb, c, state="models")
+    # the paper's model takes colour only: depth, occluders and state are refused
+    with pytest.raises(ValueError, match="region_model='mixture'"):
+        track_contour(frame.rgb, c, region_model="gaussian", depth=frame.depth)
+    with pytest.raises(ValueError, match="region_model='mixture'"):
+        detect_contour(frame.rgb, frame.object_seed, state=TrackState())
