@@ -1,4 +1,9 @@
-"""The ``shapegrasp`` command line."""
+"""The ``shapegrasp`` command line.
+
+Exit status: 0 on success, :data:`EXIT_NO_GRASP` (1) when the planner finds no grasp,
+:data:`EXIT_ERROR` (2) for an error (bad option or input, unreadable or unwritable file),
+always with a one-line message on stderr and no traceback.
+"""
 
 from __future__ import annotations
 
@@ -10,10 +15,24 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["BENCHES", "METHODS", "build_parser", "main", "print_result"]
+__all__ = [
+    "BENCHES",
+    "EXIT_ERROR",
+    "EXIT_NO_GRASP",
+    "METHODS",
+    "build_parser",
+    "main",
+    "print_result",
+]
 
 
-BENCHES = ("planner", "convex", "vision", "sim", "control")
+BENCHES = ("planner", "convex", "vision", "sim", "control", "robustness")
+EXIT_NO_GRASP = 1
+EXIT_ERROR = 2
+_EPILOG = (
+    f"exit status: 0 success, {EXIT_NO_GRASP} no grasp found, {EXIT_ERROR} error (bad option "
+    "or input, unreadable or unwritable file); errors are one line on stderr"
+)
 CONTROLLERS = ("diminishing-rigidity", "adaptive")
 METHODS = ("heuristic", "exhaustive", "convex")
 
@@ -27,22 +46,68 @@ def _pixel(text: str) -> tuple[float, float]:
     return (x, y)
 
 
+def _bounded(kind: type, low: float, high: float):
+    """An argparse type: a ``kind`` number in ``[low, high]`` (argparse names the option)."""
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected {'an integer' if kind is int else 'a number'}, received {text!r}"
+            ) from None
+        if not (low <= value <= high):  # also refuses NaN
+            raise argparse.ArgumentTypeError(f"must be in [{low:g}, {high:g}], received {text}")
+        return value
+
+    return parse
+
+
+_SEED = _bounded(int, 0, 2**32 - 1)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (and exit with EXIT_ERROR)."""
+
+    def error(self, message: str):  # noqa: D102 - argparse's hook
+        self.exit(EXIT_ERROR, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _writable_folder(path: str | Path) -> Path:
+    """Create the output folder now (before any work) or fail with a one-line error."""
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise NotADirectoryError(f"--out {out} exists and is not a folder") from None
+    except OSError as exc:
+        raise OSError(f"--out {out} cannot be created: {exc.strerror or exc}") from None
+    probe = out / ".shapegrasp-write-test"
+    try:
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise PermissionError(f"--out {out} is not writable: {exc.strerror or exc}") from None
+    return out
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="shapegrasp",
+        epilog=_EPILOG,
         description=(
             "Grasp selection for in-hand shape control of non-rigid objects with a "
             "three-finger Barrett BH8-262 hand."
         ),
     )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     demo = sub.add_parser(
         "demo", help="render the built-in scene, find the task by vision, plan, write figures"
     )
     demo.add_argument("--out", default="shapegrasp-out", help="folder for the figures")
     demo.add_argument("--method", default="heuristic", choices=METHODS)
-    demo.add_argument("--seed", type=int, default=0, help="seed of the rendered scene")
+    demo.add_argument("--seed", type=_SEED, default=0, help="seed of the rendered scene")
     demo.add_argument(
         "--control",
         action="store_true",
@@ -75,20 +140,26 @@ def build_parser() -> argparse.ArgumentParser:
         "sim", help="squeeze the demo sponge on the simulated workcell and draw it with its forces"
     )
     sim.add_argument("--out", default="shapegrasp-out", help="folder for the figure")
-    sim.add_argument("--travel", type=float, default=12.0, help="finger travel, mm")
+    sim.add_argument(
+        "--travel", type=_bounded(float, 0.1, 100.0), default=12.0, help="finger travel, mm"
+    )
     control = sub.add_parser(
         "control",
         help="the whole system on the simulated workcell: frame, vision, task, grasp, closed loop",
     )
     control.add_argument(
-        "--task", default="demo", help="demo, or a canonical task (sponge-heart, round-heart, "
-        "cross-ellipse, square-squeeze, sponge-diamond)"
+        "--task",
+        default="demo",
+        help="demo, or a canonical task (sponge-heart, round-heart, "
+        "cross-ellipse, square-squeeze, sponge-diamond)",
     )
     control.add_argument("--method", default="heuristic", choices=METHODS)
     control.add_argument("--controller", default="diminishing-rigidity", choices=CONTROLLERS)
-    control.add_argument("--steps", type=int, default=40, help="step budget of the loop")
+    control.add_argument(
+        "--steps", type=_bounded(int, 1, 1000), default=40, help="step budget of the loop"
+    )
     control.add_argument("--out", default="shapegrasp-out/control", help="folder for the outputs")
-    control.add_argument("--seed", type=int, default=0, help="seed of the rendered frames")
+    control.add_argument("--seed", type=_SEED, default=0, help="seed of the rendered frames")
     compare = sub.add_parser(
         "compare", help="planner comparison scored by the closed loop on the simulated workcell"
     )
@@ -100,16 +171,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     compare.add_argument("--scenarios", default=None, help="comma-separated subset of the suite")
     compare.add_argument("--controller", default="adaptive", choices=CONTROLLERS)
-    compare.add_argument("--workers", type=int, default=1, help="processes or Dask workers")
+    compare.add_argument(
+        "--workers", type=_bounded(int, 1, 256), default=1, help="processes or Dask workers"
+    )
     compare.add_argument("--executor", default="local", choices=("local", "dask"))
     compare.add_argument(
         "--scheduler", default=None, help="Dask scheduler ADDRESS (default: an in-process cluster)"
     )
-    compare.add_argument("--samples", type=int, default=None, help="grasps of best-sampled")
-    compare.add_argument("--seed", type=int, default=0)
+    compare.add_argument(
+        "--samples", type=_bounded(int, 1, 10_000), default=None, help="grasps of best-sampled"
+    )
+    compare.add_argument("--seed", type=_SEED, default=0)
     compare.add_argument("--out", default="shapegrasp-out/compare", help="folder for the outputs")
     hand = sub.add_parser("hand", help="print the Barrett hand geometry: y(phi) over the spread")
-    hand.add_argument("--step", type=float, default=15.0, help="spread step in degrees")
+    hand.add_argument(
+        "--step",
+        type=_bounded(float, 0.01, 90.0),
+        default=15.0,
+        help="spread step in degrees (0.01 to 90)",
+    )
     return parser
 
 
@@ -171,6 +251,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from planner import plan
     from vision import define_task
 
+    out = _writable_folder(args.out)
     frame = demo_frame(seed=args.seed)
     print(
         "built-in scene: a 100 x 70 mm red sponge on the palm at 600 mm and a heart "
@@ -180,13 +261,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     _report_task(task, details)
     result = plan(task, method=args.method)
     print_result(result)
-    _write_figures(result, task, details, frame, Path(args.out))
+    _write_figures(result, task, details, frame, out)
     if result.best is None:
-        return 1
+        return EXIT_NO_GRASP
     if args.control:
         from experiments.control import command
 
-        return command("demo", method=args.method, out=Path(args.out) / "control", seed=args.seed)
+        return command("demo", method=args.method, out=out / "control", seed=args.seed)
     return 0
 
 
@@ -194,6 +275,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from planner import plan
     from vision import define_task, load_frame
 
+    out = None if args.out is None else _writable_folder(args.out)
     frame = load_frame(args.rgb, args.depth, palm_centre_px=args.palm_centre)
     task, details = define_task(
         frame,
@@ -205,10 +287,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     _report_task(task, details)
     result = plan(task, method=args.method)
     print_result(result)
-    if args.out:
+    if out is not None:
         frame = replace(frame, object_seed=args.object_seed)
-        _write_figures(result, task, details, frame, Path(args.out))
-    return 0 if result.best is not None else 1
+        _write_figures(result, task, details, frame, out)
+    return 0 if result.best is not None else EXIT_NO_GRASP
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
@@ -241,6 +323,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             from experiments import bench_sim
 
             bench_sim.run(quick=args.quick)
+        elif name == "robustness":
+            from experiments import bench_robustness
+
+            bench_robustness.run(quick=args.quick)
         else:
             from experiments import bench_control
 
@@ -251,6 +337,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_sim(args: argparse.Namespace) -> int:
     from experiments.sim import write_figure
 
+    _writable_folder(args.out)
     print(f"wrote {write_figure(args.out, travel=args.travel)}")
     return 0
 
@@ -258,6 +345,7 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 def _cmd_control(args: argparse.Namespace) -> int:
     from experiments.control import command
 
+    _writable_folder(args.out)
     return command(
         args.task,
         method=args.method,
@@ -271,6 +359,7 @@ def _cmd_control(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from experiments.compare import run_compare
 
+    _writable_folder(args.out)
     run_compare(
         suite=args.suite,
         methods=[m.strip() for m in args.methods.split(",") if m.strip()],
@@ -290,8 +379,6 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _cmd_hand(args: argparse.Namespace) -> int:
     from hand import BarrettHand
 
-    if not args.step > 0:
-        raise SystemExit("shapegrasp hand: --step must be positive degrees")
     hand = BarrettHand()
     print(
         f"BH8-262: pivot offset {hand.pivot_offset:.1f} mm, finger width {hand.finger_width:.1f} mm"
@@ -320,9 +407,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     }
     try:
         return handlers[args.command](args)
-    except (ValueError, FileNotFoundError) as exc:  # planner.PlannerError is a ValueError
-        print(f"shapegrasp {args.command}: {exc}", file=sys.stderr)
-        return 2
+    except (ValueError, OSError, MemoryError) as exc:  # PlannerError is a ValueError
+        print(f"shapegrasp {args.command}: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+def _one_line(exc: BaseException) -> str:
+    """The exception's message on one line (its first line; the type if it has none)."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    return lines[0] if lines else type(exc).__name__
 
 
 if __name__ == "__main__":

@@ -105,10 +105,51 @@ class BarrettHand:
         -------
         float or ndarray
             Signed distance in mm from the palm centre to the convergence point along
-            F3's direction: 0 at 90 deg, positive (toward F3) above, negative below.
+            F3's direction: 0 at 90 deg, positive (toward F3) above, negative below;
+            NaN where ``phi`` is NaN.
+
+        Raises
+        ------
+        ValueError
+            When a ``phi`` lies outside ``[spread_min, spread_max]`` (see
+            :meth:`check_spread`).
         """
-        out = self.pivot_offset * np.tan(np.asarray(phi, dtype=np.float64) - HALF_PI)
+        out = self.pivot_offset * np.tan(self.check_spread(phi) - HALF_PI)
         return float(out) if np.ndim(out) == 0 else out
+
+    def check_spread(self, phi: float | np.ndarray) -> np.ndarray:
+        """Spread angles checked against the hand's range.
+
+        A spread outside ``[spread_min, spread_max]`` is refused (eq. (2) would give the
+        offset of another branch of ``tan``, e.g. -68.7 mm at 200 deg); NaN passes
+        through, as :meth:`solve_spread` returns it for points the hand cannot reach.
+
+        Parameters
+        ----------
+        phi : float or ndarray
+            Spread angles, rad.
+
+        Returns
+        -------
+        ndarray of float64
+
+        Raises
+        ------
+        ValueError
+            For a spread outside the range (to ``1e-12`` rad) or an infinite one.
+        """
+        ph = np.asarray(phi, dtype=np.float64)
+        known = ph[~np.isnan(ph)]
+        tol = 1e-12
+        if known.size and (
+            known.min() < self.spread_min - tol or known.max() > self.spread_max + tol
+        ):
+            raise ValueError(
+                f"phi must lie in the hand's spread range [{self.spread_min:.6g}, "
+                f"{self.spread_max:.6g}] rad, received values in [{known.min():.6g}, "
+                f"{known.max():.6g}]"
+            )
+        return ph
 
     def pivots(self, theta_c: float | np.ndarray, centre=(0.0, 0.0)) -> np.ndarray:
         """Pivot points of F1 and F2.
@@ -284,10 +325,13 @@ class BarrettHand:
             ``convergence`` (..., 2) and ``directions`` (..., 3, 2): unit vectors from the
             convergence point toward F1 (``theta_c - phi``), F2 (``theta_c + phi``) and
             F3 (``theta_c``); ``push`` gives the opposite vectors.
+
+        Raises
+        ------
+        ValueError
+            When a ``phi`` lies outside the hand's spread range (:meth:`check_spread`).
         """
-        th, ph = np.broadcast_arrays(
-            np.asarray(theta_c, dtype=np.float64), np.asarray(phi, dtype=np.float64)
-        )
+        th, ph = np.broadcast_arrays(np.asarray(theta_c, dtype=np.float64), self.check_spread(phi))
         y = np.asarray(self.convergence_offset(ph))
         c = np.asarray(centre, dtype=np.float64)
         conv = c + y[..., None] * np.stack([np.cos(th), np.sin(th)], axis=-1)

@@ -29,11 +29,14 @@ from planner.heuristic.ranking import (
     separated,
 )
 from planner.pipeline import Stage, StageFailure, StageLog, check_work_to_do
-from planner.prepared import PreparedTask, prepare_task
+from planner.prepared import MAX_POINTS, PreparedTask, prepare_task
 from planner.types import GraspArrays, PlanDetails, PlanResult, Task
 from planner.validation import PlannerError, check_count
 
-__all__ = ["ExhaustiveOptions", "plan_exhaustive", "sample_grasps"]
+__all__ = ["MAX_SAMPLES", "ExhaustiveOptions", "plan_exhaustive", "sample_grasps"]
+
+#: Most sampled grasps (F3 directions x spreads): the default 1 deg steps give 32,760.
+MAX_SAMPLES = 1_000_000
 
 _EMPTY = {
     Stage.SAMPLED_GRASPS: "no sampled finger path meets the initial contour",
@@ -55,11 +58,12 @@ class ExhaustiveOptions:
     Attributes
     ----------
     theta_step_deg, phi_step_deg : float
-        Sampling steps of F3's direction and of the spread, degrees.
+        Sampling steps of F3's direction and of the spread, degrees (at most
+        :data:`MAX_SAMPLES` samples in all).
     phi_min_deg, phi_max_deg : float
         Spread range sampled, degrees (vector closure needs phi >= 90).
     points : int
-        Points on each resampled contour.
+        Points on each resampled contour (24 to :data:`planner.prepared.MAX_POINTS`).
     curvature_turn_deg : float
         Curvature threshold as a corner turning angle (as the cascade).
     max_grasps : int
@@ -75,7 +79,7 @@ class ExhaustiveOptions:
     max_grasps: int = 10
 
     def __post_init__(self) -> None:
-        check_count("points", self.points, 24)
+        check_count("points", self.points, 24, most=MAX_POINTS)
         check_count("max_grasps", self.max_grasps, 1)
         check_turn(self.curvature_turn_deg)
         if not (self.theta_step_deg > 0 and self.phi_step_deg > 0):
@@ -87,6 +91,14 @@ class ExhaustiveOptions:
             raise PlannerError(
                 f"need 0 <= phi_min_deg <= phi_max_deg <= 180, received "
                 f"[{self.phi_min_deg}, {self.phi_max_deg}]"
+            )
+        samples = (360.0 / self.theta_step_deg) * (
+            (self.phi_max_deg - self.phi_min_deg) / self.phi_step_deg + 1.0
+        )
+        if samples > MAX_SAMPLES:
+            raise PlannerError(
+                f"theta_step_deg={self.theta_step_deg} and phi_step_deg={self.phi_step_deg} "
+                f"give {samples:.3g} sampled grasps, more than {MAX_SAMPLES}: use larger steps"
             )
 
 
@@ -118,9 +130,10 @@ def sample_grasps(
     phis = np.radians(
         np.arange(options.phi_min_deg, options.phi_max_deg + 1e-9, options.phi_step_deg)
     )
+    phis = phis[(phis >= hand.spread_min) & (phis <= hand.spread_max)]
     th, ph = (a.ravel() for a in np.meshgrid(theta, phis, indexing="ij"))
     y = np.asarray(hand.convergence_offset(ph))
-    finite = np.isfinite(y) & (np.abs(y) < 1e6) & (ph >= hand.spread_min) & (ph <= hand.spread_max)
+    finite = np.isfinite(y) & (np.abs(y) < 1e6)
     th, ph = th[finite], ph[finite]
     paths = hand.finger_paths(th, ph, prep.centre)
     pts, edge = cast_finger_paths(paths.convergence, paths.directions, prep.initial)

@@ -16,7 +16,8 @@ import numpy as np
 __all__ = [
     "PlannerError",
     "as_real_array",
-    "check_array",     "check_choice",
+    "check_array",
+    "check_choice",
     "check_count",
     "check_positive",
 ]

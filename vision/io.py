@@ -2,7 +2,9 @@
 
 Colour images are PNG or JPEG (read with OpenCV, BGR). Depth maps are 16-bit PNG in
 millimetres (0 = no reading, the Kinect convention) or ``.npy`` arrays of depth in mm
-(NaN or 0 = no reading).
+(NaN or 0 = no reading). Depths above :data:`MAX_DEPTH_MM` (beyond any Kinect's
+range) are refused. A truncated or corrupt PNG is refused with a one-line message
+before OpenCV sees it (libpng would print its own line to stderr).
 """
 
 from __future__ import annotations
@@ -15,16 +17,41 @@ import numpy as np
 from vision.camera import KinectCamera
 from vision.frame import Frame
 
-__all__ = ["load_frame", "read_depth", "read_rgb", "save_frame"]
+__all__ = ["MAX_DEPTH_MM", "load_frame", "read_depth", "read_rgb", "save_frame"]
 
 _RGB_SUFFIXES = {".png", ".jpg", ".jpeg"}
+
+#: Largest depth accepted, mm: the Kinect v1 reads to about 8 m (a 16-bit PNG could
+#: hold 65.5 m, a ``.npy`` anything).
+MAX_DEPTH_MM = 10_000.0
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def _existing(path: str | Path, what: str) -> Path:
     p = Path(path)
+    if p.is_dir():
+        raise IsADirectoryError(f"{what} path is a directory, not a file: {p}")
     if not p.is_file():
         raise FileNotFoundError(f"{what} file not found: {p}")
     return p
+
+
+def _check_png(p: Path, what: str) -> None:
+    """Walk the PNG's chunks: refuse a file that is not a PNG or ends before IEND."""
+    data = p.read_bytes()
+    if not data.startswith(_PNG_SIGNATURE):
+        raise ValueError(f"cannot decode the {what} {p}: not a PNG file")
+    pos = len(_PNG_SIGNATURE)
+    while pos + 8 <= len(data):
+        length = int.from_bytes(data[pos : pos + 4], "big")
+        kind = data[pos + 4 : pos + 8]
+        pos += 12 + length
+        if pos > len(data):
+            break
+        if kind == b"IEND":
+            return
+    raise ValueError(f"cannot decode the {what} {p}: the PNG is truncated")
 
 
 def read_rgb(path: str | Path) -> np.ndarray:
@@ -44,12 +71,16 @@ def read_rgb(path: str | Path) -> np.ndarray:
     ------
     FileNotFoundError
         When the file does not exist.
+    IsADirectoryError
+        When the path is a directory.
     ValueError
-        When it is not a readable 8-bit PNG / JPEG image.
+        When it is not a readable 8-bit PNG / JPEG image (a truncated PNG included).
     """
     p = _existing(path, "RGB image")
     if p.suffix.lower() not in _RGB_SUFFIXES:
         raise ValueError(f"RGB image must be .png, .jpg or .jpeg, received {p.name}")
+    if p.suffix.lower() == ".png":
+        _check_png(p, "RGB image")
     image = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
     if image is None:
         raise ValueError(f"cannot decode the RGB image {p}")
@@ -80,13 +111,16 @@ def read_depth(path: str | Path) -> np.ndarray:
     ------
     FileNotFoundError
         When the file does not exist.
+    IsADirectoryError
+        When the path is a directory.
     ValueError
-        For another format, an 8-bit or multi-channel PNG, a non-2-D or non-numeric
-        array, or negative depths.
+        For another format, a truncated, 8-bit or multi-channel PNG, a non-2-D or
+        non-numeric array, negative depths, or depths above :data:`MAX_DEPTH_MM`.
     """
     p = _existing(path, "depth")
     suffix = p.suffix.lower()
     if suffix == ".png":
+        _check_png(p, "depth PNG")
         raw = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
         if raw is None:
             raise ValueError(f"cannot decode the depth PNG {p}")
@@ -113,6 +147,12 @@ def read_depth(path: str | Path) -> np.ndarray:
             raise ValueError(f"depth array {p.name} holds negative depths")
     else:
         raise ValueError(f"depth must be a 16-bit .png or a .npy file, received {p.name}")
+    finite = depth[np.isfinite(depth)]
+    if finite.size and float(finite.max()) > MAX_DEPTH_MM:
+        raise ValueError(
+            f"depth map {p.name} holds depths up to {float(finite.max()):.4g} mm, beyond the "
+            f"sensor's range (at most {MAX_DEPTH_MM:.0f} mm)"
+        )
     depth[~np.isfinite(depth) | (depth <= 0)] = np.nan
     return depth
 
@@ -145,8 +185,10 @@ def load_frame(
     ------
     FileNotFoundError
         When a file does not exist.
+    IsADirectoryError
+        When a path is a directory.
     ValueError
-        When a file cannot be read or the two sizes differ.
+        When a file cannot be read (see :func:`read_depth`) or the two sizes differ.
     """
     rgb = read_rgb(rgb_path)
     depth = read_depth(depth_path)

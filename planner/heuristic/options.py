@@ -8,7 +8,7 @@ from functools import cache
 import numpy as np
 
 from planner.geometry import fit_line
-from planner.prepared import PreparedTask
+from planner.prepared import MAX_POINTS, PreparedTask
 from planner.validation import PlannerError, check_choice, check_count, check_positive
 
 __all__ = [
@@ -140,10 +140,10 @@ class HeuristicOptions:
 
     def __post_init__(self) -> None:
         check_choice("variant", self.variant, VARIANTS)
-        check_count("samples_per_region", self.samples_per_region, 1)
-        check_count("points", self.points, 24)
+        check_count("samples_per_region", self.samples_per_region, 1, most=MAX_POINTS)
+        check_count("points", self.points, 24, most=MAX_POINTS)
         check_count("max_grasps", self.max_grasps, 1)
-        check_count("refine", self.refine, 0)
+        check_count("refine", self.refine, 0, most=100)
         check_turn(self.curvature_turn_deg)
         if self.threshold is not None and not np.isfinite(self.threshold):
             raise PlannerError(f"threshold must be finite mm or None, received {self.threshold!r}")

@@ -22,6 +22,7 @@ from planner.convex.forceclosure.contacts import (
     ForceClosureError,
     characteristic_length,
     check_contacts,
+    check_mu,
     friction_cone_angles,
     full_rank,
     grasp_matrix_rank,
@@ -75,6 +76,13 @@ def force_closure_batch(
     """
     p_in = np.asarray(points, dtype=np.float64) if not isinstance(points, np.ndarray) else points
     if p_in.ndim == 3 and p_in.shape[0] == 0:
+        check_mu(mu)
+        for name, other in (("normals", normals), ("directions", directions)):
+            shape = None if other is None else np.shape(other)
+            if shape is not None and shape != p_in.shape:
+                raise ForceClosureError(
+                    f"{name} must have the shape of points {p_in.shape}, received {shape}"
+                )
         return _empty_batch(p_in.shape, method, directions is not None)
     p, n, mu, dirs = check_contacts(points, normals, mu, directions, batch=True)
     check_choice("method", method, BATCH_METHODS, error=ForceClosureError)

@@ -18,6 +18,7 @@ __all__ = [
     "INACCURATE",
     "INFEASIBLE",
     "MARGIN_TOL",
+    "MU_MAX",
     "OPTIMAL",
     "RANK_TOL",
     "SINGLE_METHODS",
@@ -26,6 +27,7 @@ __all__ = [
     "bucket_size",
     "characteristic_length",
     "check_contacts",
+    "check_mu",
     "contact_frames",
     "friction_cone_angles",
     "full_rank",
@@ -165,6 +167,41 @@ class ForceClosureBatch:
         )
 
 
+#: Largest friction coefficient accepted (a cone half-angle of 89.4 deg). Far above any
+#: real contact; beyond it the cone programs are badly conditioned (at mu = 1e9 Clarabel
+#: reports "inaccurate" where the LP and the closed form say feasible).
+MU_MAX = 100.0
+
+
+def check_mu(mu: Any) -> float:
+    """A friction coefficient in ``[0, MU_MAX]``.
+
+    Parameters
+    ----------
+    mu : float
+        The value received.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ForceClosureError
+        When ``mu`` is not a number, not finite, negative or above :data:`MU_MAX`.
+    """
+    try:
+        mu_f = float(mu)
+    except (TypeError, ValueError):
+        raise ForceClosureError(f"mu must be a finite number >= 0, received {mu!r}") from None
+    if not (np.isfinite(mu_f) and 0.0 <= mu_f <= MU_MAX):
+        raise ForceClosureError(
+            f"mu must be a finite number >= 0 and <= {MU_MAX:g} (a cone half-angle below "
+            f"90 deg), received {mu!r}"
+        )
+    return mu_f
+
+
 def check_contacts(
     points: Any, normals: Any, mu: Any, directions: Any = None, *, batch: bool = False
 ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray | None]:
@@ -225,12 +262,7 @@ def check_contacts(
         raise ForceClosureError(
             f"normals must have the shape of points {p.shape}, received {n.shape}"
         )
-    try:
-        mu_f = float(mu)
-    except (TypeError, ValueError):
-        raise ForceClosureError(f"mu must be a finite number >= 0, received {mu!r}") from None
-    if not (np.isfinite(mu_f) and mu_f >= 0.0):
-        raise ForceClosureError(f"mu must be a finite number >= 0, received {mu!r}")
+    mu_f = check_mu(mu)
     d = None
     if directions is not None:
         d = as_array(directions, "directions")
