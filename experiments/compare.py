@@ -634,7 +634,8 @@ def run_compare(
     scheduler : str, optional
         Dask scheduler address (``executor="dask"``); an in-process LocalCluster if None.
     out : str or Path, optional
-        Folder for ``results.csv``, ``report.md`` and the figures (nothing if None).
+        Folder for ``results.csv``, ``report.md`` and the figures (nothing if None); the
+        raw unit results are also kept there (``units.pkl``) before they are scored.
     progress : bool
         Show a tqdm bar over scenario x method.
     seed : int
@@ -682,7 +683,8 @@ def run_compare(
     bar = _Progress(len(names) * len(methods), progress)
     start = time.perf_counter()
     try:
-        result = _sweep(cfg, names, methods, ex, bar)
+        dump = None if out is None else Path(out) / "units.pkl"
+        result = _sweep(cfg, names, methods, ex, bar, dump)
     finally:
         bar.close()
         if own:
@@ -711,7 +713,16 @@ def _scenarios_of(suite_name: str, names: Sequence[str] | None) -> list[Scenario
     return [s for s in every if s.name in chosen]
 
 
-def _sweep(cfg: _Config, names: list[str], methods: tuple[str, ...], ex, bar) -> CompareResult:
+def _sweep(
+    cfg: _Config, names: list[str], methods: tuple[str, ...], ex, bar, dump: Path | None = None
+) -> CompareResult:
+    # everything the scoring below imports, loaded now: a long sweep scores with the code
+    # it started with
+    import scipy.stats  # noqa: F401
+
+    import planner.convex.evaluate  # noqa: F401
+    import planner.heuristic.ranking  # noqa: F401
+
     hand = BarrettHand()
     singles = [m for m in methods if m != "best-sampled"]
     want_samples = "best-sampled" in methods
@@ -739,10 +750,14 @@ def _sweep(cfg: _Config, names: list[str], methods: tuple[str, ...], ex, bar) ->
             if m == "best-sampled" and chosen:
                 units.add(("best-open", n))
             bar.expect((n, m), units)
-    items = [(cfg, k[0], g) for k, g in loops.items()] + [(cfg, k[0], g) for k, g in opens.items()]
-    keys = [("loop",) + k for k in loops] + [("open",) + k for k in opens]
-    fns = [loop_unit] * len(loops) + [open_loop_unit] * len(opens)
-    done = _run_units(ex, _dispatch, list(zip(fns, items, strict=True)), bar, keys)
+    # scenario by scenario (its open loops first, the longest units), so that rows finish
+    # along the way and the workers stay busy to the end
+    work = [("open", k, g, open_loop_unit) for k, g in opens.items()]
+    work += [("loop", k, g, loop_unit) for k, g in loops.items()]
+    work.sort(key=lambda w: names.index(w[1][0]))  # stable: opens before loops
+    keys = [(kind,) + k for kind, k, _, _ in work]
+    items = [(fn, (cfg, k[0], g)) for _, k, g, fn in work]
+    done = _run_units(ex, _dispatch, items, bar, keys)
     loop_res = {k[1:]: v for k, v in zip(keys, done, strict=True) if k[0] == "loop"}
     open_res = {k[1:]: v for k, v in zip(keys, done, strict=True) if k[0] == "open"}
     # phase 3: the open loop of each scenario's best sampled grasp (if not already run)
@@ -765,6 +780,11 @@ def _sweep(cfg: _Config, names: list[str], methods: tuple[str, ...], ex, bar) ->
         extra_items, _run_units(ex, _dispatch, extra_items, bar, extra_keys), strict=True
     ):
         open_res[(n, _grasp_key(g))] = value
+    if dump is not None:
+        import pickle
+
+        dump.parent.mkdir(parents=True, exist_ok=True)
+        dump.write_bytes(pickle.dumps((cfg, names, methods, sel, loop_res, open_res, best)))
     rows, sample_tables = [], {}
     for n in names:
         new_rows, table = _scenario_rows(cfg, n, methods, sel, loop_res, open_res, best, hand)

@@ -139,8 +139,10 @@ def test_random_is_clearly_worse_than_best_sampled(quick):
     best = np.array([by[(n, "best-sampled")]["reduction"] for n in QUICK])
     rand = np.array([by[(n, "random")]["reduction"] for n in QUICK])
     assert np.all(np.isfinite(best)) and np.all(np.isfinite(rand))
-    # best of the samples beats one independent draw on most scenarios, by a real margin
-    assert np.sum(rand < best) >= 3
+    # one independent draw beats the best of 6 with probability 1/7 per scenario, so the
+    # gap is judged over the suite: below best-sampled on at least half the scenarios,
+    # a median fraction below 0.9 and a mean shortfall of more than 0.02 in reduction
+    assert np.sum(rand < best) >= len(QUICK) / 2
     assert np.median(rand / best) < 0.9
     assert np.mean(best - rand) > 0.02
 
