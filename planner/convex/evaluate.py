@@ -30,13 +30,19 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from hand import BarrettHand
-from planner.convex.forceclosure import MARGIN_TOL, OPTIMAL, force_closure_batch
+from planner.convex.forceclosure import (
+    INFEASIBLE,
+    MARGIN_TOL,
+    OPTIMAL,
+    ForceClosureBatch,
+    force_closure_batch,
+)
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness, rank_grasps
 from planner.validation import PlannerError, check_choice, check_positive
 
@@ -88,6 +94,12 @@ class ConvexEvaluation:
         Combined score (module docstring); ``-inf`` where not ``hand_feasible``.
     push : ndarray, shape (K, 3, 2)
         Unit push directions used (contact toward convergence point).
+    exact_fallback : ndarray of bool, shape (K,)
+        Candidates whose free or hand test by the cvxpy/Clarabel path ended without a
+        verdict (``"inaccurate"``: stopped early; ``"solver_error"``: cvxpy's
+        ``SolverError``) and were decided by the exact 2D HiGHS test instead; their
+        ``free_status`` / ``hand_status`` keep the solver's status. All False on the
+        fast path (which falls back to HiGHS by itself for degenerate grasps).
     timings : dict of str to float
         Seconds per part: ``"force_closure"``, ``"hand"``, ``"ranking"``, ``"total"``.
     params : dict
@@ -108,6 +120,7 @@ class ConvexEvaluation:
     delta: np.ndarray
     score: np.ndarray
     push: np.ndarray
+    exact_fallback: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     timings: dict[str, float] = field(default_factory=dict)
     params: dict[str, Any] = field(default_factory=dict)
 
@@ -302,6 +315,8 @@ def evaluate_candidates(
             initial, target, centre, c, push, stroke=stroke, k=k, reg=reg, method=paths.ranking
         ),
     )
+    free, free_redo = _exact_fallback(free, c, n, mu, None)
+    held, held_redo = _exact_fallback(held, c, n, mu, push)
     holdable = held.feasible & free.feasible
     score = combined_score(ranking.fraction, held.margin, holdable, margin_weight)
     timings["total"] = time.perf_counter() - start
@@ -320,6 +335,7 @@ def evaluate_candidates(
         delta=ranking.delta,
         score=score,
         push=push,
+        exact_fallback=free_redo | held_redo,
         timings=timings,
         params={
             "mu": mu,
@@ -331,6 +347,37 @@ def evaluate_candidates(
             "margin_tol": MARGIN_TOL,
         },
     )
+
+
+def _exact_fallback(
+    batch: ForceClosureBatch,
+    c: np.ndarray,
+    n: np.ndarray,
+    mu: float,
+    push: np.ndarray | None,
+) -> tuple[ForceClosureBatch, np.ndarray]:
+    """Decide the grasps a solver left without a verdict by the exact 2D HiGHS LP.
+
+    A status other than optimal or infeasible (stopped early, solver error) says
+    nothing about the grasp: those grasps are solved again by ``method="lp"``, whose
+    verdict (feasible only when HiGHS is optimal) replaces the solver's; the status
+    keeps the solver's, so the fault stays visible. Returns the batch and the mask.
+    """
+    redo = ~np.isin(batch.status.astype(str), (OPTIMAL, INFEASIBLE))
+    if not redo.any():
+        return batch, redo
+    exact = force_closure_batch(
+        c[redo], n[redo], mu, directions=None if push is None else push[redo], method="lp"
+    )
+    updates: dict[str, np.ndarray] = {}
+    for name in ("feasible", "margin", "forces", "magnitudes", "vector_margin", "beta", "cone_ok"):
+        old = getattr(batch, name)
+        if old is None:
+            continue
+        new = old.copy()
+        new[redo] = getattr(exact, name)
+        updates[name] = new
+    return replace(batch, **updates), redo
 
 
 @dataclass(frozen=True)
