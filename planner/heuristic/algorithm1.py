@@ -47,7 +47,9 @@ class Triples:
     phi_max : ndarray, shape (K,)
         Largest spread angle the regions allow (equal to ``phi`` for Algorithm 1), rad.
     tested : int
-        Number of region triples tested.
+        Number of candidates tested: region triples (literal rules), or region triples
+        times their three role assignments (robust rules, :func:`interval_triples`), so
+        that the accepted candidates never outnumber it.
     """
 
     f1: np.ndarray
@@ -220,7 +222,7 @@ def interval_triples(mid: np.ndarray, width: np.ndarray, slack: float = 0.0) -> 
         theta_c=np.mod(mid[c][keep] + s[keep], TWO_PI),
         phi=phi[keep],
         phi_max=np.minimum(phi_max[keep], np.pi),
-        tested=int(combos.shape[0]),
+        tested=int(roles.shape[0]),  # the candidates are (triple, roles) pairs
     )
 
 

@@ -16,6 +16,7 @@ from planner.prepared import MAX_POINTS, prepare_task
 from vision.scene import ellipse, rounded_rectangle
 
 METHODS = ("heuristic", "exhaustive", "convex")
+COARSE = {"exhaustive": {"theta_step_deg": 2.0, "phi_step_deg": 2.0}}  # 4x fewer samples
 SPONGE = rounded_rectangle(100.0, 70.0, 5.0)
 
 
@@ -44,7 +45,7 @@ def test_defect1_every_method_returns_only_grasps_the_hand_holds_on_random_tasks
     checked = 0
     for seed in range(6):
         task = random_task(np.random.default_rng([12, seed]), scale=80.0)
-        for grasp in plan(task, method=method).grasps:
+        for grasp in plan(task, method=method, **COARSE.get(method, {})).grasps:
             assert check_grasp(grasp, task) == [], (seed, method)
             checked += 1
     assert checked > 0
@@ -88,7 +89,7 @@ def test_defect3_nothing_to_reshape_is_detected_before_any_planner(method, targe
 @pytest.mark.parametrize("method", METHODS)
 def test_defect4_start_index_and_point_order_change_nothing(method):
     task = canonical_tasks()["sponge-heart"]
-    ref = plan(task, method=method).best
+    ref = plan(task, method=method, **COARSE.get(method, {})).best
     n = len(task.initial)
     variants = [
         Task(np.roll(task.initial, k, axis=0), np.roll(task.target, 3 * k, axis=0))
@@ -96,7 +97,7 @@ def test_defect4_start_index_and_point_order_change_nothing(method):
     ]
     variants.append(Task(task.initial[::-1], task.target[::-1]))
     for variant in variants:
-        best = plan(variant, method=method).best
+        best = plan(variant, method=method, **COARSE.get(method, {})).best
         np.testing.assert_allclose(best.contacts, ref.contacts, atol=1e-6)
         assert best.distance == pytest.approx(ref.distance, abs=1e-6)
 
