@@ -44,7 +44,7 @@ from planner.convex.forceclosure import (
     force_closure_batch,
 )
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness, rank_grasps
-from planner.validation import PlannerError, check_choice, check_positive
+from planner.validation import PlannerError, as_real_array, check_choice, check_positive
 
 __all__ = [
     "DEFAULT_MARGIN_WEIGHT",
@@ -405,9 +405,9 @@ def _check_grasps(
     contacts: Any, normals: Any, convergence: Any
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """K grasps' contacts and normals (K, 3, 2) and convergence points (K, 2), float64."""
-    c = np.asarray(contacts, dtype=np.float64)
-    n = np.asarray(normals, dtype=np.float64)
-    conv = np.asarray(convergence, dtype=np.float64)
+    c = as_real_array("contacts", contacts)
+    n = as_real_array("normals", normals)
+    conv = as_real_array("convergence", convergence)
     if c.ndim != 3 or c.shape[1:] != (3, 2) or n.shape != c.shape or conv.shape != (c.shape[0], 2):
         raise PlannerError(
             "contacts and normals must have shape (K, 3, 2) and convergence (K, 2), received "

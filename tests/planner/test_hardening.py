@@ -202,3 +202,22 @@ def test_defect10_complex_arrays_are_refused(where):
     parts[where] = parts[where].astype(complex) + 1j
     with pytest.raises(PlannerError, match="must be real"):
         Task(parts["initial"], parts["target"], centre=parts["centre"])
+
+
+def test_defect10_complex_contacts_are_refused_by_force_closure_and_evaluation():
+    from planner.convex.evaluate import evaluate_candidates
+
+    ang = np.radians([90.0, 210.0, 330.0])
+    points = 35.0 * np.column_stack([np.cos(ang), np.sin(ang)])
+    with pytest.raises(ValueError, match="real"):
+        force_closure(points.astype(complex), -points, 1.0)
+    task = canonical_tasks()["sponge-heart"]
+    with pytest.raises(ValueError, match="real"):
+        evaluate_candidates(
+            task.initial,
+            task.target,
+            task.centre,
+            points[None].astype(complex),
+            -points[None],
+            np.zeros((1, 2)),
+        )

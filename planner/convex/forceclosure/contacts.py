@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from planner.validation import PlannerError
+from planner.validation import PlannerError, as_real_array
 
 __all__ = [
     "BATCH_METHODS",
@@ -239,9 +239,9 @@ def check_contacts(
 
     def as_array(value: Any, name: str) -> np.ndarray:
         try:
-            arr = np.array(value, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ForceClosureError(f"{name} must be a numeric {layout} array: {exc}") from None
+            arr = as_real_array(name, value, copy=True)
+        except ValueError as exc:
+            raise ForceClosureError(f"{name} must be a real {layout} array: {exc}") from None
         if arr.ndim != ndim or arr.shape[-1] not in (2, 3) or arr.shape[-2] < 2:
             raise ForceClosureError(
                 f"{name} must have shape {layout} with m >= 2 and d in (2, 3), received {arr.shape}"
