@@ -438,13 +438,12 @@ def _detect_mixture(img, mask, box, seed, depth_mm, state):
 def _front_column(lp: LogPolar, feats: np.ndarray, valid: np.ndarray) -> int:
     """Column of the coarse stage's first front, scaled to the object's extent.
 
-    Along each ray (row) of the log-polar image, the first change of colour between
-    neighbouring samples, beyond 3 px from the seed, that reaches half the ray's
-    strongest marks where the object most likely ends (the object's boundary is the
-    first strong edge out from the seed); the front starts at the median of those
-    columns over the rays, so that it lies near the object's boundary whatever the
-    object's size (a fixed column would put it at a fixed distance from the seed).
-    Samples next to the image's border (interpolated with the outside) are left out.
+    Along each ray (row) of the log-polar image, the strongest change of colour between
+    neighbouring samples, beyond 3 px from the seed, marks where the object most likely
+    ends; the front starts at the median of those columns over the rays, so that it
+    lies near the object's boundary whatever the object's size (a fixed column would
+    put it at a fixed distance from the seed). Samples next to the image's border
+    (interpolated with the outside) are left out.
     """
     f = cv2.GaussianBlur(feats, (3, 3), 0)
     step = np.sqrt((np.diff(f, axis=1) ** 2).sum(axis=2))
@@ -454,8 +453,7 @@ def _front_column(lp: LogPolar, feats: np.ndarray, valid: np.ndarray) -> int:
     step[~(inside[:, 1:] & inside[:, :-1])] = 0.0
     first = max(2, int(math.ceil(lp.rho_scale * math.log1p(3.0))))
     step[:, :first] = 0.0
-    strong = step >= 0.5 * step.max(axis=1, keepdims=True)
-    return int(np.median(np.argmax(strong, axis=1))) + 1
+    return int(np.median(np.argmax(step, axis=1))) + 1
 
 
 def _check_found(result: LevelSetResult, min_separation: float, lp: LogPolar, where: str):
