@@ -57,7 +57,7 @@ def _bounded(kind: type, low: float, high: float):
                 f"expected {'an integer' if kind is int else 'a number'}, received {text!r}"
             ) from None
         if not (low <= value <= high):  # also refuses NaN
-            raise argparse.ArgumentTypeError(f"must be in [{low:g}, {high:g}], received {text}")
+            raise argparse.ArgumentTypeError(f"must be in [{low}, {high}], received {text}")
         return value
 
     return parse
@@ -190,6 +190,8 @@ def build_parser() -> argparse.ArgumentParser:
         default=15.0,
         help="spread step in degrees (0.01 to 90)",
     )
+    for command in sub.choices.values():
+        command.epilog = _EPILOG
     return parser
 
 

@@ -25,6 +25,10 @@ def test_defect5_exit_codes_are_distinct_and_documented(capsys):
     assert EXIT_NO_GRASP != EXIT_ERROR and 0 not in (EXIT_NO_GRASP, EXIT_ERROR)
     text = build_parser().format_help()
     assert f"{EXIT_NO_GRASP} no grasp" in text and f"{EXIT_ERROR} error" in text
+    with pytest.raises(SystemExit) as info:
+        main(["plan", "--help"])
+    assert info.value.code == 0
+    assert f"{EXIT_NO_GRASP} no grasp" in capsys.readouterr().out
 
 
 def test_defect5_no_grasp_exits_with_the_no_grasp_code(tmp_path, monkeypatch, capsys):
