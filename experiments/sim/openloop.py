@@ -183,6 +183,9 @@ def best_open_loop(
 
     best_e = evaluate(best_t) if np.any(best_t > 0.0) else initial
     simulations += int(np.any(best_t > 0.0))
+    if not math.isfinite(best_e):
+        # the coarse grid's optimum gives way on the finer mesh: search from rest instead
+        best_t, best_e = np.zeros(3), initial
     h = 0.5 * sweep_step
     budget = int(max_evaluations)
     while h >= min_step - 1e-12 and budget > 0:

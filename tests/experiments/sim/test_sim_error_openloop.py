@@ -57,3 +57,31 @@ def test_open_loop_refuses_bad_options():
         best_open_loop(grasp, task, levels=(0.0, 0.5))
     with pytest.raises(ValueError, match="sweep_step"):
         best_open_loop(grasp, task, sweep_step=0.0)
+
+
+def test_open_loop_falls_back_to_rest_when_the_grid_optimum_gives_way(monkeypatch):
+    """Regression: a grasp whose coarse-grid optimum finds no equilibrium on the finer mesh
+    (the heuristic's phi = 90 deg corner grasp of square-squeeze) made best_open_loop raise
+    from error_reduction(initial, inf); the reference is then the rest state."""
+    import experiments.sim.openloop as openloop
+    from experiments.sim import SimulationError
+
+    task, grasp = selected("cross-ellipse")
+    real_init = openloop.Workcell.__init__
+
+    def fragile_fine_mesh(self, *args, **kwargs):
+        real_init(self, *args, **kwargs)
+        if kwargs.get("mesh_size") == 8.0:  # the fine mesh: every move fails
+
+            def refuse(_displacements):
+                raise SimulationError("no equilibrium")
+
+            self.hand.move = refuse
+
+    monkeypatch.setattr(openloop.Workcell, "__init__", fragile_fine_mesh)
+    hand = BarrettHand(stroke=8.0)
+    result = best_open_loop(
+        grasp, task, hand=hand, mesh_size=8.0, levels=(0.0, 1.0), max_evaluations=4
+    )
+    assert np.array_equal(result.travel, np.zeros(3))
+    assert result.error == result.initial_error and result.reduction == 0.0
