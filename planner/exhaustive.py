@@ -35,8 +35,9 @@ from planner.validation import PlannerError, check_count
 
 __all__ = ["MAX_SAMPLES", "ExhaustiveOptions", "plan_exhaustive", "sample_grasps"]
 
-#: Most sampled grasps (F3 directions x spreads): the default 1 deg steps give 32,760.
-MAX_SAMPLES = 1_000_000
+#: Most sampled grasps (F3 directions x spreads): the default 1 deg steps give 32,760,
+#: 0.5 deg steps 130,320; at MAX_POINTS points a plan at the bound takes minutes.
+MAX_SAMPLES = 200_000
 
 _EMPTY = {
     Stage.SAMPLED_GRASPS: "no sampled finger path meets the initial contour",
