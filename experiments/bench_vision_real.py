@@ -278,8 +278,9 @@ def _track_sequence(frames: list[tuple[Path, Path]]) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {"grabCut": [], "grabCut ms": []}
     runs = {}
     for label, model in (("ours", "mixture"), ("paper", "gaussian")):
-        state = TrackState()
+        state = None
         if model == "mixture":  # the models are fitted on the frame the contour belongs to
+            state = TrackState()
             track_contour(read_rgb(frames[0][0]), first, region_model=model, state=state)
         runs[label] = (model, state, first)
         out[label], out[f"{label} ms"] = [], []
