@@ -19,8 +19,9 @@ the same two-cycle level set a richer region competition:
   smoothing cycle.
 
 Defaults (chosen on general grounds, not on any benchmark image): 5 components, 5 EM
-iterations (2 for a refit on a new frame), 1200 samples (about 20 per parameter of a
-five-component mixture in four dimensions), a variance floor of 4 grey levels squared
+iterations (2 on 600 samples for a refit on a new frame, which moves the models only
+a tenth of the way), 1200 samples (about 20 per parameter of a five-component mixture
+in four dimensions), a variance floor of 4 grey levels squared
 (the camera noise of a Kinect colour image is about 2 grey levels), a cap of 8 nats and
 a texture window of 1.5 px. The single-Gaussian model of the paper stays the baseline,
 selected with ``region_model="gaussian"`` in :func:`vision.detect_contour`.
@@ -240,7 +241,7 @@ class GaussianMixture:
         *,
         iterations: int = 2,
         variance_floor: float = 4.0,
-        max_samples: int = 1200,
+        max_samples: int = 600,
         seed: int = 0,
     ) -> GaussianMixture:
         """EM on new samples started from this mixture (components keep their order).

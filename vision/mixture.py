@@ -170,9 +170,9 @@ def _predict_shift(
     pts = cv2.goodFeaturesToTrack(before, 200, 0.01, 5, mask=m)
     if pts is None or len(pts) < 8:
         return np.zeros(2)
-    win = int(min(31, max(9, 2 * round(band) + 1)))
+    win = int(min(21, max(9, 2 * round(band) + 1)))
     new, status, _ = cv2.calcOpticalFlowPyrLK(
-        before, after, pts, None, winSize=(win, win), maxLevel=3
+        before, after, pts, None, winSize=(win, win), maxLevel=2
     )
     ok = status.ravel() == 1
     if ok.sum() < 8:
@@ -182,15 +182,11 @@ def _predict_shift(
 
 
 def _crop_box(mask: np.ndarray, pad: float) -> tuple[int, int, int, int]:
-    ys, xs = np.nonzero(mask)
+    """Bounding box ``(x0, y0, x1, y1)`` of a non-empty mask grown by ``pad`` px, clipped."""
+    x, y, bw, bh = cv2.boundingRect(mask.astype(np.uint8))
     h, w = mask.shape
     p = int(math.ceil(pad))
-    return (
-        max(int(xs.min()) - p, 0),
-        max(int(ys.min()) - p, 0),
-        min(int(xs.max()) + p + 1, w),
-        min(int(ys.max()) + p + 1, h),
-    )
+    return (max(x - p, 0), max(y - p, 0), min(x + bw + p, w), min(y + bh + p, h))
 
 
 def track_region(
