@@ -74,6 +74,7 @@ __all__ = [
     "add_arguments",
     "command",
     "read_csv",
+    "rescore",
     "run_compare",
     "summarise",
 ]
@@ -723,7 +724,6 @@ def _sweep(
     import planner.convex.evaluate  # noqa: F401
     import planner.heuristic.ranking  # noqa: F401
 
-    hand = BarrettHand()
     singles = [m for m in methods if m != "best-sampled"]
     want_samples = "best-sampled" in methods
     # phase 1: selections (cheap), one unit per scenario x method, plus the samples
@@ -785,6 +785,28 @@ def _sweep(
 
         dump.parent.mkdir(parents=True, exist_ok=True)
         dump.write_bytes(pickle.dumps((cfg, names, methods, sel, loop_res, open_res, best)))
+    return score_units(cfg, names, methods, sel, loop_res, open_res, best)
+
+
+def score_units(cfg, names, methods, sel, loop_res, open_res, best) -> CompareResult:
+    """Rows, summary and sample tables from the work units' results (no simulation).
+
+    Parameters
+    ----------
+    cfg : _Config
+    names : list of str
+        Scenario names.
+    methods : tuple of str
+    sel, loop_res, open_res, best : dict
+        Selections, closed loops and open loops by key, and each scenario's best
+        sampled grasp, as the sweep collects them (and ``units.pkl`` keeps them).
+
+    Returns
+    -------
+    CompareResult
+        Without ``wall_s``, ``settings`` and ``files``.
+    """
+    hand = BarrettHand()
     rows, sample_tables = [], {}
     for n in names:
         new_rows, table = _scenario_rows(cfg, n, methods, sel, loop_res, open_res, best, hand)
@@ -797,6 +819,44 @@ def _sweep(
         methods=methods,
         samples=sample_tables,
     )
+
+
+def rescore(folder: str | Path, out: str | Path | None = None, *, figures: bool = True):
+    """Score a finished sweep again from its ``units.pkl`` and write the outputs.
+
+    For a report or figures changed after a long sweep, or a sweep whose scoring
+    failed: no selection or simulation is repeated. The measured times are those of
+    the sweep; its wall time is not known here (reported as NaN).
+
+    Parameters
+    ----------
+    folder : str or Path
+        A :func:`run_compare` output folder holding ``units.pkl``.
+    out : str or Path, optional
+        Where to write (``folder`` if None).
+    figures : bool
+
+    Returns
+    -------
+    CompareResult
+    """
+    import pickle
+
+    cfg, names, methods, sel, loop_res, open_res, best = pickle.loads(
+        (Path(folder) / "units.pkl").read_bytes()
+    )
+    result = score_units(cfg, names, methods, sel, loop_res, open_res, best)
+    result.wall_s = float("nan")
+    result.settings = {
+        "suite": cfg.suite,
+        "controller": cfg.controller,
+        "seed": cfg.seed,
+        "executor": "unknown (rescored)",
+        "workers": 0,
+        "fidelity": cfg.fidelity,
+    }
+    write_outputs(result, Path(folder) if out is None else out, figures=figures)
+    return result
 
 
 def _dispatch(item):

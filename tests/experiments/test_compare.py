@@ -20,6 +20,7 @@ from experiments.compare import (
     TIME_COLUMNS,
     derived_seed,
     read_csv,
+    rescore,
     run_compare,
 )
 from experiments.compare_executors import LocalExecutor, make_executor, run_all
@@ -94,6 +95,12 @@ def test_csv_has_a_row_per_scenario_and_method_and_only_explained_gaps(quick):
                 assert r[c] != ""
     # every quick scenario has grasps: the planners find one on each
     assert all(r["found"] == "True" for r in rows)
+
+
+def test_rescoring_the_kept_units_writes_the_same_csv(quick, tmp_path):
+    _, out = quick
+    rescore(out, tmp_path, figures=False)
+    assert (tmp_path / "results.csv").read_text() == (out / "results.csv").read_text()
 
 
 def test_a_scenario_without_any_grasp_says_why(tmp_path):
