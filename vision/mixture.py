@@ -1,8 +1,10 @@
 """Tracking that keeps the object: remembered appearance, a motion band, a shape prior.
 
 :func:`track_region` is the mixture model's tracking step behind
-:func:`vision.track_contour`. The fast two-cycle level set (:mod:`vision.levelset`) runs
-from the previous contour, as in the paper's loop, with a data speed made of
+:func:`vision.track_contour`, and :func:`refine_region` its detection stage behind
+:func:`vision.detect_contour` (``region_model="mixture"``). The fast two-cycle level
+set (:mod:`vision.levelset`) runs from the previous contour, as in the paper's loop,
+with a data speed made of
 
 - the colour-and-texture log ratio of appearance models (:mod:`vision.appearance`) that
   were fitted on the first frame and are updated slowly (``update_rate`` of the way
@@ -13,11 +15,15 @@ from the previous contour, as in the paper's loop, with a data speed made of
   outside) to the previous contour: the farther a pixel lies from where the object was,
   the stronger the evidence it needs to change sides;
 
-and a hard **motion band**: the contour moves at most ``band`` px per frame. Pixels
-farther than ``band`` outside the previous contour are frozen exterior, those farther
-inside are forced to stay interior. ``band`` defaults to ``band_fraction`` (0.15) of the
-square root of the previous area, at least ``min_band`` (4 px): about 15 % of the
-object's size per frame. The smoothing cycle of the level set is the smoothness prior.
+and a hard **motion band**: the contour moves at most ``band`` px per frame around the
+previous contour, itself first moved by the median Lucas-Kanade flow of the corners
+inside it (``predict_motion``; a whole-object translation, which a fast animal needs and
+which a pushed sponge barely has). Pixels farther than ``band`` outside that contour are
+frozen exterior, those farther inside are forced to stay interior. ``band`` defaults to
+``band_fraction`` (0.15) of the square root of the previous area, at least ``min_band``
+(4 px): about 15 % of the object's size per frame. The smoothing cycle of the level set
+is the smoothness prior. An object whose band pixels no longer look like it (fewer than
+``min_support`` of them with a positive data speed) is reported lost.
 
 Regions the caller knows are hidden (the fingertips, ``occluders``) carry no data: the
 prior alone holds the contour there, and they never enter a model update.

@@ -1,1 +1,0 @@
-"""Vision on real-life effects: region mixtures, depth cue, contour repair, tracking."""
