@@ -19,10 +19,11 @@ match; the speed is the Fisher discriminant of the inside and outside colour mod
 
 Region models (``region_model``):
 
-- ``"gaussian"`` (detection's default): the paper's, one Gaussian colour model per
-  region, the Fisher speed above, in both stages; tracking re-segments the previous
-  contour's neighbourhood;
-- ``"mixture"`` (tracking's default): the same two stages, then the full-resolution level set runs
+- ``"gaussian"`` (the default): the paper's, one Gaussian colour model per region, the
+  Fisher speed above, in both stages; tracking re-segments the previous contour's
+  neighbourhood. On rendered scenes it is as accurate as the mixture and three to six
+  times faster, and the task definition and the experiments rest on it;
+- ``"mixture"``: the same two stages, then the full-resolution level set runs
   again with the log ratio of colour-and-texture Gaussian mixtures fitted on the
   interior and a ring around it (:mod:`vision.appearance`), plus the depth cue where a
   ``depth`` image is given (:mod:`vision.depthcue`; the pixels clearly behind the seed's
@@ -276,7 +277,7 @@ def track_contour(
     min_separation: float = 2.0,
     subpixel: bool = True,
     return_details: bool = False,
-    region_model: str = "mixture",
+    region_model: str = "gaussian",
     depth: np.ndarray | None = None,
     occluders=None,
     state: TrackState | None = None,
@@ -304,9 +305,10 @@ def track_contour(
         Whether to refine the pixel boundary to sub-pixel edges.
     return_details : bool
         Whether to return :class:`DetectionDetails` as well.
-    region_model : {"mixture", "gaussian"}
-        The tracking of :mod:`vision.mixture` (default) or the paper's re-segmentation
-        with one Gaussian per region. The options below are the mixture model's
+    region_model : {"gaussian", "mixture"}
+        The paper's re-segmentation with one Gaussian per region (default) or the
+        tracking of :mod:`vision.mixture`, which keeps the object on real video and
+        under occluding fingers. The options below are the mixture model's
         (``depth``, ``occluders`` and ``state`` are refused with the other).
     depth : ndarray, shape (H, W), optional
         Depth registered to the image, mm; 0 or NaN = no reading (unknown).

@@ -9,6 +9,8 @@ from vision import SceneLayout, detect_contour, fill_contour, render_scene, trac
 from vision.mixture import TrackState
 from vision.scene import ellipse, rounded_rectangle
 
+MIX = dict(region_model="mixture")
+
 
 def iou(a, b):
     return (a & b).sum() / (a | b).sum()
@@ -49,7 +51,7 @@ def test_push_sequence_with_fingers_occluding_is_tracked_every_frame():
         radius_px = layout.fingertip_radius / view.mm_per_px
         occluders = np.column_stack([tips_px, np.full(3, radius_px + 2.0)])
         contour = track_contour(
-            frame.rgb, contour, depth=frame.depth, occluders=occluders, state=state
+            frame.rgb, contour, depth=frame.depth, occluders=occluders, state=state, **MIX
         )
         score = iou(fill_contour(contour, frame.shape), frame.object_mask)
         assert score >= 0.97, f"frame {step}: IoU {score:.4f}"
@@ -79,7 +81,7 @@ def test_contour_moves_at_most_the_band_per_frame():
     previous = detect_contour(first.rgb, first.object_seed)
     moved = render_scene(obj + [25.0, 0.0], seed=1, layout=layout)
     band = 6.0
-    contour = track_contour(moved.rgb, previous, band=band)
+    contour = track_contour(moved.rgb, previous, band=band, **MIX)
     moved_by = nearest_on_contour(contour, previous)[0]
     assert moved_by.max() <= band + 1.5
     assert moved_by.max() >= band - 1.5  # it did move toward the object, to the band
@@ -93,7 +95,7 @@ def test_hidden_region_keeps_the_previous_contour():
     smaller = render_scene(obj * 0.9, seed=1, layout=layout)
     right = previous[np.argmax(previous[:, 0])]
     occluders = np.array([[right[0], right[1], 12.0]])
-    contour = track_contour(smaller.rgb, previous, occluders=occluders)
+    contour = track_contour(smaller.rgb, previous, occluders=occluders, **MIX)
     near = np.hypot(*(contour - right).T) < 6.0
     assert near.any()  # the contour still reaches its old place under the occluder
     far = np.hypot(*(contour - right).T) > 20.0
@@ -110,10 +112,10 @@ def test_appearance_models_are_kept_and_updated_slowly():
     assert before is not None
     # the sponge turns red in one frame: the models move only 10 % of the way
     red = render_scene(obj, seed=1, layout=SceneLayout(colour="red"))
-    track_contour(red.rgb, contour, state=state, update_rate=0.1)
+    track_contour(red.rgb, contour, state=state, update_rate=0.1, **MIX)
     moved = np.abs(state.appearance.inside.means - before.inside.means).max()
     fresh = TrackState()
-    track_contour(red.rgb, contour, state=fresh, update_rate=1.0)
+    track_contour(red.rgb, contour, state=fresh, update_rate=1.0, **MIX)
     full = np.abs(fresh.appearance.inside.means - before.inside.means).max()
     assert 0 < moved < 0.3 * full
 
@@ -124,13 +126,13 @@ def test_bad_tracking_options_are_refused():
     with pytest.raises(ValueError, match="region_model"):
         track_contour(frame.rgb, c, region_model="snake")
     with pytest.raises(ValueError, match="band"):
-        track_contour(frame.rgb, c, band=-1.0)
+        track_contour(frame.rgb, c, band=-1.0, **MIX)
     with pytest.raises(ValueError, match="occluders"):
-        track_contour(frame.rgb, c, occluders=[[1.0, 2.0, -3.0]])
+        track_contour(frame.rgb, c, occluders=[[1.0, 2.0, -3.0]], **MIX)
     with pytest.raises(ValueError, match="depth"):
-        track_contour(frame.rgb, c, depth=np.zeros((3, 3)))
+        track_contour(frame.rgb, c, depth=np.zeros((3, 3)), **MIX)
     with pytest.raises(ValueError, match="state"):
-        track_contour(frame.rgb, c, state="models")
+        track_contour(frame.rgb, c, state="models", **MIX)
     # the paper's model takes colour only: depth, occluders and state are refused
     with pytest.raises(ValueError, match="region_model='mixture'"):
         track_contour(frame.rgb, c, region_model="gaussian", depth=frame.depth)
