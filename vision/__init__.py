@@ -11,6 +11,7 @@ scene renderer with its shapes. The building blocks (the log-polar transform in
 from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.io import load_frame, read_depth, read_rgb, save_frame
+from vision.mixture import TrackingOptions, TrackState
 from vision.moments import ShapeMoments, contour_moments, fill_contour
 from vision.observer import ContourObserver
 from vision.scene import (
@@ -40,6 +41,8 @@ __all__ = [
     "SensorModel",
     "ShapeMoments",
     "TaskDetails",
+    "TrackState",
+    "TrackingOptions",
     "ContourObserver",
     "align_target",
     "contour_depth",
