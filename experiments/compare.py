@@ -1220,7 +1220,13 @@ def _why_short(row: dict[str, Any], ref: dict[str, Any], expect: str) -> str:
                 f"{ol_ref:.2f}) but closed-loop {row['reduction']:.2f} after {row['steps']} "
                 f"steps (stop {row['stop']})"
             )
-    return "; ".join(parts) or "no recorded cause"
+    else:
+        parts.append(
+            f"no open-loop reference to tell the grasp from the controller (the open-loop "
+            f"search failed); closed-loop {row['reduction']:.2f} against {ref['reduction']:.2f} "
+            f"after {row['steps']} steps (stop {row['stop']})"
+        )
+    return "; ".join(parts)
 
 
 def write_report(result: CompareResult, path: str | Path) -> Path:
