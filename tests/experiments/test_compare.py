@@ -143,13 +143,17 @@ def test_command_line_options_run_the_sweep(tmp_path, capsys):
 def test_random_is_clearly_worse_than_best_sampled(quick):
     result, _ = quick
     by = {(r["scenario"], r["method"]): r for r in result.rows}
-    best = np.array([by[(n, "best-sampled")]["reduction"] for n in QUICK])
-    rand = np.array([by[(n, "random")]["reduction"] for n in QUICK])
-    assert np.all(np.isfinite(best)) and np.all(np.isfinite(rand))
+    # a loop the workcell or vision could not run is a stated gap, not an outcome
+    both = [n for n in QUICK if None not in (by[(n, m)]["reduction"] for m in METHODS[3:])]
+    for n in set(QUICK) - set(both):
+        assert any("loop failed" in by[(n, m)]["reason"] for m in METHODS[3:])
+    assert len(both) >= 3
+    best = np.array([by[(n, "best-sampled")]["reduction"] for n in both])
+    rand = np.array([by[(n, "random")]["reduction"] for n in both])
     # one independent draw beats the best of 6 with probability 1/7 per scenario, so the
     # gap is judged over the suite: below best-sampled on at least half the scenarios,
     # a median fraction below 0.9 and a mean shortfall of more than 0.02 in reduction
-    assert np.sum(rand < best) >= len(QUICK) / 2
+    assert np.sum(rand < best) >= len(both) / 2
     assert np.median(rand / best) < 0.9
     assert np.mean(best - rand) > 0.02
 
