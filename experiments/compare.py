@@ -71,8 +71,6 @@ __all__ = [
     "METHODS",
     "CompareResult",
     "Fidelity",
-    "add_arguments",
-    "command",
     "read_csv",
     "rescore",
     "run_compare",
@@ -1339,71 +1337,3 @@ def write_outputs(result: CompareResult, out: str | Path, *, figures: bool = Tru
 
         result.files.update(write_figures(result, folder))
     return result.files
-
-
-# --------------------------------------------------------------------------- command line
-
-
-def add_arguments(parser) -> None:
-    """Add the ``shapegrasp compare`` options to an argparse parser.
-
-    Parameters
-    ----------
-    parser : argparse.ArgumentParser
-    """
-    parser.add_argument("--suite", default="default", choices=SUITES)
-    parser.add_argument(
-        "--methods",
-        default=",".join(METHODS),
-        help="comma-separated methods (default: all of " + ",".join(METHODS) + ")",
-    )
-    parser.add_argument("--controller", default="adaptive", choices=CONTROLLERS)
-    parser.add_argument("--workers", type=int, default=1, help="worker processes")
-    parser.add_argument("--executor", default="local", choices=EXECUTORS)
-    parser.add_argument(
-        "--scheduler",
-        default=None,
-        help="Dask scheduler address (an in-process cluster if not given)",
-    )
-    parser.add_argument("--out", default="shapegrasp-out/compare", help="output folder")
-    parser.add_argument("--seed", type=int, default=0, help="seed of every random draw")
-    parser.add_argument(
-        "--samples", type=int, default=None, help="grasps sampled by best-sampled (suite default)"
-    )
-    parser.add_argument(
-        "--scenarios", default=None, help="comma-separated scenario names of the suite (all)"
-    )
-    parser.add_argument("--no-figures", action="store_true", help="write only the CSV and report")
-
-
-def command(args) -> int:
-    """Run ``shapegrasp compare`` from parsed arguments (:func:`add_arguments`).
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-
-    Returns
-    -------
-    int
-        0 on success.
-    """
-    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    names = None if args.scenarios is None else [n.strip() for n in args.scenarios.split(",")]
-    result = run_compare(
-        suite=args.suite,
-        methods=methods,
-        controller=args.controller,
-        workers=args.workers,
-        executor=args.executor,
-        scheduler=args.scheduler,
-        out=args.out,
-        seed=args.seed,
-        samples=args.samples,
-        scenarios=names,
-        figures=not args.no_figures,
-    )
-    for line in summary_table(result):
-        print(line)
-    print(f"wall time {result.wall_s:.1f} s; wrote {len(result.files)} files to {args.out}")
-    return 0

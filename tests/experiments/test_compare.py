@@ -123,21 +123,15 @@ def test_a_scenario_without_any_grasp_says_why(tmp_path):
     assert result.summary["heuristic"]["found"] == 0.0
 
 
-def test_command_line_options_run_the_sweep(tmp_path, capsys):
-    import argparse
+def test_shapegrasp_compare_runs_the_sweep(tmp_path, capsys):
+    from experiments.cli import main
 
-    from experiments.compare import add_arguments, command
-
-    parser = argparse.ArgumentParser()
-    add_arguments(parser)
-    args = parser.parse_args(
-        ["--scenarios", "sponge-grow", "--methods", "heuristic,random", "--out", str(tmp_path)]
-        + ["--no-figures", "--workers", "1", "--executor", "local", "--seed", "3"]
-    )
-    assert command(args) == 0
+    argv = ["compare", "--suite", "default", "--scenarios", "sponge-grow", "--methods"]
+    argv += ["heuristic,random", "--out", str(tmp_path), "--workers", "1", "--seed", "3"]
+    assert main(argv) == 0
     rows = read_csv(tmp_path / "results.csv")
     assert [r["method"] for r in rows] == ["heuristic", "random"]
-    assert "| heuristic |" in capsys.readouterr().out
+    assert "results.csv" in capsys.readouterr().out
 
 
 def test_random_is_clearly_worse_than_best_sampled(quick):
