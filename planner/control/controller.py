@@ -48,7 +48,19 @@ PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand", "frame")
 observer reports it as ``frame_seconds``); both are reported apart from the
 controller's own time."""
 
-STOPS = ("tolerance", "stalled", "no-step", "budget", "grasp-lost", "hand-error")
+STOPS = (
+    "tolerance",
+    "stalled",
+    "no-step",
+    "budget",
+    "grasp-lost",
+    "hand-error",
+    "observation-lost",
+)
+"""Why a loop stops. ``observation-lost``: after a move the observer could not give a
+contour (the camera or the tracking failed) and the hand does not report the grasp lost;
+a failed observation after a move the hand reports lost stops as ``grasp-lost``. Such a
+last move is not recorded as a step (nothing was observed after it)."""
 
 
 @dataclass(frozen=True)
@@ -470,7 +482,18 @@ class ShapeController:
             t1 = time.perf_counter()
             travel = np.asarray(driver.positions(), dtype=np.float64)
             new_tips = np.asarray(driver.fingertips(), dtype=np.float64)
-            contour = self._observe(new_tips)
+            try:
+                contour = self._observe(new_tips)
+            except (ValueError, RuntimeError) as exc:  # no frame, or the tracking failed
+                lost, why = _contact_report(driver)[3:]
+                stop = "grasp-lost" if lost else "observation-lost"
+                reason = (
+                    f"the hand reports the grasp lost: {why or 'no reason given'}; "
+                    f"no observation after the move: {exc}"
+                    if lost
+                    else f"no observation after the move {np.round(command, 3)}: {exc}"
+                )
+                break
             t2 = time.perf_counter()
             waited = float(getattr(self.observer, "frame_seconds", 0.0))
             new_features = polar_features(contour, self.task.centre, self.angles, features)

@@ -214,3 +214,37 @@ def test_trust_region_halves_the_step_after_a_step_that_made_things_worse():
     assert np.allclose(fixed.step_limits, 2.0)
     off = _run(hand.__class__(task, grasp, K), trust_region=False, max_steps=3)
     assert np.allclose(off.step_limits, 2.0)
+
+
+def _failing_observer(hand, after):
+    """The hand's observer, raising as a camera that cannot render does after ``after`` calls."""
+    calls = []
+
+    def observe(tips, radius):
+        calls.append(1)
+        if len(calls) > after:
+            raise ValueError("object_mm intersects itself")
+        return hand.observer(tips, radius)
+
+    return observe
+
+
+def test_a_failed_observation_after_a_lost_grasp_stops_as_grasp_lost():
+    """Regression: the workcell's camera cannot render a folded sponge, and the error left
+    run_control from deep inside render_scene; the loop now stops and says why."""
+    task, grasp = _heart()
+    hand = ReportingHand(task, grasp, K, lose_after=2)
+    ctrl = ShapeController(hand, _failing_observer(hand, 2), task, grasp, tolerance=1e-6)
+    result = ctrl.run()
+    assert result.stop == "grasp-lost"
+    assert "F1 slipped" in result.reason and "intersects itself" in result.reason
+    assert result.steps == 1 and len(hand.moves) == 2  # the unobserved move is not a step
+
+
+def test_a_failed_observation_with_the_grasp_held_stops_as_observation_lost():
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    ctrl = ShapeController(hand, _failing_observer(hand, 3), task, grasp, tolerance=1e-6)
+    result = ctrl.run()
+    assert result.stop == "observation-lost" and "intersects itself" in result.reason
+    assert result.steps == 2 and result.errors.shape == (3,)
