@@ -262,7 +262,7 @@ def detect_contour(
         )
     if mixture:
         mask, box, feats, fine = _detect_mixture(img, mask, box, seed, depth_mm, state)
-    contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel)
+    contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel, img.shape)
     if not return_details:
         return contour
     front_px = lp.pixels_from_logpolar(coarse.lin.astype(np.float64))
@@ -394,7 +394,7 @@ def track_contour(
             )
     if not mask.any():
         raise ValueError("the tracked object was lost: the level set vanished")
-    contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel)
+    contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel, img.shape)
     if not return_details:
         return contour
     return contour, DetectionDetails(None, None, None, None, box, fine, pixel)
@@ -561,7 +561,9 @@ def _contour_from_mask(
     box: tuple[int, int, int, int],
     fine: LevelSetResult,
     subpixel: bool,
+    shape: tuple[int, ...],
 ) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel chain and (sub-pixel) contour of ``mask``, kept inside an image of ``shape``."""
     offset = np.array(box[:2], dtype=np.float64)
     chain = _pixel_contour(mask)
     if chain.shape[0] < 3 or abs(signed_area(chain)) < 1.0:
@@ -570,7 +572,9 @@ def _contour_from_mask(
     if not subpixel:
         return simple_polygon(pixel), pixel
     refined = _subpixel_edges(feats, mask, chain, fine.inside_model, fine.outside_model)
-    return simple_polygon(refined + offset), pixel
+    # an object touching the border: its edge cannot be found outside the image
+    inside = np.clip(refined + offset, 0.0, np.array([shape[1], shape[0]], np.float64) - 1.0)
+    return simple_polygon(inside), pixel
 
 
 def _edge_field(

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import experiments
-from planner.geometry import nearest_on_contour, signed_area
+from planner.geometry import check_contour, nearest_on_contour, signed_area
 from vision import (
     SPONGE_COLOURS,
     SceneLayout,
@@ -178,3 +178,18 @@ def test_bad_tracking_input_is_a_clear_value_error():
         track_contour(frame.rgb, np.array([[0.0, 0.0], [1.0, 1.0]]))
     with pytest.raises(ValueError, match="lost"):
         track_contour(np.full(frame.rgb.shape, 90, np.uint8), good)
+
+
+def test_defect10_contour_of_an_object_touching_the_border_stays_inside_the_image():
+    """Regression (issue 12, defect 10): the sub-pixel edge of an object touching the
+    left border was placed 1 px outside the image."""
+    rng = np.random.default_rng(0)
+    image = np.full((240, 320, 3), 200, np.uint8)
+    image[60:180, 0:120] = (40, 40, 200)
+    image = np.clip(image + rng.normal(0.0, 4.0, image.shape), 0, 255).astype(np.uint8)
+    for seed, flip in (((50.0, 120.0), False), ((269.0, 120.0), True)):
+        img = image[:, ::-1].copy() if flip else image
+        contour = detect_contour(img, seed)
+        assert contour[:, 0].min() >= 0.0 and contour[:, 0].max() <= img.shape[1] - 1.0
+        assert contour[:, 1].min() >= 0.0 and contour[:, 1].max() <= img.shape[0] - 1.0
+        check_contour(contour)
