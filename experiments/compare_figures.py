@@ -20,7 +20,15 @@ from typing import Any
 import numpy as np
 
 from experiments.control import FINAL
-from experiments.figures import FINGERS, INITIAL, TARGET, _closed, _frame, _pyplot, _save
+from experiments.figures import (
+    FINGERS,
+    INITIAL,
+    TARGET,
+    closed_polygon,
+    palm_axes,
+    pyplot,
+    save_figure,
+)
 from experiments.suites import scenario
 
 __all__ = [
@@ -49,14 +57,14 @@ def plot_case(task, row: dict[str, Any], path: str | Path) -> Path:
     -------
     Path
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.2, 5.0))
-    ax.plot(*_closed(task.initial).T, color=INITIAL, lw=1.5, label="initial")
-    ax.plot(*_closed(task.target).T, color=TARGET, lw=1.5, label="target")
+    ax.plot(*closed_polygon(task.initial).T, color=INITIAL, lw=1.5, label="initial")
+    ax.plot(*closed_polygon(task.target).T, color=TARGET, lw=1.5, label="target")
     loop = row.get("_figure")
     grasp = row.get("_grasp")
     if loop is not None:
-        ax.plot(*_closed(loop["final_contour"]).T, color=FINAL, lw=1.7, label="final")
+        ax.plot(*closed_polygon(loop["final_contour"]).T, color=FINAL, lw=1.7, label="final")
         for tip, colour in zip(loop["fingertips"], FINGERS, strict=True):
             ax.add_patch(plt.Circle(tip, loop["radius"], color=colour, alpha=0.4, lw=0))
     if grasp is not None:
@@ -69,9 +77,9 @@ def plot_case(task, row: dict[str, Any], path: str | Path) -> Path:
         )
     else:
         title = f"{row['scenario']}, {row['method']}: {row['reason'][:70]}"
-    _frame(ax, title)
+    palm_axes(ax, title)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _per_method(rows, methods, column) -> list[np.ndarray]:
@@ -95,13 +103,13 @@ def _strip(ax, values: list[np.ndarray], log: bool = False) -> None:
 
 
 def _method_plot(result, column: str, ylabel: str, title: str, path, *, log: bool = False):
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     _strip(ax, _per_method(result.rows, result.methods, column), log=log)
     ax.set_xticks(range(1, len(result.methods) + 1), result.methods)
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=9)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_selection_time(result, path: str | Path) -> Path:
@@ -152,7 +160,7 @@ def plot_score_vs_outcome(result, path: str | Path) -> Path:
 
     from experiments.compare import SCORES
 
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(SCORES), figsize=(11.0, 3.6), sharey=True)
     labels = {
         "distance": "paper distance key",
@@ -173,7 +181,7 @@ def plot_score_vs_outcome(result, path: str | Path) -> Path:
         ax.set_xlabel("score rank within the scenario (0 worst, 1 best)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("closed-loop reduction")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_figures(result, folder: str | Path) -> dict[str, Path]:

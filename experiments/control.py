@@ -22,7 +22,15 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from experiments.figures import FINGERS, INITIAL, TARGET, _closed, _frame, _pyplot, _save
+from experiments.figures import (
+    FINGERS,
+    INITIAL,
+    TARGET,
+    closed_polygon,
+    palm_axes,
+    pyplot,
+    save_figure,
+)
 from planner import Grasp, Task, plan
 from planner.control import ControlResult, ControlStep, ShapeController, contour_error
 from planner.control.controller import STOPS
@@ -317,25 +325,31 @@ def plot_contours(run: ControlRun, path: str | Path) -> Path:
     -------
     Path
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.2, 5.2))
-    ax.plot(*_closed(run.task.initial).T, color=INITIAL, lw=1.6, label="initial")
-    ax.plot(*_closed(run.task.target).T, color=TARGET, lw=1.6, label="target")
-    ax.plot(*_closed(run.true_contours[-1]).T, color=FINAL, lw=1.8, label="final (simulator)")
+    ax.plot(*closed_polygon(run.task.initial).T, color=INITIAL, lw=1.6, label="initial")
+    ax.plot(*closed_polygon(run.task.target).T, color=TARGET, lw=1.6, label="target")
     ax.plot(
-        *_closed(run.result.final_contour).T, color=FINAL, lw=0.9, ls="--", label="final (tracked)"
+        *closed_polygon(run.true_contours[-1]).T, color=FINAL, lw=1.8, label="final (simulator)"
+    )
+    ax.plot(
+        *closed_polygon(run.result.final_contour).T,
+        color=FINAL,
+        lw=0.9,
+        ls="--",
+        label="final (tracked)",
     )
     for f, (tip, colour) in enumerate(zip(run.result.fingertips[-1], FINGERS, strict=True)):
         ax.add_patch(plt.Circle(tip, run.radius, color=colour, alpha=0.45, lw=0))
         ax.plot(*run.grasp.contacts[f], "o", color=colour, ms=4, label=f"F{f + 1} contact")
     r = run.result
-    _frame(
+    palm_axes(
         ax,
         f"{run.name}, {r.controller}: error {run.true_errors[0]:.2f} -> "
         f"{run.true_errors[-1]:.2f} mm ({100 * run.reduction:.0f} %), {r.steps} steps",
     )
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_errors(run: ControlRun, path: str | Path) -> Path:
@@ -351,7 +365,7 @@ def plot_errors(run: ControlRun, path: str | Path) -> Path:
     -------
     Path
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.0, 3.6))
     steps = np.arange(run.result.steps + 1)
     ax.plot(steps, run.true_errors, "-o", ms=3, color=FINAL, label="true (simulator)")
@@ -362,7 +376,7 @@ def plot_errors(run: ControlRun, path: str | Path) -> Path:
     ax.grid(alpha=0.3)
     ax.set_title(f"{run.result.controller}: stop = {run.result.stop}", fontsize=10)
     ax.legend(fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_gif(run: ControlRun, path: str | Path, *, frame_ms: int = 250, zoom: int = 2) -> Path:

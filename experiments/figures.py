@@ -13,7 +13,18 @@ from planner import PlanResult
 from planner.heuristic.regions import Regions
 from planner.prepared import PreparedTask
 
-__all__ = ["FINGERS", "INITIAL", "TARGET", "plot_distance_map", "plot_grasp", "plot_regions"]
+__all__ = [
+    "FINGERS",
+    "INITIAL",
+    "TARGET",
+    "closed_polygon",
+    "palm_axes",
+    "plot_distance_map",
+    "plot_grasp",
+    "plot_regions",
+    "pyplot",
+    "save_figure",
+]
 
 
 INITIAL = "#1f5fbf"  # blue
@@ -21,7 +32,8 @@ TARGET = "#d4a017"  # gold
 FINGERS = ("#1f5fbf", "#d62728", "#2ca02c")  # F1 blue, F2 red, F3 green
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib's pyplot on the non-interactive Agg backend (imported on first use)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -30,11 +42,13 @@ def _pyplot():
     return plt
 
 
-def _closed(c: np.ndarray) -> np.ndarray:
+def closed_polygon(c: np.ndarray) -> np.ndarray:
+    """The contour (N, 2) with its first point repeated at the end, for plotting."""
     return np.vstack([c, c[:1]])
 
 
-def _frame(ax, title: str) -> None:
+def palm_axes(ax, title: str) -> None:
+    """Equal-aspect palm-frame axes in the image's orientation (y down), mm, with a title."""
     ax.set_aspect("equal")
     ax.invert_yaxis()  # palm frame keeps the image orientation (y down)
     ax.set_xlabel("x [mm]")
@@ -57,14 +71,14 @@ def plot_distance_map(result: PlanResult, path: str | Path) -> Path:
     Path
         The file written.
     """
-    plt = _pyplot()
+    plt = pyplot()
     prep: PreparedTask = result.details.prepared
     dist = prep.distance_target
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
-    a.plot(*_closed(prep.initial).T, color=INITIAL, lw=1.5, label="initial")
+    a.plot(*closed_polygon(prep.initial).T, color=INITIAL, lw=1.5, label="initial")
     sc = a.scatter(prep.target[:, 0], prep.target[:, 1], c=dist, cmap="viridis", s=10)
     fig.colorbar(sc, ax=a, label="distance to initial contour [mm]")
-    _frame(a, "(a) distance map on the target contour")
+    palm_axes(a, "(a) distance map on the target contour")
     a.legend(loc="upper right", fontsize=8)
     s = np.arange(dist.size) * prep.spacing_target
     mu, sigma = dist.mean(), dist.std()
@@ -75,7 +89,7 @@ def plot_distance_map(result: PlanResult, path: str | Path) -> Path:
     b.set_ylabel("distance [mm]")
     b.set_title("(b) distance graph", fontsize=10)
     b.legend(fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_regions(result: PlanResult, path: str | Path) -> Path:
@@ -93,7 +107,7 @@ def plot_regions(result: PlanResult, path: str | Path) -> Path:
     Path
         The file written.
     """
-    plt = _pyplot()
+    plt = pyplot()
     prep: PreparedTask = result.details.prepared
     regions: Regions = result.details.regions
     cmap = plt.get_cmap("tab20")
@@ -117,8 +131,8 @@ def plot_regions(result: PlanResult, path: str | Path) -> Path:
         lw=1.0,
         label="target",
     )
-    b.plot(*_closed(prep.initial).T, color=INITIAL, lw=1.0)
-    b.plot(*_closed(prep.target).T, color=TARGET, lw=1.0)
+    b.plot(*closed_polygon(prep.initial).T, color=INITIAL, lw=1.0)
+    b.plot(*closed_polygon(prep.target).T, color=TARGET, lw=1.0)
     for i, (tidx, iidx) in enumerate(zip(regions.target_idx, regions.initial_idx, strict=True)):
         colour = cmap(i % 20)
         a.plot(prep.theta_target[tidx], rt[tidx], color=colour, lw=3)
@@ -133,8 +147,8 @@ def plot_regions(result: PlanResult, path: str | Path) -> Path:
         a.plot(prep.theta_target[run], rt[run], color="k", lw=1, ls="--")
     a.set_title("(b, c) regions in polar coordinates", fontsize=10)
     a.legend(loc="lower left", fontsize=7)
-    _frame(b, "(d) association; dashed circles: pull regions (eliminated)")
-    return _save(fig, path)
+    palm_axes(b, "(d) association; dashed circles: pull regions (eliminated)")
+    return save_figure(fig, path)
 
 
 def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None) -> Path:
@@ -157,11 +171,11 @@ def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None
     Path
         The file written.
     """
-    plt = _pyplot()
+    plt = pyplot()
     prep: PreparedTask = result.details.prepared
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    ax.plot(*_closed(prep.initial).T, color=INITIAL, lw=2, label="initial")
-    ax.plot(*_closed(prep.target).T, color=TARGET, lw=2, label="target")
+    ax.plot(*closed_polygon(prep.initial).T, color=INITIAL, lw=2, label="initial")
+    ax.plot(*closed_polygon(prep.target).T, color=TARGET, lw=2, label="target")
     ax.plot(*prep.centre, "k+", ms=10, label="palm centre")
     g = result.best
     if g is not None:
@@ -181,12 +195,13 @@ def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None
         text = f"theta_c={np.degrees(g.theta_c):.1f} deg, phi={np.degrees(g.phi):.1f} deg"
     else:
         text = f"no grasp: {result.reason}"
-    _frame(ax, title or f"{result.method}: {text}")
+    palm_axes(ax, title or f"{result.method}: {text}")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
-def _save(fig, path: str | Path) -> Path:
+def save_figure(fig, path: str | Path) -> Path:
+    """Write ``fig`` as a PNG at ``path`` (folders created), close it, return the path."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()

@@ -17,6 +17,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from experiments.figures import closed_polygon
 from planner.types import Task
 from vision.segment import DetectionDetails, detect_contour
 
@@ -33,10 +34,6 @@ def _figure(width: float, height: float):
     fig = Figure(figsize=(width, height), dpi=120)
     FigureCanvasAgg(fig)
     return fig
-
-
-def _closed(points: np.ndarray) -> np.ndarray:
-    return np.vstack([points, points[:1]])
 
 
 def plot_logpolar(
@@ -101,7 +98,7 @@ def plot_logpolar(
     ax_img.plot(
         [x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], ":", color="white", lw=1.0, label="crop"
     )
-    ax_img.plot(*_closed(contour).T, "-", color="cyan", lw=1.0, label="contour")
+    ax_img.plot(*closed_polygon(contour).T, "-", color="cyan", lw=1.0, label="contour")
     ax_img.plot(*seed_xy, "+", color="white", ms=8)
     ax_img.set_title(f"(b) detected contour, {contour.shape[0]} points")
     ax_img.legend(loc="lower right", fontsize=7)
@@ -132,8 +129,8 @@ def plot_aligned_task(task: Task, path: str | Path, *, title: str | None = None)
     """
     fig = _figure(5.5, 5.0)
     ax = fig.add_subplot(1, 1, 1)
-    ax.plot(*_closed(task.initial).T, "-", color=_BLUE, lw=2.0, label="initial contour")
-    ax.plot(*_closed(task.target).T, "-", color=_GOLD, lw=2.0, label="target contour")
+    ax.plot(*closed_polygon(task.initial).T, "-", color=_BLUE, lw=2.0, label="initial contour")
+    ax.plot(*closed_polygon(task.target).T, "-", color=_GOLD, lw=2.0, label="target contour")
     ax.plot(*task.centre, "k+", ms=10, label="palm centre")
     ax.set_aspect("equal")
     ax.invert_yaxis()  # the palm frame keeps the image orientation (y down)
