@@ -19,12 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from experiments.control import FINAL
 from experiments.figures import (
-    FINGERS,
-    INITIAL,
-    TARGET,
-    closed_polygon,
+    draw_reshaping,
     palm_axes,
     pyplot,
     save_figure,
@@ -59,17 +55,17 @@ def plot_case(task, row: dict[str, Any], path: str | Path) -> Path:
     """
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.2, 5.0))
-    ax.plot(*closed_polygon(task.initial).T, color=INITIAL, lw=1.5, label="initial")
-    ax.plot(*closed_polygon(task.target).T, color=TARGET, lw=1.5, label="target")
     loop = row.get("_figure")
     grasp = row.get("_grasp")
-    if loop is not None:
-        ax.plot(*closed_polygon(loop["final_contour"]).T, color=FINAL, lw=1.7, label="final")
-        for tip, colour in zip(loop["fingertips"], FINGERS, strict=True):
-            ax.add_patch(plt.Circle(tip, loop["radius"], color=colour, alpha=0.4, lw=0))
-    if grasp is not None:
-        for f, (c, colour) in enumerate(zip(grasp.contacts, FINGERS, strict=True)):
-            ax.plot(*c, "o", color=colour, ms=4, label=f"F{f + 1} contact")
+    draw_reshaping(
+        ax,
+        task,
+        () if loop is None else ((loop["final_contour"], "final", {}),),
+        fingertips=None if loop is None else loop["fingertips"],
+        radius=0.0 if loop is None else loop["radius"],
+        contacts=None if grasp is None else grasp.contacts,
+        lw=1.5,
+    )
     if row.get("reduction") is not None:
         title = (
             f"{row['scenario']}, {row['method']}: reduction {row['reduction']:.2f}, "

@@ -23,10 +23,8 @@ from typing import Any, TextIO
 import numpy as np
 
 from experiments.figures import (
-    FINGERS,
-    INITIAL,
-    TARGET,
-    closed_polygon,
+    FINAL,
+    draw_reshaping,
     palm_axes,
     pyplot,
     save_figure,
@@ -38,7 +36,6 @@ from planner.geometry import nearest_on_contour
 from vision import ContourObserver
 from vision.camera import PalmView
 
-FINAL = "#7b2d8e"  # purple, Fig. 12's final contour
 CONTROLLER_NAMES = ("diminishing-rigidity", "adaptive")
 METHOD_NAMES = ("heuristic", "convex", "exhaustive")
 
@@ -327,21 +324,18 @@ def plot_contours(run: ControlRun, path: str | Path) -> Path:
     """
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.2, 5.2))
-    ax.plot(*closed_polygon(run.task.initial).T, color=INITIAL, lw=1.6, label="initial")
-    ax.plot(*closed_polygon(run.task.target).T, color=TARGET, lw=1.6, label="target")
-    ax.plot(
-        *closed_polygon(run.true_contours[-1]).T, color=FINAL, lw=1.8, label="final (simulator)"
+    finals = (
+        (run.true_contours[-1], "final (simulator)", {}),
+        (run.result.final_contour, "final (tracked)", {"lw": 0.9, "ls": "--"}),
     )
-    ax.plot(
-        *closed_polygon(run.result.final_contour).T,
-        color=FINAL,
-        lw=0.9,
-        ls="--",
-        label="final (tracked)",
+    draw_reshaping(
+        ax,
+        run.task,
+        finals,
+        fingertips=run.result.fingertips[-1],
+        radius=run.radius,
+        contacts=run.grasp.contacts,
     )
-    for f, (tip, colour) in enumerate(zip(run.result.fingertips[-1], FINGERS, strict=True)):
-        ax.add_patch(plt.Circle(tip, run.radius, color=colour, alpha=0.45, lw=0))
-        ax.plot(*run.grasp.contacts[f], "o", color=colour, ms=4, label=f"F{f + 1} contact")
     r = run.result
     palm_axes(
         ax,

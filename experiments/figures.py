@@ -17,7 +17,9 @@ __all__ = [
     "FINGERS",
     "INITIAL",
     "TARGET",
+    "FINAL",
     "closed_polygon",
+    "draw_reshaping",
     "palm_axes",
     "plot_distance_map",
     "plot_grasp",
@@ -30,6 +32,7 @@ __all__ = [
 INITIAL = "#1f5fbf"  # blue
 TARGET = "#d4a017"  # gold
 FINGERS = ("#1f5fbf", "#d62728", "#2ca02c")  # F1 blue, F2 red, F3 green
+FINAL = "#7b2d8e"  # purple, Fig. 12's final contour
 
 
 def pyplot():
@@ -45,6 +48,49 @@ def pyplot():
 def closed_polygon(c: np.ndarray) -> np.ndarray:
     """The contour (N, 2) with its first point repeated at the end, for plotting."""
     return np.vstack([c, c[:1]])
+
+
+def draw_reshaping(
+    ax,
+    task,
+    finals=(),
+    *,
+    fingertips=None,
+    radius: float = 0.0,
+    contacts=None,
+    lw: float = 1.6,
+) -> None:
+    """Draw a Fig. 12-style picture of a closed loop on ``ax``.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    task : planner.Task
+        Initial contour (blue) and target (gold), mm.
+    finals : sequence of (contour, label, style)
+        Final contours (purple), each with its legend label and extra ``plot`` keywords.
+    fingertips : ndarray, shape (3, 2), optional
+        Fingertip centres, mm, drawn as discs of ``radius`` in the fingers' colours.
+    radius : float
+        Fingertip radius, mm.
+    contacts : ndarray, shape (3, 2), optional
+        The grasp's contacts, mm, drawn as dots in the fingers' colours.
+    lw : float
+        Line width of the initial and target contours (finals are 0.2 wider by default).
+    """
+    plt = pyplot()
+    ax.plot(*closed_polygon(task.initial).T, color=INITIAL, lw=lw, label="initial")
+    ax.plot(*closed_polygon(task.target).T, color=TARGET, lw=lw, label="target")
+    for contour, label, style in finals:
+        ax.plot(
+            *closed_polygon(contour).T, **{"color": FINAL, "lw": lw + 0.2, **style}, label=label
+        )
+    if fingertips is not None:
+        for tip, colour in zip(fingertips, FINGERS, strict=True):
+            ax.add_patch(plt.Circle(tip, radius, color=colour, alpha=0.45, lw=0))
+    if contacts is not None:
+        for f, (c, colour) in enumerate(zip(contacts, FINGERS, strict=True)):
+            ax.plot(*c, "o", color=colour, ms=4, label=f"F{f + 1} contact")
 
 
 def palm_axes(ax, title: str) -> None:
