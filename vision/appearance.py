@@ -212,13 +212,22 @@ class GaussianMixture:
         GaussianMixture
         """
         x = _check_samples(samples)
-        if n_components < 1 or iterations < 0 or max_samples < 1 or variance_floor <= 0:
-            raise ValueError(
-                "n_components and max_samples must be >= 1, iterations >= 0, variance_floor > 0"
-            )
+        _check_fit_options(n_components, iterations, max_samples, variance_floor)
         rng = np.random.default_rng(seed)
         if x.shape[0] > max_samples:
             x = x[rng.choice(x.shape[0], max_samples, replace=False)]
+        return cls._em(x, rng, n_components, iterations, variance_floor)
+
+    @classmethod
+    def _em(
+        cls,
+        x: np.ndarray,
+        rng: np.random.Generator,
+        n_components: int,
+        iterations: int,
+        variance_floor: float,
+    ) -> GaussianMixture:
+        """k-means++ start and EM on the (already subsampled) samples ``x``."""
         k = min(n_components, x.shape[0])
         centres = [x[rng.integers(x.shape[0])]]
         d2 = np.sum((x - centres[0]) ** 2, axis=1)
@@ -264,6 +273,10 @@ class GaussianMixture:
         if x.shape[0] > max_samples:
             rng = np.random.default_rng(seed)
             x = x[rng.choice(x.shape[0], max_samples, replace=False)]
+        return self._refit_em(x, iterations, variance_floor)
+
+    def _refit_em(self, x: np.ndarray, iterations: int, variance_floor: float) -> GaussianMixture:
+        """EM from this mixture on the (already subsampled) samples ``x``."""
         gm = self
         for _ in range(max(iterations, 1)):
             gm = _m_step(x, gm._responsibilities(x), variance_floor, fallback=gm)
@@ -310,27 +323,36 @@ class GaussianMixture:
 
     def _component_log(self, x: np.ndarray) -> np.ndarray:
         """``log w_k + log N(x | mu_k, S_k)``, shape (K, N)."""
-        c = x.shape[1]
+        whiten, shift, const = self._whitening()
         xt = np.ascontiguousarray(x.T)  # (C, N): the products below run over long rows
-        out = np.empty((self.weights.size, x.shape[0]), dtype=x.dtype)
-        for k in range(self.weights.size):
-            chol = np.linalg.cholesky(self.covs[k])
-            whiten = np.linalg.inv(chol)  # z = L^-1 (x - mu) has unit covariance
-            shift = (whiten @ self.means[k]).astype(x.dtype)
-            w = whiten.astype(x.dtype)
-            # row by row, elementwise: the same sums in the same order on any machine and
-            # thread count (a BLAS product may split them differently)
-            z = np.empty_like(xt)
-            for i in range(c):
-                z[i] = w[i, 0] * xt[0] - shift[i]
-                for j in range(1, c):
-                    z[i] += w[i, j] * xt[j]
-            z *= z
-            const = np.log(max(self.weights[k], 1e-300)) - 0.5 * (
-                2.0 * np.log(np.diag(chol)).sum() + c * np.log(2.0 * np.pi)
+        w, b = whiten.astype(x.dtype), shift.astype(x.dtype)
+        # z_k = L_k^-1 (x - mu_k), all components at once, row by row and elementwise: the
+        # same sums in the same order on any machine and thread count (a BLAS product may
+        # split them differently)
+        out = np.zeros((self.weights.size, x.shape[0]), dtype=x.dtype)
+        for i in range(x.shape[1]):
+            z = w[:, i, 0, None] * xt[0] - b[:, i, None]
+            for j in range(1, x.shape[1]):
+                z += w[:, i, j, None] * xt[j]
+            out += z * z
+        return const.astype(x.dtype)[:, None] - 0.5 * out
+
+    def _whitening(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per component: ``L^-1`` (``S = L L^T``), ``L^-1 mu`` and the log normaliser
+        with the log weight; computed once per mixture (it is immutable)."""
+        cached = self.__dict__.get("_whitening_cache")
+        if cached is None:
+            c = self.means.shape[1]
+            chol = np.linalg.cholesky(self.covs)
+            whiten = np.linalg.inv(chol)
+            shift = np.einsum("kij,kj->ki", whiten, self.means)
+            logdet = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
+            const = np.log(np.maximum(self.weights, 1e-300)) - 0.5 * (
+                logdet + c * np.log(2.0 * np.pi)
             )
-            out[k] = const - 0.5 * z.sum(axis=0)
-        return out
+            cached = (whiten, shift, const)
+            object.__setattr__(self, "_whitening_cache", cached)
+        return cached
 
     def _responsibilities(self, x: np.ndarray) -> np.ndarray:
         log = self._component_log(x)
@@ -352,6 +374,27 @@ def _check_samples(
     if not np.all(np.isfinite(x)):
         raise ValueError("samples hold NaN or infinite values")
     return x
+
+
+def _check_fit_options(n_components, iterations, max_samples, variance_floor) -> None:
+    if n_components < 1 or iterations < 0 or max_samples < 1 or variance_floor <= 0:
+        raise ValueError(
+            "n_components and max_samples must be >= 1, iterations >= 0, variance_floor > 0"
+        )
+
+
+def _mask_samples(
+    features: np.ndarray, mask: np.ndarray, max_samples: int, rng: np.random.Generator
+) -> np.ndarray:
+    """Features of at most ``max_samples`` pixels of ``mask``, a seeded random subset.
+
+    The same subset :meth:`GaussianMixture.fit` draws from ``features[mask]`` with the
+    same generator, without gathering the whole region first.
+    """
+    idx = np.flatnonzero(mask)
+    if idx.size > max_samples:
+        idx = idx[rng.choice(idx.size, max_samples, replace=False)]
+    return _check_samples(features.reshape(-1, features.shape[-1])[idx])
 
 
 def _logsumexp(a: np.ndarray, axis: int) -> np.ndarray:
@@ -407,6 +450,8 @@ class MixtureAppearance:
         n_components: int = 5,
         cap: float = 8.0,
         variance_floor: float = 4.0,
+        iterations: int = 5,
+        max_samples: int = 1200,
     ) -> MixtureAppearance:
         """Fit both mixtures on the pixels of two masks.
 
@@ -422,6 +467,9 @@ class MixtureAppearance:
             Clip of the log ratio, nats (> 0).
         variance_floor : float
             Covariance floor, squared feature units.
+        iterations, max_samples : int
+            EM iterations, and pixels of each region fitted at most (a seeded random
+            subset, as in :meth:`GaussianMixture.fit`).
 
         Returns
         -------
@@ -430,12 +478,13 @@ class MixtureAppearance:
         f, ins, out = _check_masks(features, inside, outside)
         if not cap > 0:
             raise ValueError(f"cap must be > 0 nats, received {cap!r}")
-        opts = dict(n_components=n_components, variance_floor=variance_floor)
-        return cls(
-            GaussianMixture.fit(f[ins], seed=1, **opts),
-            GaussianMixture.fit(f[out], seed=2, **opts),
-            float(cap),
-        )
+        _check_fit_options(n_components, iterations, max_samples, variance_floor)
+        models = []
+        for mask, seed in ((ins, 1), (out, 2)):
+            rng = np.random.default_rng(seed)
+            x = _mask_samples(f, mask, max_samples, rng)
+            models.append(GaussianMixture._em(x, rng, n_components, iterations, variance_floor))
+        return cls(models[0], models[1], float(cap))
 
     def updated(
         self,
@@ -445,6 +494,7 @@ class MixtureAppearance:
         rate: float,
         *,
         variance_floor: float = 4.0,
+        max_samples: int = 600,
     ) -> MixtureAppearance:
         """The models moved a fraction ``rate`` toward a refit on a new frame.
 
@@ -458,18 +508,20 @@ class MixtureAppearance:
             In ``[0, 1]``; 0 keeps the models.
         variance_floor : float
             Covariance floor, squared feature units.
+        max_samples : int
+            Pixels of each region refitted at most (a seeded random subset; two EM
+            iterations, :meth:`GaussianMixture.refit`).
 
         Returns
         -------
         MixtureAppearance
         """
         f, ins, out = _check_masks(features, inside, outside)
-        opts = dict(variance_floor=variance_floor)
-        return MixtureAppearance(
-            self.inside.blend(self.inside.refit(f[ins], seed=1, **opts), rate),
-            self.outside.blend(self.outside.refit(f[out], seed=2, **opts), rate),
-            self.cap,
-        )
+        models = []
+        for old, mask, seed in ((self.inside, ins, 1), (self.outside, out, 2)):
+            x = _mask_samples(f, mask, max_samples, np.random.default_rng(seed))
+            models.append(old.blend(old._refit_em(x, 2, variance_floor), rate))
+        return MixtureAppearance(models[0], models[1], self.cap)
 
     def local_parts(
         self,

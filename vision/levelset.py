@@ -134,6 +134,30 @@ class _Grid:
         return np.column_stack([c - self.pad, r - self.pad])
 
 
+def _region_model(n, s, ss, floor: np.ndarray) -> RegionModel:
+    """Gaussian model from a pixel count, feature sum and sum of outer products."""
+    n_eff = max(n, 1)
+    mean = s / n_eff
+    cov = ss / n_eff - np.outer(mean, mean)
+    return RegionModel(mean=mean, cov=0.5 * (cov + cov.T) + floor, count=int(n))
+
+
+def _final_models(
+    feats: np.ndarray, inside: np.ndarray, ok: np.ndarray, variance_floor: float
+) -> tuple[RegionModel, RegionModel, float]:
+    """The two regions' Gaussian models computed once, from the final interior (the
+    fixed-speed mode, where no data term needs them while the curve moves)."""
+    c = feats.shape[2]
+    floor = variance_floor * np.eye(c)
+    sums = []
+    flat = feats.reshape(-1, c)
+    for region in (inside & ok, ~inside & ok):
+        x = flat[region.ravel()].astype(np.float64)
+        sums.append((x.shape[0], np.ones(x.shape[0]) @ x, x.T @ x))
+    models = tuple(_region_model(n, s, ss, floor) for n, s, ss in sums)
+    return models[0], models[1], discriminant(*models)[1]
+
+
 class _Regions:
     """Running sums of the inside region; the outside is the total minus the inside."""
 
@@ -158,16 +182,10 @@ class _Regions:
         self.s_in = self.s_in + sign * x.sum(axis=0)
         self.ss_in = self.ss_in + sign * (x.T @ x)
 
-    def _model(self, n, s, ss) -> RegionModel:
-        n_eff = max(n, 1)
-        mean = s / n_eff
-        cov = ss / n_eff - np.outer(mean, mean)
-        return RegionModel(mean=mean, cov=0.5 * (cov + cov.T) + self.floor, count=int(n))
-
     def refresh(self) -> None:
-        self.inside = self._model(self.n_in, self.s_in, self.ss_in)
-        self.outside = self._model(
-            self.n_tot - self.n_in, self.s_tot - self.s_in, self.ss_tot - self.ss_in
+        self.inside = _region_model(self.n_in, self.s_in, self.ss_in, self.floor)
+        self.outside = _region_model(
+            self.n_tot - self.n_in, self.s_tot - self.s_in, self.ss_tot - self.ss_in, self.floor
         )
         self.direction, self.separation = discriminant(self.inside, self.outside)
         self.midpoint = 0.5 * (self.inside.mean + self.outside.mean)
@@ -214,11 +232,23 @@ class _FastLevelSet:
     def __init__(self, grid: _Grid, phi: np.ndarray):
         self.grid = grid
         self.phi = phi
-        nb_vals = phi[grid.neighbours(np.arange(grid.size)[grid.interior])]
-        flat = np.flatnonzero(grid.interior)
-        own = phi[flat]
-        self.lin = flat[(own == -3) & np.any(nb_vals > 0, axis=0)]
-        self.lout = flat[(own == 3) & np.any(nb_vals < 0, axis=0)]
+        # the padding holds the wrapped rows' values (periodic) or frozen cells, so the
+        # neighbours of the interior cells are the shifted views of the padded array
+        p, h, w = grid.pad, grid.h, grid.w
+        grid2d = phi.reshape(grid.hp, grid.wp)
+        own = grid2d[p : p + h, p : p + w]
+        shifted = [
+            grid2d[p - 1 : p - 1 + h, p : p + w],
+            grid2d[p + 1 : p + 1 + h, p : p + w],
+            grid2d[p : p + h, p - 1 : p - 1 + w],
+            grid2d[p : p + h, p + 1 : p + 1 + w],
+        ]
+        lin = np.zeros((grid.hp, grid.wp), dtype=bool)
+        lout = np.zeros((grid.hp, grid.wp), dtype=bool)
+        lin[p : p + h, p : p + w] = (own == -3) & np.logical_or.reduce([v > 0 for v in shifted])
+        lout[p : p + h, p : p + w] = (own == 3) & np.logical_or.reduce([v < 0 for v in shifted])
+        self.lin = np.flatnonzero(lin)
+        self.lout = np.flatnonzero(lout)
         phi[self.lin] = -1
         phi[self.lout] = 1
 
@@ -325,6 +355,17 @@ def _cycle(
     return moved_in.size > 0 or moved_out.size > 0
 
 
+class _NoRegions:
+    """Stand-in for :class:`_Regions` while a fixed speed drives the curve: the Gaussian
+    models are computed once at the end (:func:`_final_models`), not on every switch."""
+
+    def move(self, idx: np.ndarray, sign: int) -> None:
+        """Nothing to update."""
+
+    def refresh(self) -> None:
+        """Nothing to update."""
+
+
 def _fixed_speed(grid: _Grid, speed, shape: tuple[int, int]):
     """Look-up of a given speed image at flat grid indices (0 on the padding)."""
     sp = np.asarray(speed, dtype=np.float64)
@@ -334,6 +375,52 @@ def _fixed_speed(grid: _Grid, speed, shape: tuple[int, int]):
     if grid.canon is not None:
         flat = flat[grid.canon]
     return flat.__getitem__
+
+
+class _LazySpeed:
+    """A speed function evaluated where the curve goes, tile by tile, and remembered.
+
+    Looking up list points whose tile (``tile`` x ``tile`` pixels) has not been
+    evaluated calls ``fn(rows, cols)`` once on every pixel of those tiles; the values are
+    kept for the rest of the evolution. The curve visits a band around its path, so a
+    speed that is costly per pixel (a mixture's log ratio) is evaluated on that band only.
+    """
+
+    def __init__(self, grid: _Grid, fn: Callable[[np.ndarray, np.ndarray], np.ndarray], tile):
+        self.grid, self.fn, self.tile = grid, fn, int(tile)
+        self.values = np.zeros(grid.size)
+        self.known = np.zeros(grid.size, dtype=bool)
+        self.tiles_w = -(-grid.w // self.tile)
+        self.done = np.zeros(-(-grid.h // self.tile) * self.tiles_w, dtype=bool)
+        d = np.arange(self.tile)
+        self.dy, self.dx = (v.ravel() for v in np.meshgrid(d, d, indexing="ij"))
+
+    def __call__(self, idx: np.ndarray) -> np.ndarray:
+        missing = idx[~self.known[idx]]
+        if missing.size:
+            self._evaluate(missing)
+        return self.values[idx]
+
+    def _evaluate(self, idx: np.ndarray) -> None:
+        g, t = self.grid, self.tile
+        r, c = np.divmod(idx, g.wp)
+        tiles = np.unique((r - g.pad) // t * self.tiles_w + (c - g.pad) // t)
+        tiles = tiles[~self.done[tiles]]
+        self.done[tiles] = True
+        ty, tx = np.divmod(tiles, self.tiles_w)
+        rows = (ty[:, None] * t + self.dy[None, :]).ravel()
+        cols = (tx[:, None] * t + self.dx[None, :]).ravel()
+        keep = (rows < g.h) & (cols < g.w)
+        rows, cols = rows[keep], cols[keep]
+        vals = np.asarray(self.fn(rows, cols), dtype=np.float64)
+        if vals.shape != rows.shape or not np.all(np.isfinite(vals)):
+            raise ValueError(
+                f"the speed function must return {rows.size} finite values, received "
+                f"shape {vals.shape}"
+            )
+        flat = (rows + g.pad) * g.wp + cols + g.pad
+        self.values[flat] = vals
+        self.known[flat] = True
 
 
 def fast_level_set(
@@ -349,7 +436,8 @@ def fast_level_set(
     smooth_radius: int = 1,
     smooth_sigma: float = 1.0,
     variance_floor: float = 1.0,
-    speed: np.ndarray | None = None,
+    speed: np.ndarray | Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+    speed_tile: int = 16,
 ) -> LevelSetResult:
     """Evolve a curve by the fast two-cycle level set (Shi and Karl 2008).
 
@@ -379,11 +467,19 @@ def fast_level_set(
         Standard deviation of that Gaussian, in pixels.
     variance_floor : float
         Added to the diagonal of each region's covariance, in squared feature units.
-    speed : ndarray, shape (H, W), optional
+    speed : ndarray, shape (H, W), or callable, optional
         A fixed data speed for cycle one, > 0 where a pixel belongs inside (the log
         ratio of richer region models, :mod:`vision.appearance`), in place of the
-        Fisher speed of the two Gaussian models; the Gaussian models are still kept
-        (``separation``, the sub-pixel step). Cycle two is unchanged.
+        Fisher speed of the two Gaussian models. Either an image, or a function
+        ``speed(rows, cols) -> values`` of integer pixel coordinates (1-D arrays)
+        returning one finite value per pixel: it is called only for the tiles of
+        ``speed_tile`` x ``speed_tile`` pixels the curve's lists reach, once per tile,
+        so a speed costly per pixel is paid on the band the curve sweeps, not on the
+        whole grid. With a fixed speed, the two Gaussian models (``inside_model``,
+        ``outside_model``, ``separation``, used by the sub-pixel step) are computed
+        once, from the final regions. Cycle two is unchanged.
+    speed_tile : int
+        Tile side of a callable speed's evaluation, pixels (>= 1).
 
     Returns
     -------
@@ -393,14 +489,26 @@ def fast_level_set(
     feats, init, ok = _check_level_set_input(features, initial, valid)
     if smooth_radius < 1 or n_data < 1 or n_smooth < 0 or max_iter < 1:
         raise ValueError("smooth_radius and n_data must be >= 1, n_smooth >= 0, max_iter >= 1")
+    if speed_tile < 1:
+        raise ValueError(f"speed_tile must be >= 1 px, received {speed_tile!r}")
     grid = _Grid(init.shape, smooth_radius, periodic_rows)
     phi = _initial_phi(grid, init, ok, inside_left)
-    feat_flat = grid.pad_array(feats.astype(np.float64, copy=False), 0.0).reshape(grid.size, -1)
-    valid_idx = np.flatnonzero(grid.interior & (np.abs(phi) == 3))
-    regions = _Regions(feat_flat, valid_idx[phi[valid_idx] < 0], valid_idx, variance_floor)
+    regions: _Regions | _NoRegions
+    if speed is None:
+        feat_flat = grid.pad_array(feats.astype(np.float64, copy=False), 0.0)
+        feat_flat = feat_flat.reshape(grid.size, -1)
+        valid_idx = np.flatnonzero(grid.interior & (np.abs(phi) == 3))
+        regions = _Regions(feat_flat, valid_idx[phi[valid_idx] < 0], valid_idx, variance_floor)
+        data_speed = regions.speed
+    else:
+        regions = _NoRegions()
+        data_speed = (
+            _LazySpeed(grid, speed, speed_tile)
+            if callable(speed)
+            else _fixed_speed(grid, speed, init.shape)
+        )
     ls = _FastLevelSet(grid, phi)
     win_offsets, win_weights = _gaussian_offsets(grid, smooth_radius, smooth_sigma)
-    data_speed = regions.speed if speed is None else _fixed_speed(grid, speed, init.shape)
 
     def smoothed(idx: np.ndarray) -> np.ndarray:
         vals = np.clip(phi[grid.window(idx, win_offsets)], -3, 3).astype(np.float64)
@@ -434,6 +542,10 @@ def fast_level_set(
 
     phi_img = np.clip(grid.unpad(phi), -3, 3).astype(np.int8)
     phi_img[~ok] = 3
+    if isinstance(regions, _Regions):
+        models = (regions.inside, regions.outside, regions.separation)
+    else:
+        models = _final_models(feats, phi_img < 0, ok, variance_floor)
     return LevelSetResult(
         inside=phi_img < 0,
         phi=phi_img,
@@ -441,7 +553,7 @@ def fast_level_set(
         lout=grid.xy(ls.lout),
         iterations=iterations,
         converged=converged,
-        inside_model=regions.inside,
-        outside_model=regions.outside,
-        separation=regions.separation,
+        inside_model=models[0],
+        outside_model=models[1],
+        separation=models[2],
     )

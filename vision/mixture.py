@@ -32,6 +32,7 @@ prior alone holds the contour there, and they never enter a model update.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
@@ -310,6 +311,28 @@ def _band_log_ratio(model: MixtureAppearance, feats: np.ndarray, near: np.ndarra
     return ratio[near]
 
 
+def _data_speed(
+    model: MixtureAppearance,
+    feats: np.ndarray,
+    cue: DepthCue | None,
+    depth: np.ndarray | None,
+) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """The data speed at pixels ``(rows, cols)`` of the crop: the appearance log ratio,
+    plus the depth log ratio where there is a depth model (0 at holes), nats.
+
+    A function rather than an image: the level set evaluates it only on the tiles its
+    curve reaches (:func:`vision.levelset.fast_level_set`).
+    """
+
+    def data(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        out = model.log_ratio(feats[rows, cols][:, None, :])[:, 0]
+        if cue is not None and depth is not None:
+            out += cue.log_ratio(depth[rows, cols][:, None])[:, 0]
+        return out
+
+    return data
+
+
 def _model_regions(sd, hidden, band: float, guard: int) -> tuple[np.ndarray, np.ndarray]:
     """Pixels that fit the inside model and the outside ring (``2 band`` wide)."""
     inner = (sd < -guard) & ~hidden
@@ -419,15 +442,15 @@ def refine_region(
                 state.appearance, feats, sd, ring, guard, seed, box, behind, known
             )
         band = 2.0 * ring
-        near = np.abs(sd) <= band
-        speed = np.zeros(prev.shape, dtype=np.float32)
-        speed[near] = _band_log_ratio(state.appearance, feats, near)
-        if depth is not None:
-            crop_depth = depth[y0:y1, x0:x1]
+        crop_depth = None if depth is None else depth[y0:y1, x0:x1]
+        if crop_depth is not None:
             state.depth = DepthCue.fit(crop_depth, inner, outer)
-            if state.depth is not None:
-                speed[near] += state.depth.log_ratio(crop_depth[near][:, None])[:, 0]
-        speed[sd < -band] = np.float32(1e3)  # beyond the band inside: stays interior
+        data = _data_speed(state.appearance, feats, state.depth, crop_depth)
+
+        def speed(rows, cols, data=data, sd=sd, band=band):
+            # beyond the band inside, pixels stay interior
+            return np.where(sd[rows, cols] < -band, 1e3, data(rows, cols))
+
         valid = sd <= band
         result = fast_level_set(colour, prev & valid, valid=valid, speed=speed, max_iter=400)
         inside = _component_at(result.inside, (seed[0] - x0, seed[1] - y0))
