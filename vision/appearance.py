@@ -230,18 +230,20 @@ class GaussianMixture:
         """k-means++ start and EM on the (already subsampled) samples ``x``."""
         k = min(n_components, x.shape[0])
         centres = [x[rng.integers(x.shape[0])]]
-        d2 = np.sum((x - centres[0]) ** 2, axis=1)
+        dists = [np.sum((x - centres[0]) ** 2, axis=1)]  # squared distance to each centre
+        d2 = dists[0]
         for _ in range(1, k):
             if d2.sum() <= 0:
                 break
             centres.append(x[rng.choice(x.shape[0], p=d2 / d2.sum())])
-            d2 = np.minimum(d2, np.sum((x - centres[-1]) ** 2, axis=1))
-        means = np.array(centres)
-        labels = np.argmin(((x[:, None, :] - means[None]) ** 2).sum(axis=2), axis=1)
-        resp = np.eye(means.shape[0])[labels]
-        gm = _m_step(x, resp, variance_floor)
+            dists.append(np.sum((x - centres[-1]) ** 2, axis=1))
+            d2 = np.minimum(d2, dists[-1])
+        labels = np.argmin(np.array(dists), axis=0)
+        resp = np.eye(len(centres))[labels]
+        xx = _outer_products(x)
+        gm = _m_step(x, xx, resp, variance_floor)
         for _ in range(iterations):
-            gm = _m_step(x, gm._responsibilities(x), variance_floor)
+            gm = _m_step(x, xx, gm._responsibilities(x), variance_floor)
         return gm
 
     def refit(
@@ -277,9 +279,10 @@ class GaussianMixture:
 
     def _refit_em(self, x: np.ndarray, iterations: int, variance_floor: float) -> GaussianMixture:
         """EM from this mixture on the (already subsampled) samples ``x``."""
+        xx = _outer_products(x)
         gm = self
         for _ in range(max(iterations, 1)):
-            gm = _m_step(x, gm._responsibilities(x), variance_floor, fallback=gm)
+            gm = _m_step(x, xx, gm._responsibilities(x), variance_floor, fallback=gm)
         return gm
 
     def blend(self, other: GaussianMixture, rate: float) -> GaussianMixture:
@@ -332,7 +335,7 @@ class GaussianMixture:
         out = np.zeros((self.weights.size, x.shape[0]), dtype=x.dtype)
         for i in range(x.shape[1]):
             z = w[:, i, 0, None] * xt[0] - b[:, i, None]
-            for j in range(1, x.shape[1]):
+            for j in range(1, i + 1):  # L^-1 is lower triangular
                 z += w[:, i, j, None] * xt[j]
             out += z * z
         return const.astype(x.dtype)[:, None] - 0.5 * out
@@ -344,7 +347,7 @@ class GaussianMixture:
         if cached is None:
             c = self.means.shape[1]
             chol = np.linalg.cholesky(self.covs)
-            whiten = np.linalg.inv(chol)
+            whiten = np.tril(np.linalg.inv(chol))  # exactly triangular, as L^-1 is
             shift = np.einsum("kij,kj->ki", whiten, self.means)
             logdet = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
             const = np.log(np.maximum(self.weights, 1e-300)) - 0.5 * (
@@ -354,8 +357,17 @@ class GaussianMixture:
             object.__setattr__(self, "_whitening_cache", cached)
         return cached
 
+    def _component_log_fit(self, x: np.ndarray) -> np.ndarray:
+        """:meth:`_component_log` by one matrix product (BLAS), for the EM of a fit on a
+        few hundred samples, whose M-step is a matrix product too."""
+        whiten, shift, const = self._whitening()
+        k, c = shift.shape
+        z = whiten.reshape(k * c, c) @ x.T - shift.reshape(k * c, 1)
+        z *= z
+        return const[:, None] - 0.5 * z.reshape(k, c, -1).sum(axis=1)
+
     def _responsibilities(self, x: np.ndarray) -> np.ndarray:
-        log = self._component_log(x)
+        log = self._component_log_fit(x)
         return np.exp(log - _logsumexp(log, axis=0)[None, :]).T
 
 
@@ -402,21 +414,31 @@ def _logsumexp(a: np.ndarray, axis: int) -> np.ndarray:
     return (top + np.log(np.sum(np.exp(a - top), axis=axis, keepdims=True))).squeeze(axis)
 
 
+def _outer_products(x: np.ndarray) -> np.ndarray:
+    """``x_n x_n^T`` of each sample, flattened: shape (N, C * C)."""
+    return (x[:, :, None] * x[:, None, :]).reshape(x.shape[0], -1)
+
+
 def _m_step(
-    x: np.ndarray, resp: np.ndarray, floor: float, fallback: GaussianMixture | None = None
+    x: np.ndarray,
+    xx: np.ndarray,
+    resp: np.ndarray,
+    floor: float,
+    fallback: GaussianMixture | None = None,
 ) -> GaussianMixture:
     """Weights, means and floored covariances from responsibilities (empty ones dropped,
-    or kept from ``fallback`` so that components keep their order)."""
+    or kept from ``fallback`` so that components keep their order); ``xx`` holds the
+    samples' outer products (:func:`_outer_products`)."""
     n_k = resp.sum(axis=0)
     c = x.shape[1]
     keep = n_k > 1e-6 * x.shape[0]
     if fallback is None:
         resp, n_k = resp[:, keep], n_k[keep]
-    means = (resp.T @ x) / np.maximum(n_k, 1e-12)[:, None]
-    covs = np.empty((n_k.size, c, c))
-    for k in range(n_k.size):
-        d = x - means[k]
-        covs[k] = (resp[:, k, None] * d).T @ d / max(n_k[k], 1e-12) + floor * np.eye(c)
+    scale = 1.0 / np.maximum(n_k, 1e-12)[:, None]
+    means = (resp.T @ x) * scale
+    second = ((resp.T @ xx) * scale).reshape(-1, c, c)
+    covs = second - means[:, :, None] * means[:, None, :]
+    covs = 0.5 * (covs + covs.transpose(0, 2, 1)) + floor * np.eye(c)
     weights = n_k.copy()
     if fallback is not None:
         means[~keep], covs[~keep] = fallback.means[~keep], fallback.covs[~keep]

@@ -25,6 +25,7 @@ parallel form of the sequential scan of the paper.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -142,19 +143,27 @@ def _region_model(n, s, ss, floor: np.ndarray) -> RegionModel:
     return RegionModel(mean=mean, cov=0.5 * (cov + cov.T) + floor, count=int(n))
 
 
+#: The fixed-speed mode's final models read every s-th row and column of a grid of more
+#: valid pixels than this, ``s = ceil(sqrt(pixels / FINAL_MODEL_PIXELS))``.
+FINAL_MODEL_PIXELS = 40_000
+
+
 def _final_models(
     feats: np.ndarray, inside: np.ndarray, ok: np.ndarray, variance_floor: float
 ) -> tuple[RegionModel, RegionModel, float]:
     """The two regions' Gaussian models computed once, from the final interior (the
-    fixed-speed mode, where no data term needs them while the curve moves)."""
+    fixed-speed mode, where no data term needs them while the curve moves); on a
+    regular subsample of a large grid (:data:`FINAL_MODEL_PIXELS`)."""
     c = feats.shape[2]
+    step = max(1, math.ceil(math.sqrt(np.count_nonzero(ok) / FINAL_MODEL_PIXELS)))
+    sub, ins, valid = feats[::step, ::step], inside[::step, ::step], ok[::step, ::step]
     floor = variance_floor * np.eye(c)
-    sums = []
-    flat = feats.reshape(-1, c)
-    for region in (inside & ok, ~inside & ok):
+    flat = sub.reshape(-1, c)
+    models = []
+    for region in (ins & valid, ~ins & valid):
         x = flat[region.ravel()].astype(np.float64)
-        sums.append((x.shape[0], np.ones(x.shape[0]) @ x, x.T @ x))
-    models = tuple(_region_model(n, s, ss, floor) for n, s, ss in sums)
+        n = x.shape[0]
+        models.append(_region_model(n, np.ones(n) @ x, x.T @ x, floor))
     return models[0], models[1], discriminant(*models)[1]
 
 
@@ -319,10 +328,19 @@ def _check_level_set_input(
     return feats, init, ok
 
 
-def _initial_phi(grid: _Grid, init: np.ndarray, ok: np.ndarray, inside_left: bool) -> np.ndarray:
-    """The flat, padded level-set function: -3 inside, 3 outside, frozen where not valid."""
+def _initial_phi(
+    grid: _Grid,
+    init: np.ndarray,
+    ok: np.ndarray,
+    inside_left: bool,
+    held: np.ndarray | None = None,
+) -> np.ndarray:
+    """The flat, padded level-set function: -3 inside, 3 outside, frozen where not valid
+    (exterior) or held (interior)."""
     phi2d = np.where(init, np.int8(-3), np.int8(3)).astype(np.int8)
     phi2d[~ok] = _FROZEN_OUT
+    if held is not None:
+        phi2d[held] = _FROZEN_IN
     phi = grid.pad_array(phi2d, _FROZEN_OUT)
     if inside_left:
         phi[:, : grid.pad] = _FROZEN_IN
@@ -437,7 +455,8 @@ def fast_level_set(
     smooth_sigma: float = 1.0,
     variance_floor: float = 1.0,
     speed: np.ndarray | Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
-    speed_tile: int = 16,
+    speed_tile: int = 8,
+    held_inside: np.ndarray | None = None,
 ) -> LevelSetResult:
     """Evolve a curve by the fast two-cycle level set (Shi and Karl 2008).
 
@@ -480,6 +499,10 @@ def fast_level_set(
         once, from the final regions. Cycle two is unchanged.
     speed_tile : int
         Tile side of a callable speed's evaluation, pixels (>= 1).
+    held_inside : ndarray of bool, shape (H, W), optional
+        Valid pixels held interior: they never join a list and, like the pixels outside
+        ``valid``, are left out of the colour models (the deep interior of an object
+        whose contour may only move within a band). Only with a fixed ``speed``.
 
     Returns
     -------
@@ -491,8 +514,17 @@ def fast_level_set(
         raise ValueError("smooth_radius and n_data must be >= 1, n_smooth >= 0, max_iter >= 1")
     if speed_tile < 1:
         raise ValueError(f"speed_tile must be >= 1 px, received {speed_tile!r}")
+    held = None
+    if held_inside is not None:
+        held = np.asarray(held_inside, dtype=bool)
+        if speed is None or held.shape != init.shape:
+            raise ValueError(
+                f"held_inside needs a fixed speed and shape {init.shape}, received {held.shape}"
+            )
+        held = held & ok
+        ok = ok & ~held
     grid = _Grid(init.shape, smooth_radius, periodic_rows)
-    phi = _initial_phi(grid, init, ok, inside_left)
+    phi = _initial_phi(grid, init, ok, inside_left, held)
     regions: _Regions | _NoRegions
     if speed is None:
         feat_flat = grid.pad_array(feats.astype(np.float64, copy=False), 0.0)
@@ -542,6 +574,8 @@ def fast_level_set(
 
     phi_img = np.clip(grid.unpad(phi), -3, 3).astype(np.int8)
     phi_img[~ok] = 3
+    if held is not None:
+        phi_img[held] = -3
     if isinstance(regions, _Regions):
         models = (regions.inside, regions.outside, regions.separation)
     else:

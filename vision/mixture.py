@@ -363,6 +363,7 @@ def refine_region(
     ring_fraction: float = 0.25,
     min_ring: float = 6.0,
     guard: int = 2,
+    factor: int = 1,
 ) -> tuple[np.ndarray, tuple[int, int, int, int], np.ndarray, LevelSetResult, TrackState]:
     """Detection with the mixture model: refit, rerun the level set, keep the seed's part.
 
@@ -370,8 +371,9 @@ def refine_region(
     its edge) and the surroundings' on a ring ``max(min_ring, ring_fraction *
     sqrt(area))`` px wide outside it, adds the depth cue where ``depth`` is given, and
     runs the fast level set with that speed from the current interior within a band of
-    two rings either side of it (beyond the band inside, pixels stay interior); the
-    component under the seed is kept. In the first
+    two rings either side of it (beyond the band inside, pixels are held interior); the
+    component under the seed is kept. The level set evaluates the speed only where its
+    curve goes (:func:`vision.levelset.fast_level_set`). In the first
     round, when there is depth, the parts of the surroundings that are only local (a
     colour of the ring that is rare two to four rings out and does not surround the
     object: the other colours of a multi-coloured object, which the first interior,
@@ -381,6 +383,12 @@ def refine_region(
     object's centroid nearer the seed (the user points at the object's middle). Without
     depth nothing is handed over: colour alone cannot tell a second colour of the
     object from a palm beside it.
+
+    With ``factor > 1`` every round but the last runs on the image reduced ``factor``
+    times (means of ``factor x factor`` pixels; depth: one reading per block, holes
+    stay holes; ring and guard in reduced pixels), where the contour may move far at a
+    fraction of the cost, and the last round at full resolution from that result
+    (interpolated back), where it moves a few pixels.
 
     Parameters
     ----------
@@ -398,6 +406,8 @@ def refine_region(
         Width of the surroundings' ring: fraction of the object's size, least px.
     guard : int
         Pixels either side of the contour left out of the fits.
+    factor : int
+        Reduction of the rounds before the last (>= 1; 1: all at full resolution).
 
     Returns
     -------
@@ -414,52 +424,162 @@ def refine_region(
     """
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, received {rounds}")
+    if int(factor) != factor or factor < 1:
+        raise ValueError(f"factor must be an integer >= 1, received {factor!r}")
+    factor = int(factor)
     mask = np.asarray(initial, dtype=bool)
     if not mask.any():
         raise ValueError("the initial region of the refinement is empty")
     state = TrackState()
     for k in range(rounds):
-        ring = max(min_ring, ring_fraction * math.sqrt(float(mask.sum())))
-        reach = 4.0 * ring if k == 0 else 2.0 * ring
-        box = _crop_box(mask, reach + guard + 4)
-        x0, y0, x1, y1 = box
-        prev = mask[y0:y1, x0:x1]
-        sd = _signed_distance(prev)
-        crop = image[y0:y1, x0:x1]
-        colour = colour_features(crop)
-        feats = appearance_features(crop, colour=colour)
-        inner = sd < -guard
-        outer = (sd > guard) & (sd <= ring + guard)
-        if inner.sum() < 10 or outer.sum() < 10:
-            inner, outer = prev, ~prev
-        if not outer.any():
-            raise ValueError("the object fills the whole image: no surroundings to model")
-        state.appearance = MixtureAppearance.fit(feats, inner, outer)
-        if k == 0 and depth is not None:
-            behind = behind_seed(depth, seed)[y0:y1, x0:x1]
-            known = known_depth(depth[y0:y1, x0:x1])
-            state.appearance = _adopt_parts(
-                state.appearance, feats, sd, ring, guard, seed, box, behind, known
-            )
-        band = 2.0 * ring
-        crop_depth = None if depth is None else depth[y0:y1, x0:x1]
-        if crop_depth is not None:
-            state.depth = DepthCue.fit(crop_depth, inner, outer)
-        data = _data_speed(state.appearance, feats, state.depth, crop_depth)
-
-        def speed(rows, cols, data=data, sd=sd, band=band):
-            # beyond the band inside, pixels stay interior
-            return np.where(sd[rows, cols] < -band, 1e3, data(rows, cols))
-
-        valid = sd <= band
-        result = fast_level_set(colour, prev & valid, valid=valid, speed=speed, max_iter=400)
-        inside = _component_at(result.inside, (seed[0] - x0, seed[1] - y0))
-        if not inside.any():
-            raise ValueError("no object found at the seed: the mixture level set lost it")
-        mask = np.zeros_like(mask)
-        mask[y0:y1, x0:x1] = inside
+        f = factor if k < rounds - 1 else 1
+        img_k, mask_k, seed_k, depth_k = image, mask, seed, depth
+        if f > 1:
+            img_k, mask_k, seed_k, depth_k = reduce_frame(image, mask, seed, depth, f)
+            if not mask_k.any():  # too thin to survive the reduction
+                img_k, mask_k, seed_k, depth_k, f = image, mask, seed, depth, 1
+        inside, box, colour, result = _refine_round(
+            img_k,
+            mask_k,
+            seed_k,
+            depth_k,
+            state,
+            first=k == 0,
+            ring_fraction=ring_fraction,
+            min_ring=min_ring / f,
+            guard=max(1, round(guard / f)) if f > 1 else guard,
+        )
+        if f > 1:
+            mask = expand_mask(inside, box, mask_k.shape, f, mask.shape)
+            if not mask.any():
+                raise ValueError("no object found at the seed: the mixture level set lost it")
+        else:
+            mask = np.zeros_like(mask)
+            mask[box[1] : box[3], box[0] : box[2]] = inside
     state.previous_grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
     return inside, box, colour, result, state
+
+
+def reduce_frame(
+    image: np.ndarray,
+    mask: np.ndarray,
+    seed: tuple[float, float],
+    depth: np.ndarray | None,
+    factor: int,
+) -> tuple[np.ndarray, np.ndarray, tuple[float, float], np.ndarray | None]:
+    """A frame, a region, a seed and a depth image reduced ``factor`` times.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), uint8
+        BGR frame.
+    mask : ndarray of bool, shape (H, W)
+        A region of it.
+    seed : tuple of float
+        ``(x, y)``, px.
+    depth : ndarray, shape (H, W), or None
+        Depth, mm (NaN = unknown).
+    factor : int
+        Reduction (>= 1).
+
+    Returns
+    -------
+    image, mask, seed, depth
+        Shapes ``(H // factor, W // factor, ...)``: block means of the image (the last
+        ``H % factor`` rows and ``W % factor`` columns dropped), the region where it
+        covers at least half a block, the seed in reduced pixels (clipped to the
+        image) and the depth reading at each block's centre.
+    """
+    h, w = image.shape[0] // factor, image.shape[1] // factor
+    if h < 3 or w < 3:
+        raise ValueError(f"the image is too small to reduce {factor} times")
+    hf, wf = h * factor, w * factor
+    small = cv2.resize(image[:hf, :wf], (w, h), interpolation=cv2.INTER_AREA)
+    cover = cv2.resize(mask[:hf, :wf].astype(np.float32), (w, h), interpolation=cv2.INTER_AREA)
+    sx = min(max((seed[0] + 0.5) / factor - 0.5, 0.0), w - 1.0)
+    sy = min(max((seed[1] + 0.5) / factor - 0.5, 0.0), h - 1.0)
+    half = factor // 2
+    small_depth = None if depth is None else depth[half:hf:factor, half:wf:factor]
+    return small, cover >= 0.5, (sx, sy), small_depth
+
+
+def expand_mask(
+    inside: np.ndarray,
+    box: tuple[int, int, int, int],
+    reduced_shape: tuple[int, int],
+    factor: int,
+    shape: tuple[int, int],
+) -> np.ndarray:
+    """A region found in a crop of a reduced frame, back at full resolution.
+
+    Parameters
+    ----------
+    inside : ndarray of bool, shape (h, w)
+        The region in the crop ``box`` of the reduced frame.
+    box : tuple of int
+        ``(x0, y0, x1, y1)`` in reduced pixels.
+    reduced_shape : tuple of int
+        ``(H // factor, W // factor)``.
+    factor : int
+        The reduction of :func:`reduce_frame`.
+    shape : tuple of int
+        ``(H, W)`` of the full frame.
+
+    Returns
+    -------
+    ndarray of bool, shape (H, W)
+        Bilinear interpolation of the region's indicator at the full pixels' centres,
+        thresholded at one half (the last rows and columns the reduction dropped copy
+        their neighbours).
+    """
+    small = np.zeros(reduced_shape, dtype=np.float32)
+    small[box[1] : box[3], box[0] : box[2]] = inside
+    h, w = reduced_shape
+    big = cv2.resize(small, (w * factor, h * factor), interpolation=cv2.INTER_LINEAR) >= 0.5
+    return np.pad(big, ((0, shape[0] - big.shape[0]), (0, shape[1] - big.shape[1])), mode="edge")
+
+
+def _refine_round(image, mask, seed, depth, state, *, first, ring_fraction, min_ring, guard):
+    """One round of :func:`refine_region` on a frame (full or reduced); fills ``state``."""
+    ring = max(min_ring, ring_fraction * math.sqrt(float(mask.sum())))
+    reach = 4.0 * ring if first else 2.0 * ring
+    box = _crop_box(mask, reach + guard + 4)
+    x0, y0, x1, y1 = box
+    prev = mask[y0:y1, x0:x1]
+    sd = _signed_distance(prev)
+    crop = image[y0:y1, x0:x1]
+    colour = colour_features(crop)
+    feats = appearance_features(crop, colour=colour)
+    inner = sd < -guard
+    outer = (sd > guard) & (sd <= ring + guard)
+    if inner.sum() < 10 or outer.sum() < 10:
+        inner, outer = prev, ~prev
+    if not outer.any():
+        raise ValueError("the object fills the whole image: no surroundings to model")
+    state.appearance = MixtureAppearance.fit(feats, inner, outer)
+    if first and depth is not None:
+        behind = behind_seed(depth, seed)[y0:y1, x0:x1]
+        known = known_depth(depth[y0:y1, x0:x1])
+        state.appearance = _adopt_parts(
+            state.appearance, feats, sd, ring, guard, seed, box, behind, known
+        )
+    band = 2.0 * ring
+    crop_depth = None if depth is None else depth[y0:y1, x0:x1]
+    state.depth = None if crop_depth is None else DepthCue.fit(crop_depth, inner, outer)
+    speed = _data_speed(state.appearance, feats, state.depth, crop_depth)
+    valid = sd <= band
+    result = fast_level_set(
+        colour,
+        prev & valid,
+        valid=valid,
+        speed=speed,
+        held_inside=sd < -band,
+        max_iter=400,
+    )
+    inside = _component_at(result.inside, (seed[0] - x0, seed[1] - y0))
+    if not inside.any():
+        raise ValueError("no object found at the seed: the mixture level set lost it")
+    return inside, box, colour, result
 
 
 def _adopt_parts(model, feats, sd, ring, guard, seed, box, behind, known):

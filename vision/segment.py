@@ -49,7 +49,14 @@ from vision.appearance import check_region_model, colour_features
 from vision.depthcue import behind_seed, check_depth
 from vision.levelset import LevelSetResult, RegionModel, discriminant, fast_level_set
 from vision.logpolar import LogPolar
-from vision.mixture import TrackingOptions, TrackState, refine_region, track_region
+from vision.mixture import (
+    TrackingOptions,
+    TrackState,
+    expand_mask,
+    reduce_frame,
+    refine_region,
+    track_region,
+)
 from vision.moments import fill_contour
 from vision.repair import join_components, repair_contour, simple_polygon
 
@@ -253,15 +260,16 @@ def detect_contour(
     pad = margin * max(x1 - x0, y1 - y0) + 2.0
     box = _clip_box((x0 - pad, y0 - pad, x1 + pad + 1, y1 + pad + 1), w, h)
     initial = lp.unwarp(inside, img.shape, box=box)
-    fine, box, feats = _fine_level_set(img, initial, box)
-    mask = _select_component(fine.inside, (seed[0] - box[0], seed[1] - box[1]))
-    if not mask.any() or (fine.separation < min_separation and not mixture):
-        raise ValueError(
-            f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the full-resolution "
-            f"level set lost it (colour separation {fine.separation:.2f})"
-        )
     if mixture:
-        mask, box, feats, fine = _detect_mixture(img, mask, box, seed, depth_mm, state)
+        mask, box, feats, fine = _detect_mixture(img, initial, box, seed, depth_mm, state)
+    else:
+        fine, box, feats = _fine_level_set(img, initial, box)
+        mask = _select_component(fine.inside, (seed[0] - box[0], seed[1] - box[1]))
+        if not mask.any() or fine.separation < min_separation:
+            raise ValueError(
+                f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the full-resolution "
+                f"level set lost it (colour separation {fine.separation:.2f})"
+            )
     contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel, img.shape)
     if not return_details:
         return contour
@@ -418,16 +426,44 @@ def _check_state(state) -> None:
         )
 
 
-def _detect_mixture(img, mask, box, seed, depth_mm, state):
-    """The mixture stage of detection, from the single-Gaussian stage's interior."""
+#: Crops of more pixels than this are reduced twice for the mixture model's first stages.
+MIXTURE_REDUCE_PIXELS = 40_000
+
+
+def _detect_mixture(img, initial, box, seed, depth_mm, state):
+    """The mixture model's detection from the coarse stage's interior ``initial`` (crop
+    ``box``): the paper's single-Gaussian level set, then :func:`refine_region`.
+
+    A crop of more than :data:`MIXTURE_REDUCE_PIXELS` pixels is reduced twice for the
+    single-Gaussian level set and the first refinement round (the stages that move the
+    contour far); the last round runs at full resolution.
+    """
     h, w = img.shape[:2]
+    area = (box[2] - box[0]) * (box[3] - box[1])
+    factor = 2 if area > MIXTURE_REDUCE_PIXELS and min(h, w) >= 16 else 1
     full = np.zeros((h, w), dtype=bool)
-    full[box[1] : box[3], box[0] : box[2]] = mask
+    full[box[1] : box[3], box[0] : box[2]] = initial
+    if factor > 1:
+        small, start, small_seed, _ = reduce_frame(img, full, seed, None, factor)
+        sbox = _clip_box([v / factor for v in box], small.shape[1], small.shape[0])
+        fine, sbox, _ = _fine_level_set(small, start[sbox[1] : sbox[3], sbox[0] : sbox[2]], sbox)
+        found = _select_component(fine.inside, (small_seed[0] - sbox[0], small_seed[1] - sbox[1]))
+        full = expand_mask(found, sbox, small.shape[:2], factor, (h, w)) if found.any() else found
+    else:
+        fine, box, _ = _fine_level_set(img, initial, box)
+        found = _select_component(fine.inside, (seed[0] - box[0], seed[1] - box[1]))
+        full = np.zeros((h, w), dtype=bool)
+        full[box[1] : box[3], box[0] : box[2]] = found
+    if not full.any():
+        raise ValueError(
+            f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the single-Gaussian "
+            f"level set lost it"
+        )
     if depth_mm is not None:
         cut = full & ~behind_seed(depth_mm, seed)
         part = _select_component(cut, seed)
         full = part if part.any() else full
-    inside, box, feats, fine, found = refine_region(img, full, seed, depth=depth_mm)
+    inside, box, feats, fine, found = refine_region(img, full, seed, depth=depth_mm, factor=factor)
     if state is not None:
         state.appearance, state.depth = found.appearance, found.depth
         state.previous_grey, state.frames = found.previous_grey, 0
