@@ -33,7 +33,13 @@ from typing import Any
 import numpy as np
 
 from hand import BarrettHand, HandDriver
-from planner.control.correspondence import feature_angles, polar_features
+from planner.control.correspondence import (
+    CORRESPONDENCES,
+    closest_point_residuals,
+    feature_angles,
+    polar_features,
+    polar_residuals,
+)
 from planner.control.error import contour_error, error_reduction
 from planner.control.jacobian import DEFAULT_BROYDEN_GAIN, contacts_on_contour
 from planner.control.models import CONTROLLERS
@@ -84,8 +90,14 @@ class ControlOptions:
         ``lambda``: fraction of the desired displacement aimed at per step (0.5).
     max_step : float
         Largest displacement of a finger per step, mm (2 mm).
-    retract : bool
-        Whether fingers may move back (False: no finger pulls away from its contact).
+    retract : bool, optional
+        Whether fingers may move back (by up to ``max_step`` a step, not below travel 0).
+        None (default): the controller's own choice, ``retracts`` of its model. The
+        paper's diminishing-rigidity controller only pushes (its fixed model cannot tell
+        that a push hurt, so moving back would only undo its own pushes); the adaptive
+        one may retract, since its model learns from the observed motion which pushes
+        hurt, and undoing one is how it uses that. A retracting loop that stalls
+        returns to the travels of its best observation before it stops.
     reg : float, optional
         Ridge ``rho`` of the step QP, mm; the convex ranking's ``1e-3 / k`` if None.
     k : float, optional
@@ -109,6 +121,11 @@ class ControlOptions:
         made the observed error grow, the limit is halved (the model was trusted too far);
         after one that reduced it, doubled back up to ``max_step``. False keeps
         ``max_step`` throughout.
+    correspondence : {"closest", "polar"}
+        How the desired displacement is formed
+        (:data:`planner.control.correspondence.CORRESPONDENCES`): closest points both
+        ways, the linearisation of the contour error the loop is judged by (default), or
+        each feature toward the target's crossing of its polar ray.
     """
 
     max_steps: int = 40
@@ -117,7 +134,7 @@ class ControlOptions:
     min_improvement: float = 0.02
     gain: float = 0.5
     max_step: float = 2.0
-    retract: bool = False
+    retract: bool | None = None
     reg: float | None = None
     k: float | None = None
     features: int = 180
@@ -127,6 +144,7 @@ class ControlOptions:
     mask_margin: float = 2.0
     hand: BarrettHand = field(default_factory=BarrettHand)
     trust_region: bool = True
+    correspondence: str = "closest"
 
     def __post_init__(self) -> None:
         if int(self.max_steps) < 1 or int(self.patience) < 1:
@@ -147,6 +165,10 @@ class ControlOptions:
             raise ValueError(f"gain must lie in (0, 1], received {self.gain!r}")
         if not (0.0 < self.broyden_gain <= 1.0):
             raise ValueError(f"broyden_gain must lie in (0, 1], received {self.broyden_gain!r}")
+        if self.correspondence not in CORRESPONDENCES:
+            raise ValueError(
+                f"correspondence must be one of {CORRESPONDENCES}, received {self.correspondence!r}"
+            )
         if self.qp not in QP_SOLVERS:
             raise ValueError(f"qp must be one of {QP_SOLVERS}, received {self.qp!r}")
         if self.k is not None and not (np.isfinite(self.k) and self.k > 0):
@@ -369,6 +391,7 @@ class ShapeController:
         self.stroke = float(getattr(hand_driver, "stroke", opt.hand.stroke))
         self.radius = float(getattr(hand_driver, "fingertip_radius", 0.5 * opt.hand.finger_width))
         self._qp = StepQP() if opt.qp == "cvxpy" else None
+        self.retracts = self.model.retracts if opt.retract is None else bool(opt.retract)
         self.step_limit = opt.max_step
 
     def _verdict(self, lost: bool, why: str, error: float) -> tuple[str, str] | None:
@@ -417,8 +440,15 @@ class ShapeController:
         t0 = time.perf_counter()
         jac = self.model.jacobian(features, contacts_on_contour(contour, tips), self.push)
         t1 = time.perf_counter()
-        hessian, rhs = normal_equations(jac, self.goal - features, features, opt.gain, opt.ridge)
-        lo, hi = step_bounds(travel, self.stroke, self.step_limit, opt.retract)
+        residuals = (
+            closest_point_residuals(features, self.task.target)
+            if opt.correspondence == "closest"
+            else polar_residuals(features, self.goal)
+        )
+        hessian, rhs = normal_equations(
+            residuals.stack(jac), residuals.displacement, residuals.weights, opt.gain, opt.ridge
+        )
+        lo, hi = step_bounds(travel, self.stroke, self.step_limit, self.retracts)
         if self._qp is None:
             command = solve_step_fast(hessian, rhs, lo, hi)
         else:
@@ -438,34 +468,21 @@ class ShapeController:
         -------
         ControlResult
         """
-        opt, driver = self.options, self.driver
+        opt = self.options
         self.step_limit = opt.max_step
-        tips = np.asarray(driver.fingertips(), dtype=np.float64)
-        contour = self._observe(tips)
-        features = polar_features(contour, self.task.centre, self.angles)
-        rows = {
-            "errors": [contour_error(contour, self.task.target)],
-            "travels": [np.asarray(driver.positions(), dtype=np.float64)],
-            "contours": [contour],
-            "fingertips": [tips],
-        }
-        status, normal, tangential, lost, why = _contact_report(driver)
-        rows.update(status=[status], normal=[normal], tangential=[tangential])
-        commands: list[np.ndarray] = []
-        limits: list[float] = []
-        timing: dict[str, list[float]] = {p: [] for p in PARTS}
-        if callback is not None:
-            callback(ControlStep(0, rows["errors"][0], rows["travels"][0], np.zeros(3), status))
-        best, best_step = rows["errors"][0], 0
+        trace = _Trace(self, callback)
+        best, best_step = trace.errors[0], 0
         stop, reason = "budget", f"step budget of {opt.max_steps} steps used"
         for step in range(1, opt.max_steps + 2):
-            verdict = self._verdict(lost, why, rows["errors"][-1])
+            verdict = self._verdict(trace.lost, trace.why, trace.errors[-1])
             if verdict is not None:
                 stop, reason = verdict
                 break
             if step > opt.max_steps:
                 break
-            command, seconds = self.step_command(features, tips, contour, rows["travels"][-1])
+            command, seconds = self.step_command(
+                trace.features, trace.tips, trace.contour, trace.travels[-1]
+            )
             if np.abs(command).max() < opt.min_command:
                 stop = "no-step"
                 reason = (
@@ -473,72 +490,17 @@ class ShapeController:
                     f"bound, or no push reduces the error (step limit {self.step_limit:.3g} mm)"
                 )
                 break
-            t0 = time.perf_counter()
-            failure = None
-            try:
-                driver.move(command)
-            except (ValueError, RuntimeError) as exc:  # a refused or failed move
-                failure = f"the hand could not complete the move {np.round(command, 3)}: {exc}"
-            t1 = time.perf_counter()
-            travel = np.asarray(driver.positions(), dtype=np.float64)
-            new_tips = np.asarray(driver.fingertips(), dtype=np.float64)
-            try:
-                contour = self._observe(new_tips)
-            except (ValueError, RuntimeError) as exc:  # no frame, or the tracking failed
-                lost, why = _contact_report(driver)[3:]
-                stop = "grasp-lost" if lost else "observation-lost"
-                reason = (
-                    f"the hand reports the grasp lost: {why or 'no reason given'}; "
-                    f"no observation after the move: {exc}"
-                    if lost
-                    else f"no observation after the move {np.round(command, 3)}: {exc}"
-                )
+            ended = trace.advance(command, seconds)
+            if ended is not None:
+                stop, reason = ended
                 break
-            t2 = time.perf_counter()
-            waited = float(getattr(self.observer, "frame_seconds", 0.0))
-            new_features = polar_features(contour, self.task.centre, self.angles, features)
-            seen = ~(
-                hidden_by_fingertips(features, tips, self.radius, opt.mask_margin)
-                | hidden_by_fingertips(new_features, new_tips, self.radius, opt.mask_margin)
-            )
-            moved = travel - rows["travels"][-1]  # what the hand did, not what was asked
-            if np.abs(moved).max() > 0.0:
-                self.model.observe(new_features - features, moved, seen)
-            error = contour_error(contour, self.task.target)
-            t3 = time.perf_counter()
-            features, tips = new_features, new_tips
-            status, normal, tangential, lost, why = _contact_report(driver)
-            commands.append(command)
-            for key, value in (
-                ("errors", error),
-                ("travels", travel),
-                ("contours", contour),
-                ("fingertips", tips),
-                ("status", status),
-                ("normal", normal),
-                ("tangential", tangential),
-            ):
-                rows[key].append(value)
-            for part, value in (
-                ("tracking", t2 - t1 - waited),
-                ("correspondence", t3 - t2),
-                ("jacobian", seconds["jacobian"]),
-                ("qp", seconds["qp"]),
-                ("hand", t1 - t0),
-                ("frame", waited),
-            ):
-                timing[part].append(value)
-            if callback is not None:
-                callback(ControlStep(step, error, rows["travels"][-1], command, status))
-            if failure is not None:
-                stop, reason = "hand-error", failure
-                break
+            error = trace.errors[-1]
             if opt.trust_region:
-                grew = error > rows["errors"][-2]
+                grew = error > trace.errors[-2]
                 self.step_limit = (
                     0.5 * self.step_limit if grew else min(2.0 * self.step_limit, opt.max_step)
                 )
-            limits.append(self.step_limit)
+            trace.limits.append(self.step_limit)
             if error < best - opt.min_improvement:
                 best, best_step = error, step
             elif step - best_step >= opt.patience:
@@ -547,19 +509,135 @@ class ShapeController:
                     f"no improvement of the best error ({best:.3f} mm, step {best_step}) by "
                     f"{opt.min_improvement} mm for {opt.patience} steps"
                 )
+                if self.retracts and trace.errors[-1] > best + opt.min_improvement:
+                    reason += self._return_to(trace, trace.travels[best_step], best_step)
                 break
+        return trace.result(stop, reason)
+
+    def _return_to(self, trace: _Trace, travel: np.ndarray, step: int) -> str:
+        """Move back to the travels of the best observation, in steps of at most ``max_step``.
+
+        Returns the words added to the stopping reason.
+        """
+        limit = self.options.max_step
+        while True:
+            left = travel - trace.travels[-1]
+            if np.abs(left).max() < self.options.min_command:
+                break
+            ended = trace.advance(np.clip(left, -limit, limit), {"jacobian": 0.0, "qp": 0.0})
+            if ended is not None:
+                return f"; while returning to the travels of step {step}: {ended[1]}"
+            trace.limits.append(self.step_limit)
+        return f"; returned to the travels of step {step}, error now {trace.errors[-1]:.3f} mm"
+
+
+class _Trace:
+    """What a loop has observed and done: the rows of its :class:`ControlResult`.
+
+    Created with the first observation (before any move); :meth:`advance` moves the
+    hand, observes, tells the controller's model what the move did, and records it.
+    """
+
+    def __init__(
+        self, ctrl: ShapeController, callback: Callable[[ControlStep], None] | None
+    ) -> None:
+        self.ctrl, self.callback = ctrl, callback
+        driver = ctrl.driver
+        self.tips = np.asarray(driver.fingertips(), dtype=np.float64)
+        self.contour = ctrl._observe(self.tips)
+        self.features = polar_features(self.contour, ctrl.task.centre, ctrl.angles)
+        status, normal, tangential, self.lost, self.why = _contact_report(driver)
+        self.errors = [contour_error(self.contour, ctrl.task.target)]
+        self.travels = [np.asarray(driver.positions(), dtype=np.float64)]
+        self.contours, self.fingertips = [self.contour], [self.tips]
+        self.status, self.normal, self.tangential = [status], [normal], [tangential]
+        self.commands: list[np.ndarray] = []
+        self.limits: list[float] = []
+        self.timing: dict[str, list[float]] = {p: [] for p in PARTS}
+        if callback is not None:
+            callback(ControlStep(0, self.errors[0], self.travels[0], np.zeros(3), status))
+
+    def advance(self, command: np.ndarray, seconds: dict[str, float]) -> tuple[str, str] | None:
+        """Move by ``command``, observe, update the model and record the step.
+
+        Returns
+        -------
+        tuple of str or None
+            ``(stop, reason)`` when the move failed or nothing could be observed after
+            it, else None.
+        """
+        ctrl, driver, opt = self.ctrl, self.ctrl.driver, self.ctrl.options
+        t0 = time.perf_counter()
+        failure = None
+        try:
+            driver.move(command)
+        except (ValueError, RuntimeError) as exc:  # a refused or failed move
+            failure = f"the hand could not complete the move {np.round(command, 3)}: {exc}"
+        t1 = time.perf_counter()
+        travel = np.asarray(driver.positions(), dtype=np.float64)
+        new_tips = np.asarray(driver.fingertips(), dtype=np.float64)
+        try:
+            contour = ctrl._observe(new_tips)
+        except (ValueError, RuntimeError) as exc:  # no frame, or the tracking failed
+            self.lost, self.why = _contact_report(driver)[3:]
+            if self.lost:
+                return "grasp-lost", (
+                    f"the hand reports the grasp lost: {self.why or 'no reason given'}; "
+                    f"no observation after the move: {exc}"
+                )
+            return (
+                "observation-lost",
+                f"no observation after the move {np.round(command, 3)}: {exc}",
+            )
+        t2 = time.perf_counter()
+        waited = float(getattr(ctrl.observer, "frame_seconds", 0.0))
+        new_features = polar_features(contour, ctrl.task.centre, ctrl.angles, self.features)
+        seen = ~(
+            hidden_by_fingertips(self.features, self.tips, ctrl.radius, opt.mask_margin)
+            | hidden_by_fingertips(new_features, new_tips, ctrl.radius, opt.mask_margin)
+        )
+        moved = travel - self.travels[-1]  # what the hand did, not what was asked
+        if np.abs(moved).max() > 0.0:
+            ctrl.model.observe(new_features - self.features, moved, seen)
+        error = contour_error(contour, ctrl.task.target)
+        t3 = time.perf_counter()
+        self.features, self.tips, self.contour = new_features, new_tips, contour
+        status, normal, tangential, self.lost, self.why = _contact_report(driver)
+        self.commands.append(command)
+        self.errors.append(error)
+        self.travels.append(travel)
+        self.contours.append(contour)
+        self.fingertips.append(new_tips)
+        self.status.append(status)
+        self.normal.append(normal)
+        self.tangential.append(tangential)
+        for part, value in (
+            ("tracking", t2 - t1 - waited),
+            ("correspondence", t3 - t2),
+            ("jacobian", seconds["jacobian"]),
+            ("qp", seconds["qp"]),
+            ("hand", t1 - t0),
+            ("frame", waited),
+        ):
+            self.timing[part].append(value)
+        if self.callback is not None:
+            self.callback(ControlStep(len(self.commands), error, travel, command, status))
+        return None if failure is None else ("hand-error", failure)
+
+    def result(self, stop: str, reason: str) -> ControlResult:
+        """The :class:`ControlResult` of what was recorded."""
         return ControlResult(
-            controller=self.model.name,
-            errors=np.asarray(rows["errors"]),
-            travels=np.asarray(rows["travels"]),
-            commands=np.asarray(commands).reshape(-1, 3),
-            status=rows["status"],
-            normal_force=np.asarray(rows["normal"]),
-            tangential_force=np.asarray(rows["tangential"]),
-            timings={p: np.asarray(v) for p, v in timing.items()},
-            contours=rows["contours"],
-            fingertips=np.asarray(rows["fingertips"]),
-            step_limits=np.asarray(limits),
+            controller=self.ctrl.model.name,
+            errors=np.asarray(self.errors),
+            travels=np.asarray(self.travels),
+            commands=np.asarray(self.commands).reshape(-1, 3),
+            status=self.status,
+            normal_force=np.asarray(self.normal),
+            tangential_force=np.asarray(self.tangential),
+            timings={p: np.asarray(v) for p, v in self.timing.items()},
+            contours=self.contours,
+            fingertips=np.asarray(self.fingertips),
+            step_limits=np.asarray(self.limits),
             stop=stop,
             reason=reason,
         )

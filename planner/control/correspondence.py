@@ -2,21 +2,35 @@
 
 The controller follows a fixed set of ``M`` feature points: where the rays from the
 palm centre at the polar angles ``theta_j = 2 pi j / M`` cross the contour (the
-outermost crossing, as the planner's polar association). The target point of feature
-``j`` is the target contour's crossing of the same ray, so the desired displacement is
-``e_j = y_j - x_j``, and it stays defined while the shape changes: a feature keeps its
-ray, whatever the deformation does along the contour. The features form a closed
-counter-clockwise polygon (angles increase), on which the diminishing-rigidity arc
-lengths are measured.
+outermost crossing, as the planner's polar association). A feature keeps its ray,
+whatever the deformation does along the contour, so its motion between two
+observations is defined and the adaptive model can learn from it. The features form a
+closed counter-clockwise polygon (angles increase), on which the diminishing-rigidity
+arc lengths are measured.
+
+The desired displacement ``e`` that the step aims at comes in two kinds
+(:data:`CORRESPONDENCES`, the option ``correspondence`` of the controller):
+
+* ``"closest"`` (default, :func:`closest_point_residuals`): closest points both ways,
+  recomputed at every observation as in ICP. It is the linearisation of the contour
+  error by which a loop is judged, so a step that the model expects to help does
+  reduce that error;
+* ``"polar"`` (:func:`polar_residuals`): feature ``j`` toward the target's crossing of
+  the same ray, ``e_j = y_j - x_j``. Where the target has a corner or a concavity away
+  from the object's own points (a diamond over a rectangle) the two rays' crossings are
+  far apart although the contours are close, and reducing this displacement can leave
+  the contour error unchanged.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from planner.geometry import radial_hits
+from planner.convex.reshaping import arc_weights
+from planner.geometry import nearest_on_contour, radial_hits
 
 
 def feature_angles(count: int) -> np.ndarray:
@@ -82,3 +96,123 @@ def polar_features(
             )
         pts[miss] = previous[miss]
     return pts
+
+
+CORRESPONDENCES = ("closest", "polar")
+"""How the desired displacement ``e`` is formed (:class:`Residuals`):
+
+* ``"polar"``: feature ``j`` moves to the target's crossing of its own ray;
+* ``"closest"``: closest points both ways, the linearisation of :func:`contour_error`
+  (:func:`closest_point_residuals`).
+"""
+
+
+@dataclass(frozen=True)
+class Residuals:
+    """Desired displacements of points on the feature polygon, for the step's least squares.
+
+    Row ``r`` is the point ``(1 - t_r) x_{a_r} + t_r x_{b_r}`` of the feature polygon,
+    which should move by ``displacement[r]``; it stands for the arc length
+    ``weights[r]``. Its Jacobian is the same blend of the features' rows
+    (:meth:`stack`).
+
+    Attributes
+    ----------
+    first, second : ndarray of int, shape (R,)
+        Feature indices ``a_r`` and ``b_r``.
+    t : ndarray, shape (R,)
+        Blend in [0, 1].
+    displacement : ndarray, shape (R, 2)
+        Desired displacement, mm.
+    weights : ndarray, shape (R,)
+        Arc length each row stands for, mm (they sum to the feature polygon's perimeter).
+    """
+
+    first: np.ndarray
+    second: np.ndarray
+    t: np.ndarray
+    displacement: np.ndarray
+    weights: np.ndarray
+
+    def stack(self, jacobian: np.ndarray) -> np.ndarray:
+        """The rows' Jacobian (2R, 3) from the features' Jacobian (2M, 3).
+
+        Parameters
+        ----------
+        jacobian : ndarray, shape (2M, 3)
+            Rows ``2j`` (x) and ``2j + 1`` (y) of feature ``j``.
+
+        Returns
+        -------
+        ndarray, shape (2R, 3)
+            Rows ``2r`` and ``2r + 1`` of residual point ``r``.
+        """
+        per = jacobian.reshape(-1, 2, 3)
+        t = self.t[:, None, None]
+        return ((1.0 - t) * per[self.first] + t * per[self.second]).reshape(-1, 3)
+
+
+def polar_residuals(features: np.ndarray, goal: np.ndarray) -> Residuals:
+    """Each feature toward its ray's target point, weighted by its arc length.
+
+    Parameters
+    ----------
+    features : ndarray, shape (M, 2)
+        Current feature points, mm (:func:`polar_features`).
+    goal : ndarray, shape (M, 2)
+        The target contour's features on the same rays, mm.
+
+    Returns
+    -------
+    Residuals
+        ``M`` rows, ``e_j = goal_j - x_j``.
+    """
+    index = np.arange(features.shape[0])
+    return Residuals(index, index, np.zeros(index.size), goal - features, arc_weights(features))
+
+
+def closest_point_residuals(features: np.ndarray, target: np.ndarray) -> Residuals:
+    """Closest-point correspondence both ways: the linearisation of the contour error.
+
+    :func:`planner.control.contour_error` averages two means: of the distance from each
+    point of the contour to the target, and from each point of the target to the
+    contour. Its Gauss-Newton residuals are the same two sets of closest-point vectors:
+
+    * each feature ``x_j`` toward its closest point on the target polygon;
+    * each target vertex ``y_i`` from its closest point on the feature polygon (a blend
+      of two neighbouring features), which should move onto it.
+
+    Each half weighs its points by arc length, scaled so that each half carries half of
+    the feature polygon's perimeter (the two means count equally, as in the error, and
+    the step's ridge keeps the meaning it has with :func:`polar_residuals`). The
+    correspondences are recomputed at every observation, as in ICP; unlike a fixed ray
+    they follow the shape when a target corner or a concavity is not where the
+    object's own points are.
+
+    Parameters
+    ----------
+    features : ndarray, shape (M, 2)
+        Current feature points, in order along the contour, mm.
+    target : ndarray, shape (N, 2)
+        Target contour, mm.
+
+    Returns
+    -------
+    Residuals
+        ``M + N`` rows.
+    """
+    x = np.asarray(features, dtype=np.float64)
+    y = np.asarray(target, dtype=np.float64)
+    m = x.shape[0]
+    wx, wy = arc_weights(x), arc_weights(y)
+    perimeter = float(wx.sum())
+    _, to_target, _, _ = nearest_on_contour(x, y)
+    _, from_target, edge, t = nearest_on_contour(y, x)
+    index = np.arange(m)
+    return Residuals(
+        first=np.concatenate([index, edge]),
+        second=np.concatenate([index, (edge + 1) % m]),
+        t=np.concatenate([np.zeros(m), t]),
+        displacement=np.concatenate([to_target - x, y - from_target]),
+        weights=np.concatenate([0.5 * wx, (0.5 * perimeter / float(wy.sum())) * wy]),
+    )

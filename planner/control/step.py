@@ -2,13 +2,14 @@
 
 Each step solves
 
-    min_d  sum_j w_j ||J_j d - lambda e_j||^2 + rho ||d||^2
+    min_d  sum_r w_r ||J_r d - lambda e_r||^2 + rho ||d||^2
     s.t.   0 <= travel + d <= stroke,   lo_step <= d <= d_max,
 
-with ``w_j`` the arc length each feature stands for (the weighting of the convex
-ranking, so that ``rho`` has the ranking's meaning and default), ``lo_step = 0`` (no
-finger pulls away from its contact) or ``-d_max`` when retracting is allowed. With
-``H = J^T W J + rho I`` and ``g = lambda J^T W e`` it is ``min d^T H d - 2 g^T d`` over a
+over residual points ``r`` of the contour (:mod:`planner.control.correspondence`),
+``w_r`` the arc length each stands for (the weighting of the convex ranking, so that
+``rho`` has the ranking's meaning and default), ``lo_step = 0`` (no finger pulls away
+from its contact) or ``-d_max`` when retracting is allowed. With ``H = J^T W J + rho I``
+and ``g = lambda J^T W e`` it is ``min d^T H d - 2 g^T d`` over a
 box ``[lo, hi]``.
 
 Two solvers, which agree to 1e-6 mm (tests):
@@ -27,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from planner.convex.reshaping import arc_weights, box_least_squares
+from planner.convex.reshaping import box_least_squares
 
 QP_SOLVERS = ("fast", "cvxpy")
 
@@ -70,18 +71,19 @@ def step_bounds(
 
 
 def normal_equations(
-    jacobian: np.ndarray, displacement: np.ndarray, features: np.ndarray, gain: float, reg: float
+    jacobian: np.ndarray, displacement: np.ndarray, weights: np.ndarray, gain: float, reg: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """``H = J^T W J + rho I`` and ``g = lambda J^T W e`` of the step, W the arc weights.
 
     Parameters
     ----------
-    jacobian : ndarray, shape (2M, 3)
-        Feature Jacobian.
-    displacement : ndarray, shape (M, 2)
-        Desired displacement ``e`` of the features, mm.
-    features : ndarray, shape (M, 2)
-        Feature points (their arc weights ``w_j``), mm.
+    jacobian : ndarray, shape (2R, 3)
+        Jacobian of the ``R`` residual points (rows ``2r``: x, ``2r + 1``: y), e.g.
+        :meth:`planner.control.correspondence.Residuals.stack` of the features'.
+    displacement : ndarray, shape (R, 2)
+        Desired displacement ``e`` of the points, mm.
+    weights : ndarray, shape (R,)
+        Arc length ``w_r`` each point stands for, mm.
     gain : float
         ``lambda`` in (0, 1].
     reg : float
@@ -92,7 +94,7 @@ def normal_equations(
     hessian : ndarray, shape (3, 3)
     rhs : ndarray, shape (3,)
     """
-    w = np.repeat(arc_weights(features), 2)
+    w = np.repeat(np.asarray(weights, dtype=np.float64), 2)
     wj = jacobian * w[:, None]
     hessian = jacobian.T @ wj + reg * np.eye(3)
     rhs = gain * (wj.T @ displacement.reshape(-1))

@@ -4,11 +4,17 @@ import numpy as np
 import pytest
 
 from planner.control import Adaptive, DiminishingRigidity, contour_error, error_reduction
-from planner.control.correspondence import feature_angles, polar_features
+from planner.control.correspondence import (
+    closest_point_residuals,
+    feature_angles,
+    polar_features,
+    polar_residuals,
+)
 from planner.control.jacobian import broyden_update, contacts_on_contour, dr_jacobian
 from planner.control.occlusion import hidden_by_fingertips, mask_fingertips
+from planner.control.step import normal_equations
 from planner.convex.reshaping import default_stiffness
-from planner.geometry import resample
+from planner.geometry import nearest_on_contour, resample
 from vision.scene import ellipse, rounded_rectangle
 
 
@@ -145,6 +151,59 @@ def test_polar_features_without_a_crossing():
     assert np.array_equal(out[3], prev[3])
     with pytest.raises(ValueError, match="at least 8"):
         feature_angles(4)
+
+
+def test_closest_point_residuals_between_concentric_circles_point_inward():
+    features, target = _circle(40.0, 180), _circle(30.0, 500, 0.003)
+    res = closest_point_residuals(features, target)
+    assert res.displacement.shape == (680, 2) and res.weights.shape == (680,)
+    radial = -np.concatenate([features / 40.0, target / 30.0])
+    along = np.sum(res.displacement * radial, axis=1)
+    assert np.allclose(along, 10.0, atol=0.07)  # 10 mm less the polygons' sagittas
+    cross = res.displacement[:, 0] * radial[:, 1] - res.displacement[:, 1] * radial[:, 0]
+    # off radial by at most the half-angle of the other polygon's edges
+    assert np.abs(cross[:180]).max() <= 10.0 * np.sin(np.pi / 500)
+    assert np.abs(cross[180:]).max() <= 10.0 * np.sin(np.pi / 180)
+    perimeter = np.sum(np.linalg.norm(np.diff(features, axis=0, append=features[:1]), axis=1))
+    assert res.weights[:180].sum() == pytest.approx(0.5 * perimeter)
+    assert res.weights[180:].sum() == pytest.approx(0.5 * perimeter)
+
+
+def test_residual_points_plus_their_displacements_land_on_the_target():
+    rng = np.random.default_rng(4)
+    features = resample(ellipse(45.0, 28.0, angle=rng.uniform(0, np.pi)), 120)
+    target = resample(rounded_rectangle(60.0, 40.0, 6.0), 333)
+    res = closest_point_residuals(features, target)
+    # a "Jacobian" whose one column is the features' coordinates blends them like the rows
+    coords = np.repeat(features.reshape(-1, 1), 3, axis=1)
+    points = res.stack(coords)[:, 0].reshape(-1, 2)
+    assert np.allclose(points[:120], features)
+    landed = points + res.displacement
+    assert np.allclose(landed[120:], target, atol=1e-9)  # each target vertex is reached
+    assert nearest_on_contour(landed[:120], target)[0].max() < 1e-9
+    # a feature's polar residual is its own ray's target point
+    angles = feature_angles(120)
+    on_rays = polar_features(features, (0.0, 0.0), angles)
+    goal = polar_features(target, (0.0, 0.0), angles)
+    polar = polar_residuals(on_rays, goal)
+    assert np.allclose(on_rays + polar.displacement, goal)
+
+
+def test_closest_point_steps_recover_a_translation_as_icp_does():
+    """Gauss-Newton on the closest-point residuals with a translating 'hand' (two
+    fingers, each moving every point along one axis) converges onto a shifted copy."""
+    shape = resample(rounded_rectangle(70.0, 44.0, 9.0), 200)
+    target = shape + np.array([3.0, -2.0])
+    jac = np.zeros((400, 3))
+    jac[0::2, 0], jac[1::2, 1] = 1.0, 1.0
+    x = shape.copy()
+    start = contour_error(x, target)
+    for _ in range(40):
+        res = closest_point_residuals(x, target)
+        hessian, rhs = normal_equations(res.stack(jac), res.displacement, res.weights, 1.0, 1e-6)
+        step = np.linalg.solve(hessian, rhs)
+        x = x + step[:2]
+    assert start > 2.0 and contour_error(x, target) < 0.02
 
 
 # --------------------------------------------------------------------------- occlusion

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from planner.control.step import StepQP, normal_equations, solve_step_fast, step_bounds
+from planner.convex.reshaping import arc_weights
 
 
 def _instance(rng):
@@ -14,7 +15,9 @@ def _instance(rng):
     if rng.random() < 0.3:  # two fingers acting alike: nearly singular Gram matrix
         jac[:, 1] = jac[:, 0] + 1e-4 * rng.normal(size=2 * m)
     e = rng.normal(size=(m, 2)) * rng.uniform(0.5, 10)
-    hessian, rhs = normal_equations(jac, e, features, rng.uniform(0.1, 1), rng.uniform(1e-3, 1))
+    hessian, rhs = normal_equations(
+        jac, e, arc_weights(features), rng.uniform(0.1, 1), rng.uniform(1e-3, 1)
+    )
     travel = rng.uniform(0, 20, 3)
     travel[rng.random(3) < 0.25] = 20.0
     travel[rng.random(3) < 0.25] = 0.0
