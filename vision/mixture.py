@@ -359,7 +359,8 @@ def refine_region(
     seed: tuple[float, float],
     *,
     depth: np.ndarray | None = None,
-    rounds: int = 2,
+    rounds: int = 3,
+    tol: float = 1.0,
     ring_fraction: float = 0.25,
     min_ring: float = 6.0,
     guard: int = 2,
@@ -384,11 +385,14 @@ def refine_region(
     depth nothing is handed over: colour alone cannot tell a second colour of the
     object from a palm beside it.
 
-    With ``factor > 1`` every round but the last runs on the image reduced ``factor``
-    times (means of ``factor x factor`` pixels; depth: one reading per block, holes
-    stay holes; ring and guard in reduced pixels), where the contour may move far at a
-    fraction of the cost, and the last round at full resolution from that result
-    (interpolated back), where it moves a few pixels.
+    The rounds repeat, each refitting the models on the previous round's region, until
+    one after the first moves the contour by less than ``tol`` px on average, or for
+    ``rounds`` rounds. With ``factor > 1`` every round but the last runs on the image
+    reduced ``factor`` times (means of ``factor x factor`` pixels; depth: one reading
+    per block, holes stay holes; ring and guard in reduced pixels), where the contour
+    may move far at a fraction of the cost, and the last round (after the reduced
+    rounds converged, or after ``rounds - 1`` of them) at full resolution from that
+    result (interpolated back), where it moves a few pixels.
 
     Parameters
     ----------
@@ -401,7 +405,12 @@ def refine_region(
     depth : ndarray, shape (H, W), optional
         From :func:`vision.depthcue.check_depth`, mm (NaN = unknown).
     rounds : int
-        Refit rounds (>= 1).
+        Most refit rounds (>= 1).
+    tol : float
+        The rounds stop once a round after the first moves the contour by less than
+        this, on average, in the pixels of the frame it ran on (pixels that changed
+        sides over the contour's length, :func:`_mean_displacement`): a refit on its own
+        result that barely moves it.
     ring_fraction, min_ring : float
         Width of the surroundings' ring: fraction of the object's size, least px.
     guard : int
@@ -424,6 +433,8 @@ def refine_region(
     """
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, received {rounds}")
+    if not tol >= 0:
+        raise ValueError(f"tol must be >= 0, received {tol!r}")
     if int(factor) != factor or factor < 1:
         raise ValueError(f"factor must be an integer >= 1, received {factor!r}")
     factor = int(factor)
@@ -431,8 +442,10 @@ def refine_region(
     if not mask.any():
         raise ValueError("the initial region of the refinement is empty")
     state = TrackState()
-    for k in range(rounds):
-        f = factor if k < rounds - 1 else 1
+    k = 0
+    while True:
+        last = k == rounds - 1
+        f = 1 if last else factor
         img_k, mask_k, seed_k, depth_k = image, mask, seed, depth
         if f > 1:
             img_k, mask_k, seed_k, depth_k = reduce_frame(image, mask, seed, depth, f)
@@ -450,14 +463,31 @@ def refine_region(
             guard=max(1, round(guard / f)) if f > 1 else guard,
         )
         if f > 1:
-            mask = expand_mask(inside, box, mask_k.shape, f, mask.shape)
-            if not mask.any():
+            new = expand_mask(inside, box, mask_k.shape, f, mask.shape)
+            if not new.any():
                 raise ValueError("no object found at the seed: the mixture level set lost it")
         else:
-            mask = np.zeros_like(mask)
-            mask[box[1] : box[3], box[0] : box[2]] = inside
+            new = np.zeros_like(mask)
+            new[box[1] : box[3], box[0] : box[2]] = inside
+        moved = _mean_displacement(mask, new) / f
+        mask = new
+        if last:
+            break
+        k += 1
+        if k >= 2 and moved < tol:  # a refit on its own result barely moved it
+            if f == 1:
+                break
+            k = rounds - 1  # converged on the reduced frame: the full-resolution round
     state.previous_grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
     return inside, box, colour, result, state
+
+
+def _mean_displacement(before: np.ndarray, after: np.ndarray) -> float:
+    """Mean distance a contour moved, px: the pixels that changed sides over the number
+    of boundary pixels of ``after`` (a contour shifted by d px everywhere gives d)."""
+    m = after.astype(np.uint8)
+    edge = np.count_nonzero(m - cv2.erode(m, np.ones((3, 3), np.uint8)))
+    return np.count_nonzero(before != after) / max(edge, 1)
 
 
 def reduce_frame(
