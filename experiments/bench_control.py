@@ -17,9 +17,9 @@ Figures of issue 10, measured in one process on the simulated workcell
   controllers, the task defined by vision on the demo frame.
 
 The grasps are the heuristic planner's selection (the paper's) and the convex planner's.
-Besides the two controllers with their defaults, the adaptive one is also run with
-retraction allowed (``retract=True``). Timings are wall-clock on whatever else the
-machine is doing: noisy on a shared 2-core machine.
+Besides the two controllers with their defaults (:data:`VARIANTS`), the paper's is also
+run with the polar-ray correspondence and with retraction, and the adaptive one without. Timings
+are wall-clock on whatever else the machine is doing: noisy on a shared 2-core machine.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from planner import plan
 
 OWN_PARTS = ("tracking", "correspondence", "jacobian", "qp")
 
-__all__ = ["run", "step_timings"]
+__all__ = ["HEADLINE", "VARIANTS", "efficiency", "run", "step_timings", "steps_to"]
 
 
 def step_timings(runs: list[ControlRun]) -> dict[str, float]:
@@ -59,26 +59,113 @@ def step_timings(runs: list[ControlRun]) -> dict[str, float]:
 
 
 VARIANTS = (
-    ("diminishing-rigidity", {}),
-    ("adaptive", {}),
-    ("adaptive+retract", {"retract": True}),
+    ("diminishing-rigidity", "diminishing-rigidity", {}),
+    ("diminishing-rigidity/polar", "diminishing-rigidity", {"correspondence": "polar"}),
+    ("diminishing-rigidity/retract", "diminishing-rigidity", {"retract": True}),
+    ("adaptive", "adaptive", {}),
+    ("adaptive/push-only", "adaptive", {"retract": False}),
 )
+"""Rows per task: label, controller, options. The two controllers with their defaults
+(closest-point correspondence; the adaptive one retracts, the paper's only pushes), the
+paper's controller with the polar-ray correspondence and with retraction (and so the
+return to its best travels when it stalls), and the adaptive one without retraction."""
+
+HEADLINE = ("diminishing-rigidity", "adaptive")
 
 
-def _row(name, planner, open_red, label, loop, reduction, print_fn) -> dict[str, Any]:
-    eff = reduction / open_red if open_red > 0 else float("nan")
+def efficiency(reduction: float, open_loop: float) -> float:
+    """Closed-loop reduction over the open-loop optimum's; NaN where that is not positive.
+
+    Parameters
+    ----------
+    reduction : float
+        The closed loop's error reduction.
+    open_loop : float
+        :func:`experiments.sim.best_open_loop`'s reduction for the same grasp.
+
+    Returns
+    -------
+    float
+        ``reduction / open_loop``; NaN when no fixed travels reduce the error (the ratio
+        is undefined: the grasp cannot reshape the object toward the target).
+    """
+    return float(reduction / open_loop) if open_loop > 0.0 else float("nan")
+
+
+def steps_to(errors: np.ndarray, level: float) -> int | None:
+    """The first step whose error is at most ``level`` (0: before any move), None if none.
+
+    Parameters
+    ----------
+    errors : ndarray, shape (S + 1,)
+        Error per observation, mm.
+    level : float
+        Error to reach, mm.
+
+    Returns
+    -------
+    int or None
+    """
+    hit = np.flatnonzero(np.asarray(errors) <= level + 1e-9)
+    return int(hit[0]) if hit.size else None
+
+
+def _row(name, planner, open_red, label, loop, errors, print_fn) -> dict[str, Any]:
+    reduction = float(1.0 - errors[-1] / errors[0])
+    eff = efficiency(reduction, open_red)
+    shown = f"{eff:10.3f}" if np.isfinite(eff) else f"{'n/a':>10s}"
     print_fn(
-        f"{name:15s} {planner:9s} {open_red:9.3f} | {label:21s} {reduction:9.3f} {eff:10.3f} "
+        f"{name:15s} {planner:9s} {open_red:9.3f} | {label:27s} {reduction:9.3f} {shown} "
         f"{loop.result.steps:5d}  {loop.result.stop}"
     )
     return {
         "reduction": reduction,
-        "efficiency": float(eff),
+        "efficiency": eff,
         "steps": loop.result.steps,
+        "errors": errors,
         "stop": loop.result.stop,
         "lost": loop.lost,
         "tracking_px": float(np.nanmax(loop.tracking_px)),
     }
+
+
+def _summarise(planner: str, per_task: dict[str, Any], print_fn) -> dict[str, Any]:
+    """Print and return the per-planner figures: efficiencies, adaptive against the paper's."""
+    out: dict[str, Any] = {}
+    for label, _, _ in VARIANTS:
+        effs = {n: e[label]["efficiency"] for n, e in per_task.items()}
+        defined = [v for v in effs.values() if np.isfinite(v)]
+        undefined = [n for n, v in effs.items() if not np.isfinite(v)]
+        steps_med = float(np.median([e[label]["steps"] for e in per_task.values()]))
+        note = f" (n/a, open loop reduces nothing: {', '.join(undefined)})" if undefined else ""
+        if defined:
+            print_fn(
+                f"{planner} grasps, {label}: efficiency min {min(defined):.3f}, median "
+                f"{np.median(defined):.3f} over {len(defined)} tasks{note}; median steps "
+                f"{steps_med:.0f}"
+            )
+        out[label] = {"min": min(defined, default=float("nan")), "undefined": undefined}
+    dr, ad = HEADLINE
+    margins = {n: e[ad]["reduction"] - e[dr]["reduction"] for n, e in per_task.items()}
+    worst = min(margins, key=margins.get)
+    print_fn(
+        f"{planner} grasps: adaptive >= diminishing rigidity on every task: "
+        f"{all(m >= 0.0 for m in margins.values())} (smallest margin {margins[worst]:+.4f}, "
+        f"{worst})"
+    )
+    # steps each needs to reach the paper's final error
+    level = {n: float(e[dr]["errors"][-1]) for n, e in per_task.items()}
+    need = {c: [steps_to(e[c]["errors"], level[n]) for n, e in per_task.items()] for c in HEADLINE}
+    reached = [s for s in need[ad] if s is not None]
+    med = {c: float(np.median([s for s in need[c] if s is not None] or [np.nan])) for c in need}
+    print_fn(
+        f"{planner} grasps: steps to reach the diminishing-rigidity final error, median over "
+        f"tasks: diminishing rigidity {med[dr]:.0f}, adaptive {med[ad]:.0f} (adaptive reaches "
+        f"it on {len(reached)} of {len(need[ad])} tasks)"
+    )
+    out["margins"] = margins
+    out["steps_to_dr"] = med
+    return out
 
 
 def run(
@@ -104,10 +191,14 @@ def run(
     Returns
     -------
     dict
-        ``tasks[planner][task]``: ``open_loop`` (reduction, travel) and per variant
-        (``diminishing-rigidity``, ``adaptive``, ``adaptive+retract``) ``reduction``,
-        ``efficiency``, ``steps``, ``stop``, ``lost``, ``tracking_px`` (worst step);
-        ``timings`` (:func:`step_timings`); ``demo`` (reduction per controller).
+        ``tasks[planner][task]``: ``open_loop`` (reduction, travel) and per row of
+        :data:`VARIANTS` ``reduction``, ``efficiency`` (:func:`efficiency`), ``steps``,
+        ``errors`` (true error per observation), ``stop``, ``lost``, ``tracking_px``
+        (worst step); ``summary[planner]``: per row the smallest defined efficiency and
+        the tasks where it is undefined, ``margins`` (adaptive minus diminishing-rigidity
+        reduction per task) and ``steps_to_dr`` (median steps to reach the
+        diminishing-rigidity final error); ``timings`` (:func:`step_timings`); ``demo``
+        (reduction per controller).
         Reductions are of the simulator's contour, with the error function that
         ``best_open_loop`` uses, so that the efficiency compares like with like.
     """
@@ -121,7 +212,7 @@ def run(
     report: dict[str, Any] = {"tasks": {p: {} for p in chosen}}
     runs: list[ControlRun] = []
     print_fn(
-        f"{'task':15s} {'planner':9s} {'open-loop':>9s} | {'controller':21s} {'reduction':>9s} "
+        f"{'task':15s} {'planner':9s} {'open-loop':>9s} | {'controller':27s} {'reduction':>9s} "
         f"{'efficiency':>10s} {'steps':>5s}  stop"
     )
     for planner in chosen:
@@ -135,29 +226,19 @@ def run(
             entry: dict[str, Any] = {
                 "open_loop": {"reduction": float(open_loop.reduction), "travel": open_loop.travel}
             }
-            for label, extra in VARIANTS:
-                controller = label.split("+")[0]
+            for label, controller, extra in VARIANTS:
                 loop = run_control(task, controller=controller, steps=budget, grasp=grasp, **extra)
                 runs.append(loop)
-                errors = [contour_error(c, task.target) for c in loop.true_contours]
-                reduction = float(1.0 - errors[-1] / errors[0])
+                errors = np.array([contour_error(c, task.target) for c in loop.true_contours])
                 entry[label] = _row(
-                    name, planner, open_loop.reduction, label, loop, reduction, print_fn
+                    name, planner, open_loop.reduction, label, loop, errors, print_fn
                 )
             report["tasks"][planner][name] = entry
-    for planner, per_task in report["tasks"].items():
-        for label, _ in VARIANTS:
-            effs = [e[label]["efficiency"] for e in per_task.values()]
-            steps_med = float(np.median([e[label]["steps"] for e in per_task.values()]))
-            print_fn(
-                f"{planner} grasps, {label}: efficiency min {min(effs):.3f}, median "
-                f"{np.median(effs):.3f}; median steps {steps_med:.0f}"
-            )
-        at_least = all(
-            e["adaptive"]["reduction"] >= e["diminishing-rigidity"]["reduction"]
-            for e in per_task.values()
-        )
-        print_fn(f"{planner} grasps: adaptive >= diminishing rigidity on every task: {at_least}")
+    report["summary"] = {
+        planner: _summarise(planner, per_task, print_fn)
+        for planner, per_task in report["tasks"].items()
+        if per_task
+    }
     demo = {}
     for controller in CONTROLLER_NAMES:
         loop = run_control("demo", controller=controller, steps=budget)

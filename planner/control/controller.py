@@ -434,7 +434,8 @@ class ShapeController:
         command : ndarray, shape (3,)
             Displacements, mm, within the step's bounds.
         seconds : dict of str to float
-            Time of the ``jacobian`` and ``qp`` parts.
+            Time of the ``jacobian`` part, of the step's share of ``correspondence``
+            (the desired displacements) and of the ``qp``.
         """
         opt = self.options
         t0 = time.perf_counter()
@@ -445,6 +446,7 @@ class ShapeController:
             if opt.correspondence == "closest"
             else polar_residuals(features, self.goal)
         )
+        t2 = time.perf_counter()
         hessian, rhs = normal_equations(
             residuals.stack(jac), residuals.displacement, residuals.weights, opt.gain, opt.ridge
         )
@@ -453,8 +455,8 @@ class ShapeController:
             command = solve_step_fast(hessian, rhs, lo, hi)
         else:
             command = self._qp.solve(hessian, rhs, lo, hi)
-        t2 = time.perf_counter()
-        return command, {"jacobian": t1 - t0, "qp": t2 - t1}
+        t3 = time.perf_counter()
+        return command, {"jacobian": t1 - t0, "correspondence": t2 - t1, "qp": t3 - t2}
 
     def run(self, callback: Callable[[ControlStep], None] | None = None) -> ControlResult:
         """Run the loop until a stopping rule fires.
@@ -613,7 +615,7 @@ class _Trace:
         self.tangential.append(tangential)
         for part, value in (
             ("tracking", t2 - t1 - waited),
-            ("correspondence", t3 - t2),
+            ("correspondence", t3 - t2 + seconds.get("correspondence", 0.0)),
             ("jacobian", seconds["jacobian"]),
             ("qp", seconds["qp"]),
             ("hand", t1 - t0),

@@ -4,10 +4,12 @@ Kept short for CI: an 8-step budget (2 mm per step: up to 16 mm of travel) on a 
 mesh (about half the nodes of the default 4 mm one). Efficiency against the open-loop
 optimum, longer loops and the default mesh are measured by ``shapegrasp bench control``.
 
-The grasps are the convex planner's selection: on the workcell, the heuristic's grasps
-for ``square-squeeze`` and ``sponge-diamond`` (contacts near the corners, pushing along
-the diagonals) leave the diminishing-rigidity loop nothing to reduce (``shapegrasp bench
-control`` reports both planners' grasps).
+The grasps are the convex planner's selection for both controllers, and the heuristic's
+(the paper's) for the adaptive one. On the workcell the heuristic's grasp for
+``square-squeeze`` (contacts near the corners, pushing along the diagonals) leaves no
+fixed travels that reduce the error, and with its grasp for ``sponge-diamond`` F3's push
+makes the error grow: the paper's fixed model cannot learn either (``shapegrasp bench
+control`` reports both planners' grasps with both controllers).
 """
 
 from functools import cache
@@ -25,14 +27,14 @@ TASKS = ("sponge-heart", "round-heart", "cross-ellipse", "square-squeeze", "spon
 
 
 @cache
-def _grasp(name):
-    return plan(canonical_tasks()[name], method="convex").best
+def _grasp(name, method="convex"):
+    return plan(canonical_tasks()[name], method=method).best
 
 
 @cache
-def _loop(name, controller, poor=False, seed=0):
+def _loop(name, controller, poor=False, seed=0, method="convex"):
     task = canonical_tasks()[name]
-    grasp = poor_grasp(task) if poor else _grasp(name)
+    grasp = poor_grasp(task) if poor else _grasp(name, method)
     return run_control(
         task, controller=controller, steps=STEPS, grasp=grasp, mesh_size=MESH, seed=seed
     )
@@ -40,9 +42,9 @@ def _loop(name, controller, poor=False, seed=0):
 
 DR_DIAMOND_MISS = pytest.mark.xfail(
     strict=True,
-    reason="known miss, reported: the paper's diminishing-rigidity model pushes F3 on the "
-    "diamond, which the workcell shows makes the error grow (best_open_loop keeps F3 near 0); "
-    "only the adaptive controller learns it",
+    reason="known miss, reported: the paper's diminishing-rigidity model pushes F3 as far as "
+    "F1 and F2 on the diamond, and past about 8 mm (best_open_loop's F3 travel) the workcell "
+    "shows F3's push making the error grow; only the adaptive controller learns it",
 )
 CASES = [
     pytest.param(
@@ -68,6 +70,23 @@ def test_both_controllers_reduce_the_error_and_keep_the_grasp(name, controller):
     else:
         assert not run.lost
         assert all(s is None or "open" not in s for s in run.result.status[1:])
+
+
+def _held_or_said(run):
+    """The grasp holds through the loop, or the stopping reason says what happened."""
+    if run.result.stop in ("grasp-lost", "hand-error"):
+        assert run.result.reason
+    else:
+        assert not run.lost
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_the_adaptive_loop_reduces_the_error_with_the_papers_grasps(name):
+    run = _loop(name, "adaptive", method="heuristic")
+    # square-squeeze: no fixed travels reduce the error with this grasp (bench control);
+    # the adaptive loop must not make it worse
+    assert run.reduction > (0.0 if name == "square-squeeze" else 0.05)
+    _held_or_said(run)
 
 
 @pytest.mark.parametrize("name", TASKS)

@@ -159,6 +159,7 @@ def test_runs_are_bit_identical():
         ({"qp": "osqp"}, "qp must be"),
         ({"features": 4}, "at least 8"),
         ({"qp": "cvxpy", "reg": 0.0}, "reg > 0"),
+        ({"correspondence": "nearest"}, "correspondence must be one of"),
     ],
 )
 def test_bad_options(kwargs, match):
@@ -248,3 +249,41 @@ def test_a_failed_observation_with_the_grasp_held_stops_as_observation_lost():
     result = ctrl.run()
     assert result.stop == "observation-lost" and "intersects itself" in result.reason
     assert result.steps == 2 and result.errors.shape == (3,)
+
+
+def test_the_adaptive_loop_retracts_a_push_that_hurts_and_the_papers_only_pushes():
+    # F1 and F2 at the end of their stroke; F3 drags the contour outward, against the
+    # sign of its diminishing-rigidity column
+    task, grasp = _heart()
+    results = {}
+    for controller in ("diminishing-rigidity", "adaptive"):
+        hand = LinearHand(task, grasp, K)
+        hand.A[:, 2] *= -1.0
+        hand.q = np.array([hand.stroke, hand.stroke, 0.0])
+        results[controller] = _run(hand, controller, tolerance=1e-6)
+    dr, ad = results["diminishing-rigidity"], results["adaptive"]
+    assert np.all(dr.commands >= 0.0) and dr.travels[-1, 2] > 0.0
+    assert ad.commands[:, 2].min() < 0.0  # it moves F3 back once it has seen F3 hurt
+    assert ad.travels[-1, 2] == pytest.approx(0.0, abs=1e-3)
+    assert ad.final_error < dr.final_error
+    ctrl = {
+        (c, r): ShapeController(hand, hand.observer, task, grasp, controller=c, retract=r)
+        for c in ("diminishing-rigidity", "adaptive")
+        for r in (None, False, True)
+    }
+    assert [ctrl[c, None].retracts for c in ("diminishing-rigidity", "adaptive")] == [False, True]
+    assert all(ctrl[c, r].retracts is r for (c, r) in ctrl if r is not None)
+
+
+def test_a_stalled_retracting_loop_returns_to_its_best_travels():
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    hand.A *= -1.0  # every push makes the error grow; the fixed model keeps pushing
+    result = _run(hand, "diminishing-rigidity", retract=True, patience=4)
+    assert result.stop == "stalled"
+    assert "returned to the travels of step 0" in result.reason
+    assert result.travels[4].max() > 3.0  # where it had got to when it stalled
+    assert np.allclose(result.travels[-1], 0.0, atol=1e-3)
+    assert result.final_error == pytest.approx(result.initial_error, abs=1e-2)
+    assert np.abs(result.commands[5:]).max() <= 2.0 + 1e-12  # back within the step limit
+    assert result.step_limits.shape == (result.steps,)
