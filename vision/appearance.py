@@ -18,12 +18,15 @@ the same two-cycle level set a richer region competition:
   so that no single pixel (a specular spot, a dead pixel) outvotes its neighbours in the
   smoothing cycle.
 
-Defaults (chosen on general grounds, not on any benchmark image): 5 components, 5 EM
-iterations (2 on 600 samples for a refit on a new frame, which moves the models only
-a tenth of the way), 1200 samples (about 20 per parameter of a five-component mixture
-in four dimensions), a variance floor of 4 grey levels squared
-(the camera noise of a Kinect colour image is about 2 grey levels), a cap of 8 nats and
-a texture window of 1.5 px. The single-Gaussian model of the paper stays the baseline,
+Defaults (chosen on general grounds, not on any benchmark image): 5 components, 3 EM
+iterations from a k-means++ start for the region models (detection refits them every
+round on a region that moved a little, so a fit need not converge on its own; 5 for
+:meth:`GaussianMixture.fit` used alone), 2 on 600 samples for a refit on a new frame,
+which moves the models only a tenth of the way, 1200 samples (about 20 per parameter of
+a five-component mixture in four dimensions; EM runs on that fixed-size subsample drawn
+with a seeded generator, so the results are deterministic), a variance floor of 4 grey
+levels squared (the camera noise of a Kinect colour image is about 2 grey levels), a cap
+of 8 nats and a texture window of 1.5 px. The single-Gaussian model of the paper stays the baseline,
 selected with ``region_model="gaussian"`` in :func:`vision.detect_contour`.
 
 A first interior grown from the seed's colour stops at a multi-coloured object's other
@@ -472,7 +475,7 @@ class MixtureAppearance:
         n_components: int = 5,
         cap: float = 8.0,
         variance_floor: float = 4.0,
-        iterations: int = 5,
+        iterations: int = 3,
         max_samples: int = 1200,
     ) -> MixtureAppearance:
         """Fit both mixtures on the pixels of two masks.

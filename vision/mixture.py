@@ -442,21 +442,27 @@ def refine_region(
     if not mask.any():
         raise ValueError("the initial region of the refinement is empty")
     state = TrackState()
+    reduced = None  # the reduced frame and its features, computed once for its rounds
     k = 0
     while True:
         last = k == rounds - 1
         f = 1 if last else factor
-        img_k, mask_k, seed_k, depth_k = image, mask, seed, depth
+        img_k, mask_k, seed_k, depth_k, whole = image, mask, seed, depth, None
         if f > 1:
-            img_k, mask_k, seed_k, depth_k = reduce_frame(image, mask, seed, depth, f)
+            small, mask_k, seed_k, depth_k = reduce_frame(image, mask, seed, depth, f)
+            if reduced is None:
+                colour_small = colour_features(small)
+                reduced = (small, colour_small, appearance_features(small, colour=colour_small))
+            img_k, whole = reduced[0], reduced[1:]
             if not mask_k.any():  # too thin to survive the reduction
-                img_k, mask_k, seed_k, depth_k, f = image, mask, seed, depth, 1
+                img_k, mask_k, seed_k, depth_k, f, whole = image, mask, seed, depth, 1, None
         inside, box, colour, result = _refine_round(
             img_k,
             mask_k,
             seed_k,
             depth_k,
             state,
+            whole=whole,
             first=k == 0,
             ring_fraction=ring_fraction,
             min_ring=min_ring / f,
@@ -569,17 +575,23 @@ def expand_mask(
     return np.pad(big, ((0, shape[0] - big.shape[0]), (0, shape[1] - big.shape[1])), mode="edge")
 
 
-def _refine_round(image, mask, seed, depth, state, *, first, ring_fraction, min_ring, guard):
-    """One round of :func:`refine_region` on a frame (full or reduced); fills ``state``."""
+def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fraction, min_ring, guard):
+    """One round of :func:`refine_region` on a frame (full or reduced); fills ``state``.
+
+    ``whole``: the frame's colour and appearance features when the caller has them
+    (a reduced frame, shared by its rounds), else None (computed on the crop).
+    """
     ring = max(min_ring, ring_fraction * math.sqrt(float(mask.sum())))
     reach = 4.0 * ring if first else 2.0 * ring
     box = _crop_box(mask, reach + guard + 4)
     x0, y0, x1, y1 = box
     prev = mask[y0:y1, x0:x1]
     sd = _signed_distance(prev)
-    crop = image[y0:y1, x0:x1]
-    colour = colour_features(crop)
-    feats = appearance_features(crop, colour=colour)
+    if whole is None:
+        colour = colour_features(image[y0:y1, x0:x1])
+        feats = appearance_features(image[y0:y1, x0:x1], colour=colour)
+    else:
+        colour, feats = whole[0][y0:y1, x0:x1], whole[1][y0:y1, x0:x1]
     inner = sd < -guard
     outer = (sd > guard) & (sd <= ring + guard)
     if inner.sum() < 10 or outer.sum() < 10:

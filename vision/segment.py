@@ -426,7 +426,8 @@ def _check_state(state) -> None:
         )
 
 
-#: Crops of more pixels than this are reduced twice for the mixture model's first stages.
+#: The mixture model's first stages run on a crop reduced to at most about this many
+#: pixels (an integer factor ``ceil(sqrt(pixels / MIXTURE_REDUCE_PIXELS))``).
 MIXTURE_REDUCE_PIXELS = 40_000
 
 
@@ -434,13 +435,14 @@ def _detect_mixture(img, initial, box, seed, depth_mm, state):
     """The mixture model's detection from the coarse stage's interior ``initial`` (crop
     ``box``): the paper's single-Gaussian level set, then :func:`refine_region`.
 
-    A crop of more than :data:`MIXTURE_REDUCE_PIXELS` pixels is reduced twice for the
-    single-Gaussian level set and the first refinement round (the stages that move the
-    contour far); the last round runs at full resolution.
+    A crop of more than :data:`MIXTURE_REDUCE_PIXELS` pixels is reduced by the least
+    integer factor that brings it to that size for the single-Gaussian level set and
+    the refinement rounds before the last (the stages that move the contour far); the
+    last round runs at full resolution.
     """
     h, w = img.shape[:2]
     area = (box[2] - box[0]) * (box[3] - box[1])
-    factor = 2 if area > MIXTURE_REDUCE_PIXELS and min(h, w) >= 16 else 1
+    factor = max(1, math.ceil(math.sqrt(area / MIXTURE_REDUCE_PIXELS))) if min(h, w) >= 32 else 1
     full = np.zeros((h, w), dtype=bool)
     full[box[1] : box[3], box[0] : box[2]] = initial
     if factor > 1:
