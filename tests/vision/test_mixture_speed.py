@@ -1,0 +1,193 @@
+"""The mixture path's fast forms checked against their direct counterparts: a speed
+evaluated lazily by tiles, held interiors, the EM steps, the reduced frame."""
+
+import cv2
+import numpy as np
+import pytest
+
+from vision import SceneLayout, detect_contour, fill_contour, render_scene
+from vision.appearance import (
+    GaussianMixture,
+    MixtureAppearance,
+    _m_step,
+    _outer_products,
+)
+from vision.levelset import _FastLevelSet, _Grid, _initial_phi, fast_level_set
+from vision.mixture import _mean_displacement, expand_mask, reduce_frame, refine_region
+from vision.scene import ellipse
+
+
+def iou(a, b):
+    return (a & b).sum() / (a | b).sum()
+
+
+def _two_blobs(h=70, w=90):
+    yy, xx = np.mgrid[:h, :w]
+    speed = -np.ones((h, w))
+    speed[np.hypot(xx - 30, yy - 35) < 14] = 1.0
+    speed[np.hypot(xx - 62, yy - 35) < 12] = 0.5
+    return speed
+
+
+@pytest.mark.parametrize("tile", [1, 5, 8, 64])
+def test_a_speed_function_gives_the_result_of_the_same_speed_image(tile):
+    speed = _two_blobs()
+    initial = np.zeros(speed.shape, bool)
+    initial[30:40, 25:35] = True
+    initial[32:38, 58:66] = True
+    dense = fast_level_set(np.zeros(speed.shape + (3,)), initial, speed=speed, max_iter=300)
+    asked = np.zeros(speed.shape, int)
+
+    def fn(rows, cols):
+        asked[rows, cols] += 1
+        return speed[rows, cols]
+
+    lazy = fast_level_set(
+        np.zeros(speed.shape + (3,)), initial, speed=fn, speed_tile=tile, max_iter=300
+    )
+    assert np.array_equal(dense.inside, lazy.inside)
+    assert dense.iterations == lazy.iterations
+    # each pixel is evaluated at most once, and only near the curve's path
+    assert asked.max() == 1
+    if tile < 64:
+        assert asked.sum() < speed.size
+
+
+def test_held_pixels_stay_inside_and_stay_out_of_the_models():
+    h, w = 60, 80
+    feats = np.zeros((h, w, 3))
+    feats[..., 0] = 10.0
+    feats[20:40, 30:50, 0] = 200.0  # a bright core that is held
+    speed = np.full((h, w), -1.0)  # everything wants out
+    initial = np.zeros((h, w), bool)
+    initial[15:45, 25:55] = True
+    held = np.zeros((h, w), bool)
+    held[20:40, 30:50] = True
+    res = fast_level_set(feats, initial, speed=speed, held_inside=held, max_iter=100)
+    assert res.inside[held].all()
+    assert not (res.inside & ~held).any()  # the rest left, down to the held core
+    # the held core is not in the inside model: no inside pixel remains for it
+    assert res.inside_model.count == 0
+    assert res.outside_model.mean[0] == pytest.approx(10.0)
+
+
+def test_bad_speed_function_and_options_are_refused():
+    feats = np.zeros((10, 10, 3))
+    init = np.zeros((10, 10), bool)
+    init[3:7, 3:7] = True
+    with pytest.raises(ValueError, match="speed function"):
+        fast_level_set(feats, init, speed=lambda r, c: np.ones(3))
+    with pytest.raises(ValueError, match="speed function"):
+        fast_level_set(feats, init, speed=lambda r, c: np.full(r.shape, np.nan))
+    with pytest.raises(ValueError, match="speed_tile"):
+        fast_level_set(feats, init, speed=np.ones((10, 10)), speed_tile=0)
+    with pytest.raises(ValueError, match="held_inside"):
+        fast_level_set(feats, init, held_inside=init)
+    with pytest.raises(ValueError, match="held_inside"):
+        fast_level_set(feats, init, speed=np.ones((10, 10)), held_inside=np.ones((4, 4), bool))
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_initial_lists_match_a_neighbour_by_neighbour_scan(periodic):
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        init = cv2.GaussianBlur(rng.random((23, 31)), (0, 0), 2.0) > 0.5
+        ok = rng.random((23, 31)) > 0.05
+        grid = _Grid(init.shape, 1, periodic)
+        phi = _initial_phi(grid, init, ok, inside_left=periodic)
+        ls = _FastLevelSet(grid, phi.copy())
+        # the direct scan: every interior cell and its four (wrapped) neighbours
+        flat = np.flatnonzero(grid.interior)
+        nb = phi[grid.neighbours(flat)]
+        want_in = flat[(phi[flat] == -3) & np.any(nb > 0, axis=0)]
+        want_out = flat[(phi[flat] == 3) & np.any(nb < 0, axis=0)]
+        assert np.array_equal(ls.lin, want_in)
+        assert np.array_equal(ls.lout, want_out)
+
+
+def test_em_steps_match_their_direct_forms():
+    rng = np.random.default_rng(4)
+    x = np.concatenate([rng.normal(m, s, (300, 4)) for m, s in ((20, 3), (90, 8), (160, 5))])
+    gm = GaussianMixture.fit(x, n_components=3)
+    # the E-step by one matrix product and the elementwise one agree
+    np.testing.assert_allclose(gm._component_log_fit(x), gm._component_log(x), rtol=1e-10)
+    # the M-step from outer products and the centred covariances agree
+    resp = gm._responsibilities(x)
+    fast = _m_step(x, _outer_products(x), resp, 4.0)
+    for k in range(resp.shape[1]):
+        w = resp[:, k]
+        mean = w @ x / w.sum()
+        cov = (w[:, None] * (x - mean)).T @ (x - mean) / w.sum() + 4.0 * np.eye(4)
+        np.testing.assert_allclose(fast.means[k], mean, rtol=1e-10)
+        np.testing.assert_allclose(fast.covs[k], cov, rtol=1e-8, atol=1e-8)
+
+
+def test_region_fit_draws_the_subset_a_fit_on_the_gathered_pixels_would():
+    rng = np.random.default_rng(6)
+    feats = rng.normal(100.0, 20.0, (80, 120, 4)).astype(np.float32)
+    inside = np.zeros((80, 120), bool)
+    inside[10:70, 20:100] = True
+    model = MixtureAppearance.fit(feats, inside, ~inside, iterations=4, max_samples=500)
+    direct = GaussianMixture.fit(feats[inside], iterations=4, max_samples=500, seed=1)
+    np.testing.assert_array_equal(model.inside.means, direct.means)
+    np.testing.assert_array_equal(model.inside.covs, direct.covs)
+
+
+@pytest.mark.parametrize("factor", [2, 3])
+def test_reduce_and_expand_a_region(factor):
+    h, w = 121, 163  # not multiples of the factor
+    yy, xx = np.mgrid[:h, :w]
+    disc = np.hypot(xx - 80.3, yy - 60.7) < 35.0
+    image = np.zeros((h, w, 3), np.uint8)
+    image[disc] = (40, 200, 90)
+    depth = np.full((h, w), 600.0, np.float32)
+    depth[:, :50] = np.nan  # a hole
+    small, mask, seed, small_depth = reduce_frame(image, disc, (80.3, 60.7), depth, factor)
+    assert small.shape == (h // factor, w // factor, 3)
+    assert mask.shape == small.shape[:2] and small_depth.shape == mask.shape
+    assert np.isnan(small_depth[:, : 50 // factor - 1]).all()
+    assert np.isfinite(small_depth[:, 50 // factor + 1 :]).all()
+    # the seed lands on the same place of the reduced frame
+    assert mask[int(round(seed[1])), int(round(seed[0]))]
+    assert (
+        np.hypot(seed[0] - (80.3 + 0.5) / factor + 0.5, seed[1] - (60.7 + 0.5) / factor + 0.5)
+        < 1e-9
+    )
+    box = (3, 2, mask.shape[1] - 1, mask.shape[0] - 2)
+    back = expand_mask(mask[box[1] : box[3], box[0] : box[2]], box, mask.shape, factor, (h, w))
+    assert back.shape == (h, w)
+    assert iou(back, disc) > 0.95
+    with pytest.raises(ValueError, match="small"):
+        reduce_frame(image[:5, :5], disc[:5, :5], (2.0, 2.0), None, 2)
+
+
+def test_mean_displacement_of_a_grown_square():
+    before = np.zeros((80, 80), bool)
+    before[20:60, 20:60] = True
+    after = np.zeros((80, 80), bool)
+    after[18:62, 18:62] = True
+    assert _mean_displacement(before, after) == pytest.approx(2.0, rel=0.06)
+    assert _mean_displacement(after, after) == 0.0
+
+
+def test_reduced_refinement_finds_a_large_sponge_as_the_full_one_does():
+    obj = ellipse(120.0, 80.0, angle=0.3)
+    frame = render_scene(obj, seed=7, layout=SceneLayout(colour="yellow", clutter=False))
+    truth = frame.object_mask
+    start = cv2.erode(truth.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
+    results = {}
+    for factor in (1, 2):
+        inside, box, _, _, state = refine_region(frame.rgb, start, frame.object_seed, factor=factor)
+        full = np.zeros(truth.shape, bool)
+        full[box[1] : box[3], box[0] : box[2]] = inside
+        results[factor] = full
+        assert iou(full, truth) > 0.97
+        assert state.appearance is not None
+    assert iou(results[1], results[2]) > 0.97
+    # detection through the reduced path, end to end
+    contour = detect_contour(frame.rgb, frame.object_seed, region_model="mixture")
+    assert iou(fill_contour(contour, frame.shape), truth) > 0.97
+    with pytest.raises(ValueError, match="factor"):
+        refine_region(frame.rgb, start, frame.object_seed, factor=0)
+    with pytest.raises(ValueError, match="tol"):
+        refine_region(frame.rgb, start, frame.object_seed, tol=-1.0)
