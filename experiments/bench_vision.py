@@ -3,7 +3,8 @@
 Figures of issue 5, measured in one process on rendered 640 x 480 Kinect frames:
 
 - ``detect_contour`` (log-polar coarse level set + full-resolution level set + sub-pixel
-  edges) median time per frame;
+  edges) median time per frame, with the paper's region model (the default) and with the
+  mixture model (``region_model="mixture"``, issue 13);
 - ``track_contour`` median time per control step, the object pushed by 1 mm a frame;
 - side by side on the same frames, scikit-image's ``morphological_chan_vese`` (a
   benchmark-only dependency) at its best IoU: best over the input channel (L*a*b* a* and
@@ -147,7 +148,8 @@ def run(
     -------
     dict
         ``detect_ms`` (median over all frames), ``track_ms`` (median step),
-        ``ours_iou`` and ``track_iou`` (worst frame), and with ``compare``:
+        ``ours_iou`` and ``track_iou`` (worst frame), ``mixture_detect_ms`` and
+        ``mixture_iou`` (the same for ``region_model="mixture"``), and with ``compare``:
         ``skimage_ms`` (median), ``skimage_iou`` and ``ours_mean_iou`` (means over the
         frames), ``speedup`` (``skimage_ms / detect_ms``), ``iou_equal_or_better`` and
         ``per_frame``.
@@ -175,6 +177,21 @@ def run(
     report(
         f"  detect_contour: median {out['detect_ms']:.1f} ms per frame "
         f"(target <= 30 ms); IoU {', '.join(f'{v:.4f}' for v in ours_iou)}"
+    )
+    mixture_ms, mixture_iou = [], []
+    for frame in frames:
+
+        def mixture(frame=frame):
+            return detect_contour(frame.rgb, frame.object_seed, region_model="mixture")
+
+        contour = mixture()  # also warms the mixture path's caches
+        mixture_iou.append(iou(fill_contour(contour, frame.rgb.shape), frame.object_mask))
+        mixture_ms.append(1e3 * median_time(mixture, repeats, warm_up=False)[0])
+    out["mixture_detect_ms"] = float(np.median(mixture_ms))
+    out["mixture_iou"] = float(min(mixture_iou))
+    report(
+        f"  detect_contour, region_model='mixture': median {out['mixture_detect_ms']:.1f} ms "
+        f"per frame (target <= 30 ms); IoU {', '.join(f'{v:.4f}' for v in mixture_iou)}"
     )
 
     base = rounded_rectangle(100.0, 65.0, 12.0, angle=0.3)
