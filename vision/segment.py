@@ -21,13 +21,17 @@ Region models (``region_model``):
 
 - ``"gaussian"`` (the default): the paper's, one Gaussian colour model per region, the
   Fisher speed above, in both stages; tracking re-segments the previous contour's
-  neighbourhood. On rendered scenes it is as accurate as the mixture and three to six
+  neighbourhood. On rendered scenes it is as accurate as the mixture and three to four
   times faster, and the task definition and the experiments rest on it;
-- ``"mixture"``: the same two stages, then the full-resolution level set runs
-  again with the log ratio of colour-and-texture Gaussian mixtures fitted on the
-  interior and a ring around it (:mod:`vision.appearance`), plus the depth cue where a
-  ``depth`` image is given (:mod:`vision.depthcue`; the pixels clearly behind the seed's
-  surface are first cut away, holes are unknown). Tracking keeps the mixtures from
+- ``"mixture"``: the same two stages, then the level set runs again, in up to three
+  rounds, with the log ratio of colour-and-texture Gaussian mixtures refitted each round
+  on the interior and a ring around it (:mod:`vision.appearance`), plus the depth cue
+  where a ``depth`` image is given (:mod:`vision.depthcue`; the pixels clearly behind the
+  seed's surface are first cut away, holes are unknown). On a crop of more than
+  :data:`MIXTURE_REDUCE_PIXELS` pixels the single-Gaussian stage and the rounds before
+  the last run on the frame reduced by an integer factor, the last at full resolution;
+  the mixture speed is evaluated only where the curve goes
+  (:func:`vision.mixture.refine_region`). Tracking keeps the mixtures from
   detection, updated slowly, moves the contour within a band around the previous one
   (after a Lucas-Kanade motion prediction), pulls it toward the previous contour (shape
   prior) and ignores the pixels the caller marks as hidden (:mod:`vision.mixture`).
@@ -197,7 +201,7 @@ def detect_contour(
         Whether to return :class:`DetectionDetails` as well.
     region_model : {"gaussian", "mixture"}
         The paper's single Gaussian per region (default: on rendered scenes it is as
-        accurate and three to five times faster, and the task definition and the
+        accurate and three to four times faster, and the task definition and the
         experiments rest on it) or the mixture of colour and texture, for real
         photographs, multi-coloured objects and depth (see the module docstring).
     depth : ndarray, shape (H, W), optional
