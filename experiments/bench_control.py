@@ -18,7 +18,7 @@ Figures of issue 10, measured in one process on the simulated workcell
 
 The grasps are the heuristic planner's selection (the paper's) and the convex planner's.
 Besides the two controllers with their defaults (:data:`VARIANTS`), the paper's is also
-run with the polar-ray correspondence and with retraction, and the adaptive one without. Timings
+run with the polar-ray correspondence, and both without retraction. Timings
 are wall-clock on whatever else the machine is doing: noisy on a shared 2-core machine.
 """
 
@@ -61,14 +61,14 @@ def step_timings(runs: list[ControlRun]) -> dict[str, float]:
 VARIANTS = (
     ("diminishing-rigidity", "diminishing-rigidity", {}),
     ("diminishing-rigidity/polar", "diminishing-rigidity", {"correspondence": "polar"}),
-    ("diminishing-rigidity/retract", "diminishing-rigidity", {"retract": True}),
+    ("diminishing-rigidity/push-only", "diminishing-rigidity", {"retract": False}),
     ("adaptive", "adaptive", {}),
     ("adaptive/push-only", "adaptive", {"retract": False}),
 )
 """Rows per task: label, controller, options. The two controllers with their defaults
-(closest-point correspondence; the adaptive one retracts, the paper's only pushes), the
-paper's controller with the polar-ray correspondence and with retraction (and so the
-return to its best travels when it stalls), and the adaptive one without retraction."""
+(closest-point correspondence, retraction allowed, so a stalled loop returns to its best
+travels), the paper's controller with the polar-ray correspondence, and both without
+retraction (no finger ever moves back)."""
 
 HEADLINE = ("diminishing-rigidity", "adaptive")
 

@@ -90,14 +90,11 @@ class ControlOptions:
         ``lambda``: fraction of the desired displacement aimed at per step (0.5).
     max_step : float
         Largest displacement of a finger per step, mm (2 mm).
-    retract : bool, optional
-        Whether fingers may move back (by up to ``max_step`` a step, not below travel 0).
-        None (default): the controller's own choice, ``retracts`` of its model. The
-        paper's diminishing-rigidity controller only pushes (its fixed model cannot tell
-        that a push hurt, so moving back would only undo its own pushes); the adaptive
-        one may retract, since its model learns from the observed motion which pushes
-        hurt, and undoing one is how it uses that. A retracting loop that stalls
-        returns to the travels of its best observation before it stops.
+    retract : bool
+        Whether fingers may move back, by up to ``max_step`` a step and not below travel
+        0 (True). A retracting loop that stalls returns to the travels of its best
+        observation before it stops (the error it observed, not its model, says where
+        that is). False: no finger ever pulls away from its contact.
     reg : float, optional
         Ridge ``rho`` of the step QP, mm; the convex ranking's ``1e-3 / k`` if None.
     k : float, optional
@@ -134,7 +131,7 @@ class ControlOptions:
     min_improvement: float = 0.02
     gain: float = 0.5
     max_step: float = 2.0
-    retract: bool | None = None
+    retract: bool = True
     reg: float | None = None
     k: float | None = None
     features: int = 180
@@ -391,7 +388,6 @@ class ShapeController:
         self.stroke = float(getattr(hand_driver, "stroke", opt.hand.stroke))
         self.radius = float(getattr(hand_driver, "fingertip_radius", 0.5 * opt.hand.finger_width))
         self._qp = StepQP() if opt.qp == "cvxpy" else None
-        self.retracts = self.model.retracts if opt.retract is None else bool(opt.retract)
         self.step_limit = opt.max_step
 
     def _verdict(self, lost: bool, why: str, error: float) -> tuple[str, str] | None:
@@ -450,7 +446,7 @@ class ShapeController:
         hessian, rhs = normal_equations(
             residuals.stack(jac), residuals.displacement, residuals.weights, opt.gain, opt.ridge
         )
-        lo, hi = step_bounds(travel, self.stroke, self.step_limit, self.retracts)
+        lo, hi = step_bounds(travel, self.stroke, self.step_limit, opt.retract)
         if self._qp is None:
             command = solve_step_fast(hessian, rhs, lo, hi)
         else:
@@ -511,7 +507,7 @@ class ShapeController:
                     f"no improvement of the best error ({best:.3f} mm, step {best_step}) by "
                     f"{opt.min_improvement} mm for {opt.patience} steps"
                 )
-                if self.retracts and trace.errors[-1] > best + opt.min_improvement:
+                if opt.retract and trace.errors[-1] > best + opt.min_improvement:
                     reason += self._return_to(trace, trace.travels[best_step], best_step)
                 break
         return trace.result(stop, reason)

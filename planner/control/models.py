@@ -27,8 +27,6 @@ class DiminishingRigidity:
     """
 
     name = "diminishing-rigidity"
-    retracts = False
-    """Whether the controller moves fingers back by default (the paper's only pushes)."""
 
     def __init__(self, k: float) -> None:
         self.k = float(k)
@@ -77,8 +75,6 @@ class Adaptive(DiminishingRigidity):
     """
 
     name = "adaptive"
-    retracts = True
-    """It moves a finger back once it has learnt that the finger's push hurt."""
 
     def __init__(self, k: float, gain: float = DEFAULT_BROYDEN_GAIN) -> None:
         super().__init__(k)

@@ -44,11 +44,13 @@ def test_both_controllers_reduce_the_error_of_a_matching_model(controller):
     assert result.stop in ("tolerance", "stalled", "no-step", "budget")
 
 
-def test_travels_stay_in_the_stroke_and_steps_in_their_limit():
+@pytest.mark.parametrize("retract", [False, True])
+def test_travels_stay_in_the_stroke_and_steps_in_their_limit(retract):
     task, grasp = _heart()
-    hand = LinearHand(task, grasp, K)
-    result = _run(hand, max_step=1.5)
-    assert np.all(result.commands >= 0.0)
+    hand = LinearHand(task, grasp, K, rigid=0.5)
+    result = _run(hand, "adaptive", max_step=1.5, retract=retract)
+    assert np.all(result.commands >= (-1.5 - 1e-12 if retract else 0.0))
+    assert retract == bool(np.any(result.commands < 0.0))
     assert np.all(result.commands <= 1.5 + 1e-12)
     assert np.all((result.travels >= 0.0) & (result.travels <= hand.stroke + 1e-12))
     assert np.allclose(np.cumsum(result.commands, axis=0), result.travels[1:])
@@ -207,13 +209,13 @@ def test_trust_region_halves_the_step_after_a_step_that_made_things_worse():
     task, grasp = _heart()
     hand = LinearHand(task, grasp, K)
     hand.A *= -1.0  # pushing moves the contour outward: every step makes the error grow
-    result = _run(hand, "diminishing-rigidity", patience=4, max_step=2.0)
+    result = _run(hand, "diminishing-rigidity", patience=4, max_step=2.0, retract=False)
     assert result.stop == "stalled" and result.steps == 4
     assert np.allclose(result.step_limits, [1.0, 0.5, 0.25, 0.125])
     assert np.allclose(np.abs(result.commands).max(axis=1), [2.0, 1.0, 0.5, 0.25])
     fixed = _run(LinearHand(task, grasp, K), "diminishing-rigidity", max_steps=3)
     assert np.allclose(fixed.step_limits, 2.0)
-    off = _run(hand.__class__(task, grasp, K), trust_region=False, max_steps=3)
+    off = _run(hand.__class__(task, grasp, K), trust_region=False, max_steps=3, retract=False)
     assert np.allclose(off.step_limits, 2.0)
 
 
@@ -251,28 +253,24 @@ def test_a_failed_observation_with_the_grasp_held_stops_as_observation_lost():
     assert result.steps == 2 and result.errors.shape == (3,)
 
 
-def test_the_adaptive_loop_retracts_a_push_that_hurts_and_the_papers_only_pushes():
-    # F1 and F2 at the end of their stroke; F3 drags the contour outward, against the
-    # sign of its diminishing-rigidity column
+def test_the_adaptive_model_learns_a_finger_that_drags_the_object():
+    # F3 slides the whole contour along its push (a loose support there): the
+    # diminishing-rigidity prior expects a local dent
     task, grasp = _heart()
     results = {}
     for controller in ("diminishing-rigidity", "adaptive"):
         hand = LinearHand(task, grasp, K)
-        hand.A[:, 2] *= -1.0
-        hand.q = np.array([hand.stroke, hand.stroke, 0.0])
+        hand.A[:, 2] = np.tile(hand.push[2], hand.x0.shape[0])
         results[controller] = _run(hand, controller, tolerance=1e-6)
     dr, ad = results["diminishing-rigidity"], results["adaptive"]
-    assert np.all(dr.commands >= 0.0) and dr.travels[-1, 2] > 0.0
-    assert ad.commands[:, 2].min() < 0.0  # it moves F3 back once it has seen F3 hurt
-    assert ad.travels[-1, 2] == pytest.approx(0.0, abs=1e-3)
-    assert ad.final_error < dr.final_error
-    ctrl = {
-        (c, r): ShapeController(hand, hand.observer, task, grasp, controller=c, retract=r)
-        for c in ("diminishing-rigidity", "adaptive")
-        for r in (None, False, True)
-    }
-    assert [ctrl[c, None].retracts for c in ("diminishing-rigidity", "adaptive")] == [False, True]
-    assert all(ctrl[c, r].retracts is r for (c, r) in ctrl if r is not None)
+    assert "returned" not in ad.reason  # its moves back are the model's steps
+    assert ad.commands[:, 2].min() < -0.1
+    assert ad.final_error < dr.final_error - 0.3
+    hand = LinearHand(task, grasp, K)
+    hand.A[:, 2] = np.tile(hand.push[2], hand.x0.shape[0])
+    pushing = _run(hand, "adaptive", retract=False, tolerance=1e-6)
+    assert np.all(pushing.commands >= 0.0)
+    assert pushing.final_error > ad.final_error
 
 
 def test_a_stalled_retracting_loop_returns_to_its_best_travels():
