@@ -158,6 +158,18 @@ def build_parser() -> argparse.ArgumentParser:
     control.add_argument(
         "--steps", type=_bounded(int, 1, 1000), default=40, help="step budget of the loop"
     )
+    control.add_argument(
+        "--correspondence",
+        default="closest",
+        choices=("closest", "polar"),
+        help="desired displacement: closest points both ways (the contour error's "
+        "linearisation) or the target's crossing of each feature's polar ray",
+    )
+    control.add_argument(
+        "--push-only",
+        action="store_true",
+        help="no finger ever moves back (and a stalled loop does not return to its best travels)",
+    )
     control.add_argument("--out", default="shapegrasp-out/control", help="folder for the outputs")
     control.add_argument("--seed", type=_SEED, default=0, help="seed of the rendered frames")
     compare = sub.add_parser(
@@ -355,6 +367,8 @@ def _cmd_control(args: argparse.Namespace) -> int:
         steps=args.steps,
         out=args.out,
         seed=args.seed,
+        correspondence=args.correspondence,
+        retract=not args.push_only,
     )
 
 

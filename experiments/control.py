@@ -542,6 +542,7 @@ def command(
     out: str | Path | None = "shapegrasp-out/control",
     seed: int = 0,
     stream: TextIO | None = None,
+    **options: Any,
 ) -> int:
     """``shapegrasp control``: run the loop, print steps and a summary, write the outputs.
 
@@ -559,6 +560,8 @@ def command(
         Seed of the rendering and the workcell's noise.
     stream : file, optional
         Where to print (``sys.stdout``).
+    **options
+        :class:`planner.control.ControlOptions` fields (``correspondence``, ``retract``).
 
     Returns
     -------
@@ -568,7 +571,7 @@ def command(
     outstream = sys.stdout if stream is None else stream
     callback, close = reporter(steps, outstream)
     try:
-        run = run_control(task, method, controller, steps, out, callback, seed=seed)
+        run = run_control(task, method, controller, steps, out, callback, seed=seed, **options)
     finally:
         close()
     for line in summary(run):

@@ -82,3 +82,32 @@ def test_bad_names():
         control.resolve_task("teapot")
     with pytest.raises(ValueError, match="method must be"):
         control.run_control("sponge-heart", method="magic", cell_factory=FakeCell)
+
+
+def test_the_command_line_passes_the_loop_options(monkeypatch, tmp_path):
+    from experiments.cli import main
+
+    seen = {}
+
+    def fake_command(task, **kwargs):
+        seen.update(kwargs, task=task)
+        return 0
+
+    monkeypatch.setattr(control, "command", fake_command)
+    assert main(["control", "--task", "round-heart", "--out", str(tmp_path)]) == 0
+    assert seen["task"] == "round-heart"
+    assert seen["correspondence"] == "closest" and seen["retract"] is True
+    args = ["control", "--push-only", "--correspondence", "polar", "--out", str(tmp_path)]
+    assert main(args) == 0
+    assert seen["correspondence"] == "polar" and seen["retract"] is False
+    with pytest.raises(SystemExit) as bad:
+        main(["control", "--correspondence", "nearest", "--out", str(tmp_path)])
+    assert bad.value.code == 2
+
+
+def test_the_command_runs_with_the_papers_options(tmp_path):
+    buf = io.StringIO()
+    code = control.command(
+        "sponge-heart", steps=2, out=None, stream=buf, correspondence="polar", retract=False
+    )
+    assert code in (0, 1) and "reduction" in buf.getvalue()
