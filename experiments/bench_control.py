@@ -115,7 +115,7 @@ def _row(name, planner, open_red, label, loop, errors, print_fn) -> dict[str, An
     eff = efficiency(reduction, open_red)
     shown = f"{eff:10.3f}" if np.isfinite(eff) else f"{'n/a':>10s}"
     print_fn(
-        f"{name:15s} {planner:9s} {open_red:9.3f} | {label:27s} {reduction:9.3f} {shown} "
+        f"{name:15s} {planner:9s} {open_red:9.3f} | {label:30s} {reduction:9.3f} {shown} "
         f"{loop.result.steps:5d}  {loop.result.stop}"
     )
     return {
@@ -212,7 +212,7 @@ def run(
     report: dict[str, Any] = {"tasks": {p: {} for p in chosen}}
     runs: list[ControlRun] = []
     print_fn(
-        f"{'task':15s} {'planner':9s} {'open-loop':>9s} | {'controller':27s} {'reduction':>9s} "
+        f"{'task':15s} {'planner':9s} {'open-loop':>9s} | {'controller':30s} {'reduction':>9s} "
         f"{'efficiency':>10s} {'steps':>5s}  stop"
     )
     for planner in chosen:
