@@ -20,7 +20,9 @@ It stops when the error is below ``tolerance``, when the error has not improved 
 useful finger at a bound, or no push helps), at the step budget, when the hand
 reports the grasp lost, or when the hand fails a move (a ``ValueError`` or
 ``RuntimeError`` of ``move``: the step is still observed and recorded, so that the
-result keeps what happened); the reason is reported.
+result keeps what happened); the reason is reported. When fingers may move back
+(``retract``, default) and the loop stopped on its own rules (stalled, no step, budget)
+worse than its best observation, it first returns to that observation's travels.
 """
 
 from __future__ import annotations
@@ -92,9 +94,12 @@ class ControlOptions:
         Largest displacement of a finger per step, mm (2 mm).
     retract : bool
         Whether fingers may move back, by up to ``max_step`` a step and not below travel
-        0 (True). A retracting loop that stalls returns to the travels of its best
-        observation before it stops (the error it observed, not its model, says where
-        that is). False: no finger ever pulls away from its contact.
+        0 (True). A retracting loop that stops on ``stalled``, ``no-step`` or ``budget``
+        with an error more than ``min_improvement`` above its best observation first
+        returns to that observation's travels (the errors it observed, not its model,
+        say where that is), in moves of at most ``max_step`` that are recorded as steps
+        (beyond the budget, if it was used up). False: no finger ever pulls away from its
+        contact.
     reg : float, optional
         Ridge ``rho`` of the step QP, mm; the convex ranking's ``1e-3 / k`` if None.
     k : float, optional
@@ -507,9 +512,14 @@ class ShapeController:
                     f"no improvement of the best error ({best:.3f} mm, step {best_step}) by "
                     f"{opt.min_improvement} mm for {opt.patience} steps"
                 )
-                if opt.retract and trace.errors[-1] > best + opt.min_improvement:
-                    reason += self._return_to(trace, trace.travels[best_step], best_step)
                 break
+        kept = int(np.argmin(trace.errors))
+        if (
+            opt.retract
+            and stop in ("stalled", "no-step", "budget")
+            and trace.errors[-1] > trace.errors[kept] + opt.min_improvement
+        ):
+            reason += self._return_to(trace, trace.travels[kept], kept)
         return trace.result(stop, reason)
 
     def _return_to(self, trace: _Trace, travel: np.ndarray, step: int) -> str:

@@ -285,3 +285,14 @@ def test_a_stalled_retracting_loop_returns_to_its_best_travels():
     assert result.final_error == pytest.approx(result.initial_error, abs=1e-2)
     assert np.abs(result.commands[5:]).max() <= 2.0 + 1e-12  # back within the step limit
     assert result.step_limits.shape == (result.steps,)
+
+
+def test_a_retracting_loop_that_uses_its_budget_ends_at_its_best_travels():
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    hand.A *= -1.0
+    result = _run(hand, "diminishing-rigidity", max_steps=3)
+    assert result.stop == "budget" and "returned to the travels of step 0" in result.reason
+    assert result.steps > 3 and np.allclose(result.travels[-1], 0.0, atol=1e-3)
+    pushing = _run(LinearHand(task, grasp, K), max_steps=3, retract=False)
+    assert pushing.steps == 3 and "returned" not in pushing.reason
