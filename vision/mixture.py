@@ -42,7 +42,15 @@ from vision.appearance import MixtureAppearance, appearance_features, colour_fea
 from vision.depthcue import DepthCue, behind_seed, known_depth
 from vision.levelset import LevelSetResult, fast_level_set
 
-__all__ = ["TrackState", "TrackingOptions", "occluder_mask", "refine_region", "track_region"]
+__all__ = [
+    "TrackState",
+    "TrackingOptions",
+    "expand_mask",
+    "occluder_mask",
+    "reduce_frame",
+    "refine_region",
+    "track_region",
+]
 
 
 @dataclass
