@@ -5,10 +5,10 @@ Per step, :class:`ShapeController`
 1. **observes** the contour (mm, palm frame) through the injected observer, its only
    view of the object (``vision.observer.ContourObserver`` tracks it in camera frames
    and masks the fingertips; the controller never reads a simulator's truth);
-2. **corresponds** it with the target by polar angle about the palm centre
-   (:mod:`planner.control.correspondence`): the desired displacement ``e`` of the
-   ``M`` feature points, and the contour error (:func:`contour_error`) for the stopping
-   rule;
+2. **corresponds** it with the target (:mod:`planner.control.correspondence`): ``M``
+   feature points on polar rays about the palm centre, the desired displacement ``e``
+   by closest points both ways (default) or along each ray, and the contour error
+   (:func:`contour_error`) for the stopping rule;
 3. takes the **Jacobian** of the chosen model (:mod:`planner.control.models`): the
    paper's diminishing rigidity, or the adaptive Broyden-corrected one;
 4. solves the bounded **step QP** (:mod:`planner.control.step`) and moves the fingers;
