@@ -49,6 +49,7 @@ __all__ = [
     "appearance_features",
     "check_region_model",
     "colour_features",
+    "held_out_accuracy",
     "texture_channel",
 ]
 
@@ -676,6 +677,65 @@ class MixtureAppearance:
         log_in = self.inside.log_likelihood(x)
         ratio = np.clip(log_in - self.outside.log_likelihood(x), -self.cap, self.cap)
         return ratio.reshape(f.shape[:2]).astype(np.float32)
+
+
+def held_out_accuracy(
+    features: np.ndarray,
+    inside: np.ndarray,
+    outside: np.ndarray,
+    *,
+    n_components: int = 5,
+    iterations: int = 3,
+    max_samples: int = 1200,
+    variance_floor: float = 4.0,
+    seed: int = 0,
+) -> float:
+    """How well the two regions' mixtures tell their pixels apart, on pixels not fitted.
+
+    Each region's pixels (at most ``2 * max_samples``, a seeded random subset) are split
+    in two random halves; a mixture is fitted on one half of each region (as in
+    :meth:`MixtureAppearance.fit`) and each pixel of the other halves is classified by
+    the sign of the log ratio. The result is the balanced accuracy: the mean of the two
+    regions' fractions classified right. About 0.5 when the two regions draw their
+    features from one distribution (the fitted halves overfit, the held-out ones cannot
+    follow), 1 when they share no feature values. For two Gaussians of equal spread
+    whose means lie ``d`` standard deviations apart it is ``Phi(d / 2)``.
+
+    Parameters
+    ----------
+    features : ndarray, shape (H, W, C)
+        Per-pixel features (:func:`appearance_features`).
+    inside, outside : ndarray of bool, shape (H, W)
+        The two regions (each at least 4 pixels).
+    n_components, iterations, max_samples, variance_floor
+        As in :meth:`MixtureAppearance.fit`; ``max_samples`` is per half.
+    seed : int
+        Seed of the subsets, the split and the k-means++ start.
+
+    Returns
+    -------
+    float
+        Balanced accuracy in ``[0, 1]``.
+    """
+    f, ins, out = _check_masks(features, inside, outside)
+    _check_fit_options(n_components, iterations, max_samples, variance_floor)
+    rng = np.random.default_rng(seed)
+    flat = f.reshape(-1, f.shape[-1])
+    models, held = [], []
+    for mask in (ins, out):
+        idx = np.flatnonzero(mask)
+        if idx.size < 4:
+            raise ValueError("held_out_accuracy needs at least 4 pixels in each region")
+        idx = idx[rng.choice(idx.size, min(idx.size, 2 * max_samples), replace=False)]
+        x = _check_samples(flat[idx])
+        half = idx.size // 2
+        models.append(GaussianMixture._em(x[:half], rng, n_components, iterations, variance_floor))
+        held.append(x[half:])
+    right = []
+    for j, x in enumerate(held):
+        ratio = models[0].log_likelihood(x) - models[1].log_likelihood(x)
+        right.append(np.mean(ratio > 0) if j == 0 else np.mean(ratio <= 0))
+    return float(0.5 * (right[0] + right[1]))
 
 
 def _similar_groups(gm: GaussianMixture, within: float = 3.0) -> np.ndarray:

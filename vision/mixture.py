@@ -38,7 +38,12 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from vision.appearance import MixtureAppearance, appearance_features, colour_features
+from vision.appearance import (
+    MixtureAppearance,
+    appearance_features,
+    colour_features,
+    held_out_accuracy,
+)
 from vision.depthcue import DepthCue, behind_seed, known_depth
 from vision.levelset import LevelSetResult, fast_level_set
 
@@ -49,6 +54,7 @@ __all__ = [
     "occluder_mask",
     "reduce_frame",
     "refine_region",
+    "region_evidence",
     "track_region",
 ]
 
@@ -494,6 +500,64 @@ def refine_region(
             k = rounds - 1  # converged on the reduced frame: the full-resolution round
     state.previous_grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
     return inside, box, colour, result, state
+
+
+def region_evidence(
+    features: np.ndarray,
+    inside: np.ndarray,
+    *,
+    guard: int = 3,
+    ring_fraction: float = 0.25,
+    min_ring: float = 6.0,
+    min_pixels: int = 50,
+) -> float:
+    """Whether a region found by the level set differs from its surroundings.
+
+    The held-out balanced accuracy (:func:`vision.appearance.held_out_accuracy`) of the
+    mixtures of the region's deep interior (more than ``guard`` px inside) and of a
+    ring around it (from ``guard`` px out, ``max(min_ring, ring_fraction * sqrt(area))``
+    px wide, as in :func:`refine_region`). The pixels near the contour are left out: the
+    level set put each of them on the side its own value favours, so in pure noise they
+    would separate; beyond the level set's reach, a region carved out of noise has the
+    same features inside and out (accuracy near 0.5), an object does not.
+
+    Parameters
+    ----------
+    features : ndarray, shape (H, W, C)
+        The frame's (or crop's) features (:func:`vision.appearance.appearance_features`).
+    inside : ndarray of bool, shape (H, W)
+        The region.
+    guard : int
+        Pixels either side of the contour left out (>= 0): at least the level set's
+        smoothing reach, in pixels of the frame its rounds ran on.
+    ring_fraction, min_ring : float
+        Width of the ring, as in :func:`refine_region`.
+    min_pixels : int
+        Least pixels in each part. With 50 (25 held out per part) the accuracy's
+        standard error under no difference is about 0.07, so chance (0.5) lies about
+        five standard errors below the ``Phi(1) = 0.84`` that the paper's separation of
+        2 standard deviations corresponds to.
+
+    Returns
+    -------
+    float
+        Balanced accuracy in ``[0, 1]``; 0.5 (chance) when either part has fewer than
+        ``min_pixels`` pixels: too few to tell.
+    """
+    mask = np.asarray(inside, dtype=bool)
+    if guard < 0:
+        raise ValueError(f"guard must be >= 0 px, received {guard!r}")
+    if mask.ndim != 2 or np.shape(features)[:2] != mask.shape:
+        raise ValueError("features must be (H, W, C) and inside (H, W)")
+    if not mask.any():
+        return 0.5
+    sd = _signed_distance(mask)
+    ring = max(min_ring, ring_fraction * math.sqrt(float(mask.sum())))
+    deep = sd < -guard
+    around = (sd > guard) & (sd <= guard + ring)
+    if deep.sum() < max(min_pixels, 4) or around.sum() < max(min_pixels, 4):
+        return 0.5
+    return held_out_accuracy(features, deep, around)
 
 
 def _mean_displacement(before: np.ndarray, after: np.ndarray) -> float:

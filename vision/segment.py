@@ -47,9 +47,10 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from scipy.special import ndtr
 
 from planner.geometry import signed_area
-from vision.appearance import check_region_model, colour_features
+from vision.appearance import appearance_features, check_region_model, colour_features
 from vision.depthcue import behind_seed, check_depth
 from vision.levelset import LevelSetResult, RegionModel, discriminant, fast_level_set
 from vision.logpolar import LogPolar
@@ -59,6 +60,7 @@ from vision.mixture import (
     expand_mask,
     reduce_frame,
     refine_region,
+    region_evidence,
     track_region,
 )
 from vision.moments import fill_contour
@@ -194,7 +196,11 @@ def detect_contour(
     min_separation : float
         Least distance between the inside and outside mean colours, in pooled standard
         deviations, for an object to count as found (the coarse stage; with the
-        single-Gaussian model the full-resolution stage too).
+        single-Gaussian model the full-resolution stage too). With the mixture model, a
+        coarse stage below it is not the end: the mixture's result counts as found when
+        its held-out balanced accuracy (:func:`vision.mixture.region_evidence`) reaches
+        ``Phi(min_separation / 2)``, what two Gaussians of equal spread that far apart
+        give (0.84 for 2): a textured object whose mean colour is its surroundings'.
     subpixel : bool
         Whether to refine the pixel boundary to sub-pixel edges.
     return_details : bool
@@ -248,7 +254,7 @@ def detect_contour(
         inside_left=True,
         max_iter=4 * n_rho,
     )
-    _check_found(coarse, min_separation, lp, "around the seed")
+    weak = _check_found(coarse, min_separation, lp, "around the seed", weak_ok=mixture)
     inside = coarse.inside
     rows, cols = np.nonzero(inside)
     # outer edge of every inside sample: half a row either side, one column beyond
@@ -265,7 +271,8 @@ def detect_contour(
     box = _clip_box((x0 - pad, y0 - pad, x1 + pad + 1, y1 + pad + 1), w, h)
     initial = lp.unwarp(inside, img.shape, box=box)
     if mixture:
-        mask, box, feats, fine = _detect_mixture(img, initial, box, seed, depth_mm, state)
+        evidence = (min_separation, coarse.separation) if weak else None
+        mask, box, feats, fine = _detect_mixture(img, initial, box, seed, depth_mm, state, evidence)
     else:
         fine, box, feats = _fine_level_set(img, initial, box)
         mask = _select_component(fine.inside, (seed[0] - box[0], seed[1] - box[1]))
@@ -435,7 +442,7 @@ def _check_state(state) -> None:
 MIXTURE_REDUCE_PIXELS = 40_000
 
 
-def _detect_mixture(img, initial, box, seed, depth_mm, state):
+def _detect_mixture(img, initial, box, seed, depth_mm, state, evidence=None):
     """The mixture model's detection from the coarse stage's interior ``initial`` (crop
     ``box``): the paper's single-Gaussian level set, then :func:`refine_region`.
 
@@ -443,6 +450,11 @@ def _detect_mixture(img, initial, box, seed, depth_mm, state):
     integer factor that brings it to that size for the single-Gaussian level set and
     the refinement rounds before the last (the stages that move the contour far); the
     last round runs at full resolution.
+
+    ``evidence``: None, or ``(min_separation, separation)`` when the coarse stage's
+    colours separated by less than ``min_separation``; the result must then reach the
+    held-out accuracy ``Phi(min_separation / 2)`` (:func:`region_evidence`, guard of
+    the level set's reach on the reduced frame, ``2 factor + 1`` px).
     """
     h, w = img.shape[:2]
     area = (box[2] - box[0]) * (box[3] - box[1])
@@ -470,6 +482,18 @@ def _detect_mixture(img, initial, box, seed, depth_mm, state):
         part = _select_component(cut, seed)
         full = part if part.any() else full
     inside, box, feats, fine, found = refine_region(img, full, seed, depth=depth_mm, factor=factor)
+    if evidence is not None:
+        least, separation = evidence
+        crop = img[box[1] : box[3], box[0] : box[2]]
+        feats4 = appearance_features(crop, colour=feats)
+        accuracy = region_evidence(feats4, inside, guard=2 * factor + 1)
+        if accuracy < float(ndtr(least / 2.0)):
+            raise ValueError(
+                f"no object found around the seed: inside and outside colours differ by "
+                f"{separation:.2f} pooled standard deviations (< {least}) and their "
+                f"mixtures tell {100 * accuracy:.0f} % of held-out pixels apart (< "
+                f"{100 * float(ndtr(least / 2.0)):.0f} %)"
+            )
     if state is not None:
         state.appearance, state.depth = found.appearance, found.depth
         state.previous_grey, state.frames = found.previous_grey, 0
@@ -500,8 +524,14 @@ def _front_column(lp: LogPolar, feats: np.ndarray, valid: np.ndarray) -> int:
     return int(np.median(np.argmax(step, axis=1))) + 1
 
 
-def _check_found(result: LevelSetResult, min_separation: float, lp: LogPolar, where: str):
-    if result.separation < min_separation:
+def _check_found(
+    result: LevelSetResult, min_separation: float, lp: LogPolar, where: str, weak_ok: bool = False
+) -> bool:
+    """Raise unless the coarse stage found an object; True when its colours separate by
+    less than ``min_separation`` and ``weak_ok`` lets that pass (the mixture model tests
+    its own result then)."""
+    weak = result.separation < min_separation
+    if weak and not weak_ok:
         raise ValueError(
             f"no object found {where}: inside and outside colours differ by "
             f"{result.separation:.2f} pooled standard deviations (< {min_separation})"
@@ -512,6 +542,7 @@ def _check_found(result: LevelSetResult, min_separation: float, lp: LogPolar, wh
         raise ValueError(f"no object found {where}: the seed lies on the background")
     if not result.inside.any() or result.inside[:, -1].all():
         raise ValueError(f"no object boundary found {where}")
+    return weak
 
 
 def _box_shape(box: tuple[int, int, int, int]) -> tuple[int, int]:
