@@ -33,6 +33,10 @@ A first interior grown from the seed's colour stops at a multi-coloured object's
 colours; :meth:`MixtureAppearance.local_parts` finds the outside colours that may be
 such parts and :meth:`MixtureAppearance.adopt` hands them to the object (the caller
 decides, with depth: :func:`vision.mixture.refine_region`).
+
+:func:`held_out_accuracy` measures how well two regions' mixtures tell apart pixels they
+were not fitted on (the mixture model's test of a found object,
+:func:`vision.mixture.region_evidence`).
 """
 
 from __future__ import annotations

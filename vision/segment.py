@@ -35,6 +35,12 @@ Region models (``region_model``):
   detection, updated slowly, moves the contour within a band around the previous one
   (after a Lucas-Kanade motion prediction), pulls it toward the previous contour (shape
   prior) and ignores the pixels the caller marks as hidden (:mod:`vision.mixture`).
+  Where the coarse stage's colours separate by less than ``min_separation`` (a
+  textured scene: the single Gaussians overlap), the mixture model does not give up
+  there: it runs, and its result counts as an object when the mixtures of its deep
+  interior and of a ring around it tell held-out pixels apart as well as two
+  Gaussians ``min_separation`` standard deviations apart would
+  (:func:`vision.mixture.region_evidence`); noise fails that test.
 
 A previous contour given to :func:`track_contour` may touch itself at one-pixel necks,
 as ``cv2.findContours`` chains do: it is repaired (:func:`vision.repair.repair_contour`).
