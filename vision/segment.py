@@ -37,7 +37,8 @@ Region models (``region_model``):
   prior) and ignores the pixels the caller marks as hidden (:mod:`vision.mixture`).
   Where the coarse stage's colours separate by less than ``min_separation`` (a
   textured scene: the single Gaussians overlap), the mixture model does not give up
-  there: it runs, and its result counts as an object when the mixtures of its deep
+  there: it runs, and its result counts as an object when it holds the seed and the
+  mixtures of its deep
   interior and of a ring around it tell held-out pixels apart as well as two
   Gaussians ``min_separation`` standard deviations apart would
   (:func:`vision.mixture.region_evidence`); noise fails that test.
@@ -204,7 +205,8 @@ def detect_contour(
         deviations, for an object to count as found (the coarse stage; with the
         single-Gaussian model the full-resolution stage too). With the mixture model, a
         coarse stage below it is not the end: the mixture's result counts as found when
-        its held-out balanced accuracy (:func:`vision.mixture.region_evidence`) reaches
+        it holds the seed and its held-out balanced accuracy
+        (:func:`vision.mixture.region_evidence`) reaches
         ``Phi(min_separation / 2)``, what two Gaussians of equal spread that far apart
         give (0.84 for 2): a textured object whose mean colour is its surroundings'.
     subpixel : bool
@@ -458,9 +460,10 @@ def _detect_mixture(img, initial, box, seed, depth_mm, state, evidence=None):
     last round runs at full resolution.
 
     ``evidence``: None, or ``(min_separation, separation)`` when the coarse stage's
-    colours separated by less than ``min_separation``; the result must then reach the
-    held-out accuracy ``Phi(min_separation / 2)`` (:func:`region_evidence`, guard of
-    the level set's reach on the reduced frame, ``2 factor + 1`` px).
+    colours separated by less than ``min_separation``; the result must then hold the
+    seed and reach the held-out accuracy ``Phi(min_separation / 2)``
+    (:func:`region_evidence`, guard of the level set's reach on the reduced frame,
+    ``2 factor + 1`` px).
     """
     h, w = img.shape[:2]
     area = (box[2] - box[0]) * (box[3] - box[1])
@@ -489,21 +492,35 @@ def _detect_mixture(img, initial, box, seed, depth_mm, state, evidence=None):
         full = part if part.any() else full
     inside, box, feats, fine, found = refine_region(img, full, seed, depth=depth_mm, factor=factor)
     if evidence is not None:
-        least, separation = evidence
-        crop = img[box[1] : box[3], box[0] : box[2]]
-        feats4 = appearance_features(crop, colour=feats)
-        accuracy = region_evidence(feats4, inside, guard=2 * factor + 1)
-        if accuracy < float(ndtr(least / 2.0)):
-            raise ValueError(
-                f"no object found around the seed: inside and outside colours differ by "
-                f"{separation:.2f} pooled standard deviations (< {least}) and their "
-                f"mixtures tell {100 * accuracy:.0f} % of held-out pixels apart (< "
-                f"{100 * float(ndtr(least / 2.0)):.0f} %)"
-            )
+        _check_mixture_evidence(img, inside, box, feats, seed, factor, *evidence)
     if state is not None:
         state.appearance, state.depth = found.appearance, found.depth
         state.previous_grey, state.frames = found.previous_grey, 0
     return inside, box, feats, fine
+
+
+def _check_mixture_evidence(img, inside, box, colour, seed, factor, least, separation):
+    """Raise unless the mixture's region (crop ``box``) holds the seed and reaches the
+    held-out accuracy ``Phi(least / 2)`` (:func:`region_evidence`; guard ``2 factor +
+    1`` px, the level set's reach on the reduced frame)."""
+    weak = (
+        f"no object found around the seed: inside and outside colours differ by "
+        f"{separation:.2f} pooled standard deviations (< {least})"
+    )
+    sx = min(max(int(round(seed[0])) - box[0], 0), inside.shape[1] - 1)
+    sy = min(max(int(round(seed[1])) - box[1], 0), inside.shape[0] - 1)
+    if not inside[sy, sx]:  # what the level set holds is not what the user pointed at
+        raise ValueError(f"{weak} and the mixture's region left the seed")
+    crop = img[box[1] : box[3], box[0] : box[2]]
+    accuracy = region_evidence(
+        appearance_features(crop, colour=colour), inside, guard=2 * factor + 1
+    )
+    least_accuracy = float(ndtr(least / 2.0))
+    if accuracy < least_accuracy:
+        raise ValueError(
+            f"{weak} and their mixtures tell {100 * accuracy:.0f} % of held-out pixels "
+            f"apart (< {100 * least_accuracy:.0f} %)"
+        )
 
 
 # --------------------------------------------------------------------------- stages

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.special import ndtr
 
-from vision import detect_contour
+from vision import detect_contour, fill_contour
 from vision.appearance import appearance_features, held_out_accuracy
 from vision.levelset import fast_level_set
 from vision.mixture import region_evidence
@@ -87,8 +87,42 @@ def test_region_evidence_of_an_object_and_bad_inputs():
 def test_noise_without_an_object_is_refused_by_the_mixture_model_too(sigma):
     """A coarse separation below ``min_separation`` sends the mixture model to its own
     test; noise fails it, whatever its level."""
+    own_test = 0
     for seed in range(4):
         rng = np.random.default_rng(seed)
         noise = np.clip(128 + rng.normal(0.0, sigma, (240, 320, 3)), 0, 255).astype(np.uint8)
-        with pytest.raises(ValueError, match="no object"):
+        with pytest.raises(ValueError, match="no object") as err:
             detect_contour(noise, (160.0, 120.0), region_model="mixture")
+        own_test += "held-out" in str(err.value) or "left the seed" in str(err.value)
+    assert own_test >= 2  # most reach the mixture's test (others stop at the coarse stage)
+
+
+def _checkerboard_scene(seed):
+    """A grey disc on a black-and-white checkerboard: the board's mean is the disc's
+    grey, so one Gaussian per side cannot separate them (coarse stage too weak)."""
+    rng = np.random.default_rng(seed)
+    h, w = 240, 320
+    yy, xx = np.mgrid[:h, :w]
+    cx, cy, r = 160 + rng.uniform(-10, 10), 120 + rng.uniform(-10, 10), rng.uniform(40, 60)
+    disc = (xx - cx) ** 2 + (yy - cy) ** 2 <= r * r
+    board = np.where((xx // 40 + yy // 40) % 2 == 0, 40.0, 216.0)
+    img = np.where(disc, 128.0, board)[..., None] * np.ones(3) + rng.normal(0, 4, (h, w, 3))
+    return np.clip(img, 0, 255).astype(np.uint8), (cx, cy)
+
+
+def test_a_weakly_separated_result_must_hold_the_seed():
+    """Where the coarse stage is weak, the mixture's level set may end on another
+    region (a square of the board): that is refused, never returned as the object."""
+    refused = 0
+    for seed in range(6):
+        img, (cx, cy) = _checkerboard_scene(seed)
+        with pytest.raises(ValueError, match="no object found around"):
+            detect_contour(img, (cx, cy))  # the paper's model: too weak
+        try:
+            contour = detect_contour(img, (cx, cy), region_model="mixture")
+        except ValueError as err:
+            assert "no object" in str(err)
+            refused += 1
+            continue
+        assert fill_contour(contour, img.shape[:2])[int(round(cy)), int(round(cx))]
+    assert refused >= 1
