@@ -38,9 +38,8 @@ Region models (``region_model``):
   Where the coarse stage's colours separate by less than ``min_separation`` (a
   textured scene: the single Gaussians overlap), the mixture model does not give up
   there: it runs, and its result counts as an object when it holds the seed and the
-  mixtures of its deep
-  interior and of a ring around it tell held-out pixels apart as well as two
-  Gaussians ``min_separation`` standard deviations apart would
+  mixtures of its deep interior and of a ring around it tell held-out pixels apart as
+  well as two Gaussians ``min_separation`` standard deviations apart would
   (:func:`vision.mixture.region_evidence`); noise fails that test.
 
 A previous contour given to :func:`track_contour` may touch itself at one-pixel necks,
