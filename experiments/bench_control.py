@@ -48,13 +48,18 @@ def step_timings(runs: list[ControlRun]) -> dict[str, float]:
     -------
     dict of str to float
         The four parts of the controller's own time, ``step`` (their sum per step),
-        ``hand`` (the simulator's solve) and ``frame`` (rendering).
+        ``hand`` (the simulator's solve) and ``frame`` (rendering), over the model steps
+        (the moves of a return to the best travels are left out).
     """
-    pooled = {p: np.concatenate([r.result.timings[p] for r in runs]) for p in OWN_PARTS}
+
+    def model_steps(r: ControlRun, part: str) -> np.ndarray:
+        return r.result.timings[part][~r.result.returning]  # the return's moves are no steps
+
+    pooled = {p: np.concatenate([model_steps(r, p) for r in runs]) for p in OWN_PARTS}
     out = {p: float(np.median(v)) for p, v in pooled.items()}
     out["step"] = float(np.median(np.concatenate([r.result.step_time for r in runs])))
     for p in ("hand", "frame"):
-        out[p] = float(np.median(np.concatenate([r.result.timings[p] for r in runs])))
+        out[p] = float(np.median(np.concatenate([model_steps(r, p) for r in runs])))
     return out
 
 
@@ -144,6 +149,8 @@ def _summarise(planner: str, per_task: dict[str, Any], print_fn) -> dict[str, An
                 f"{np.median(defined):.3f} over {len(defined)} tasks{note}; median steps "
                 f"{steps_med:.0f}"
             )
+        else:
+            print_fn(f"{planner} grasps, {label}: efficiency n/a on every task{note}")
         out[label] = {"min": min(defined, default=float("nan")), "undefined": undefined}
     dr, ad = HEADLINE
     margins = {n: e[ad]["reduction"] - e[dr]["reduction"] for n, e in per_task.items()}

@@ -33,7 +33,10 @@ _EPILOG = (
     f"exit status: 0 success, {EXIT_NO_GRASP} no grasp found, {EXIT_ERROR} error (bad option "
     "or input, unreadable or unwritable file); errors are one line on stderr"
 )
+# planner.control's names, spelled out so that the parser does not import the planner
+# (start-up time; tests/experiments/test_control_outputs.py checks they agree)
 CONTROLLERS = ("diminishing-rigidity", "adaptive")
+CORRESPONDENCES = ("closest", "polar")
 METHODS = ("heuristic", "exhaustive", "convex")
 
 
@@ -161,9 +164,10 @@ def build_parser() -> argparse.ArgumentParser:
     control.add_argument(
         "--correspondence",
         default="closest",
-        choices=("closest", "polar"),
-        help="desired displacement: closest points both ways (the contour error's "
-        "linearisation) or the target's crossing of each feature's polar ray",
+        choices=CORRESPONDENCES,
+        help="desired displacement: closest points both ways (Gauss-Newton on the squared "
+        "closest-point distances, a surrogate of the contour error) or the target's crossing "
+        "of each feature's polar ray",
     )
     control.add_argument(
         "--push-only",

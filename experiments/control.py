@@ -218,6 +218,8 @@ def run_control(
     """
     if method not in METHOD_NAMES:
         raise ValueError(f"method must be one of {METHOD_NAMES}, received {method!r}")
+    if "max_steps" in options:
+        raise ValueError("give the step budget as steps=, not max_steps=")
     name, the_task = resolve_task(task, seed)
     if grasp is None:
         planned = plan(the_task, method=method)
@@ -272,7 +274,8 @@ def write_csv(run: ControlRun, path: str | Path) -> Path:
 
     Columns: step, error_mm (observed by the controller), true_error_mm (simulator),
     travel_f1..f3 and command_f1..f3 (mm), contact_f1..f3 (open/stick/slip),
-    normal_f1..f3 and tangential_f1..f3 (N), tracking_px.
+    normal_f1..f3 and tangential_f1..f3 (N), tracking_px, returning (1 for a move of the
+    return to the best travels, 0 otherwise and at step 0).
 
     Parameters
     ----------
@@ -290,8 +293,9 @@ def write_csv(run: ControlRun, path: str | Path) -> Path:
     header = ["step", "error_mm", "true_error_mm"]
     for prefix in ("travel", "command", "contact", "normal", "tangential"):
         header += [f"{prefix}_{f}" for f in fingers]
-    header.append("tracking_px")
+    header += ["tracking_px", "returning"]
     commands = np.vstack([np.zeros(3), r.commands])
+    returning = np.concatenate([[False], r.returning])
     with out.open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(header)
@@ -304,7 +308,7 @@ def write_csv(run: ControlRun, path: str | Path) -> Path:
                 + list(status)
                 + [f"{v:.4f}" for v in r.normal_force[i]]
                 + [f"{v:.4f}" for v in r.tangential_force[i]]
-                + [f"{run.tracking_px[i]:.3f}"]
+                + [f"{run.tracking_px[i]:.3f}", int(returning[i])]
             )
     return out
 

@@ -126,8 +126,8 @@ class ControlOptions:
     correspondence : {"closest", "polar"}
         How the desired displacement is formed
         (:data:`planner.control.correspondence.CORRESPONDENCES`): closest points both
-        ways, the linearisation of the contour error the loop is judged by (default), or
-        each feature toward the target's crossing of its polar ray.
+        ways, a Gauss-Newton surrogate of the contour error the loop is judged by
+        (default), or each feature toward the target's crossing of its polar ray.
     """
 
     max_steps: int = 40
@@ -149,11 +149,18 @@ class ControlOptions:
     correspondence: str = "closest"
 
     def __post_init__(self) -> None:
-        if int(self.max_steps) < 1 or int(self.patience) < 1:
+        for name in ("max_steps", "patience", "features"):
+            value = getattr(self, name)
+            if not isinstance(value, int | np.integer) or isinstance(value, bool):
+                raise ValueError(f"{name} must be an integer, received {value!r}")
+        if self.max_steps < 1 or self.patience < 1:
             raise ValueError(
                 f"max_steps and patience must be >= 1, received {self.max_steps!r} and "
                 f"{self.patience!r}"
             )
+        for name in ("retract", "trust_region"):
+            if not isinstance(getattr(self, name), bool | np.bool_):
+                raise ValueError(f"{name} must be True or False, received {getattr(self, name)!r}")
         positive = ("tolerance", "gain", "max_step", "min_command")
         for name in positive:
             value = getattr(self, name)
@@ -221,7 +228,11 @@ class ControlResult:
     fingertips : ndarray, shape (S + 1, 3, 2)
         Fingertip centres reported by the hand, mm.
     step_limits : ndarray, shape (S,)
-        The per-step limit (trust radius) after each step, mm.
+        The per-step limit after each step, mm: the trust radius after a model step,
+        ``max_step`` for a move of the return to the best travels.
+    returning : ndarray of bool, shape (S,)
+        Moves of the return to the best travels (no model step; excluded from
+        :attr:`step_time`).
     stop : str
         One of :data:`STOPS`.
     reason : str
@@ -239,6 +250,7 @@ class ControlResult:
     contours: list[np.ndarray]
     fingertips: np.ndarray
     step_limits: np.ndarray
+    returning: np.ndarray
     stop: str
     reason: str
 
@@ -269,9 +281,13 @@ class ControlResult:
 
     @property
     def step_time(self) -> np.ndarray:
-        """Controller time per step (S,), s: tracking + correspondence + Jacobian + QP."""
+        """Controller time per model step, s: tracking + correspondence + Jacobian + QP.
+
+        The moves of the return to the best travels are left out (no model step).
+        """
         own = ("tracking", "correspondence", "jacobian", "qp")
-        return sum(self.timings[p] for p in own) + np.zeros(self.steps)
+        per = sum(self.timings[p] for p in own) + np.zeros(self.steps)
+        return per[~self.returning]
 
 
 @dataclass(frozen=True)
@@ -388,7 +404,12 @@ class ShapeController:
             else CONTROLLERS[controller](opt.stiffness)
         )
         self.angles = feature_angles(opt.features)
-        self.goal = polar_features(task.target, task.centre, self.angles)
+        # the target's ray crossings, for the polar correspondence only
+        self.goal = (
+            polar_features(task.target, task.centre, self.angles)
+            if opt.correspondence == "polar"
+            else None
+        )
         self.push = grasp.push_directions
         self.stroke = float(getattr(hand_driver, "stroke", opt.hand.stroke))
         self.radius = float(getattr(hand_driver, "fingertip_radius", 0.5 * opt.hand.finger_width))
@@ -494,49 +515,74 @@ class ShapeController:
                 )
                 break
             ended = trace.advance(command, seconds)
+            if ended is None and opt.trust_region:
+                grew = trace.errors[-1] > trace.errors[-2]
+                self.step_limit = (
+                    0.5 * self.step_limit if grew else min(2.0 * self.step_limit, opt.max_step)
+                )
+            trace.record_limit(self.step_limit)
             if ended is not None:
                 stop, reason = ended
                 break
             error = trace.errors[-1]
-            if opt.trust_region:
-                grew = error > trace.errors[-2]
-                self.step_limit = (
-                    0.5 * self.step_limit if grew else min(2.0 * self.step_limit, opt.max_step)
-                )
-            trace.limits.append(self.step_limit)
             if error < best - opt.min_improvement:
                 best, best_step = error, step
             elif step - best_step >= opt.patience:
-                stop = "stalled"
-                reason = (
+                # a lost grasp (or the tolerance) reported after this step comes first
+                stop, reason = self._verdict(trace.lost, trace.why, error) or (
+                    "stalled",
                     f"no improvement of the best error ({best:.3f} mm, step {best_step}) by "
-                    f"{opt.min_improvement} mm for {opt.patience} steps"
+                    f"{opt.min_improvement} mm for {opt.patience} steps",
                 )
                 break
         kept = int(np.argmin(trace.errors))
         if (
             opt.retract
             and stop in ("stalled", "no-step", "budget")
+            and not trace.lost
             and trace.errors[-1] > trace.errors[kept] + opt.min_improvement
         ):
-            reason += self._return_to(trace, trace.travels[kept], kept)
+            stop, reason = self._return_to(trace, kept, stop, reason)
         return trace.result(stop, reason)
 
-    def _return_to(self, trace: _Trace, travel: np.ndarray, step: int) -> str:
-        """Move back to the travels of the best observation, in steps of at most ``max_step``.
+    def _return_to(self, trace: _Trace, kept: int, stop: str, reason: str) -> tuple[str, str]:
+        """Move back to the travels of observation ``kept``, in moves of at most ``max_step``.
 
-        Returns the words added to the stopping reason.
+        At most ``ceil(distance / max_step) + 2`` moves; the return ends early when a
+        move brings the fingers no closer (by ``min_command``), when a move fails or
+        nothing is observed after it, or when the hand reports the grasp lost.
+
+        Returns
+        -------
+        tuple of str
+            The stop code (the loop's, or ``hand-error`` / ``observation-lost`` /
+            ``grasp-lost`` when the return ended so) and the reason, extended.
         """
-        limit = self.options.max_step
-        while True:
-            left = travel - trace.travels[-1]
-            if np.abs(left).max() < self.options.min_command:
-                break
-            ended = trace.advance(np.clip(left, -limit, limit), {"jacobian": 0.0, "qp": 0.0})
+        opt = self.options
+        target = trace.travels[kept]
+        where = f"the travels of step {kept}"
+        left = float(np.abs(target - trace.travels[-1]).max())
+        for _ in range(int(np.ceil(left / opt.max_step)) + 2):
+            command = np.clip(target - trace.travels[-1], -opt.max_step, opt.max_step)
+            ended = trace.advance(command, {"jacobian": 0.0, "qp": 0.0}, returning=True)
+            trace.record_limit(opt.max_step)
             if ended is not None:
-                return f"; while returning to the travels of step {step}: {ended[1]}"
-            trace.limits.append(self.step_limit)
-        return f"; returned to the travels of step {step}, error now {trace.errors[-1]:.3f} mm"
+                return ended[0], f"{reason}; while returning to {where}: {ended[1]}"
+            if trace.lost:
+                why = trace.why or "no reason given"
+                return "grasp-lost", (
+                    f"{reason}; while returning to {where}, the hand reports the grasp lost: {why}"
+                )
+            now = float(np.abs(target - trace.travels[-1]).max())
+            if now < opt.min_command:
+                return stop, f"{reason}; returned to {where}, error now {trace.errors[-1]:.3f} mm"
+            if now > left - opt.min_command:
+                break
+            left = now
+        return stop, (
+            f"{reason}; the return to {where} stopped {left:.3g} mm short (the hand did not "
+            f"come closer), error now {trace.errors[-1]:.3f} mm"
+        )
 
 
 class _Trace:
@@ -560,13 +606,18 @@ class _Trace:
         self.contours, self.fingertips = [self.contour], [self.tips]
         self.status, self.normal, self.tangential = [status], [normal], [tangential]
         self.commands: list[np.ndarray] = []
+        self.returning: list[bool] = []
         self.limits: list[float] = []
         self.timing: dict[str, list[float]] = {p: [] for p in PARTS}
         if callback is not None:
             callback(ControlStep(0, self.errors[0], self.travels[0], np.zeros(3), status))
 
-    def advance(self, command: np.ndarray, seconds: dict[str, float]) -> tuple[str, str] | None:
+    def advance(
+        self, command: np.ndarray, seconds: dict[str, float], returning: bool = False
+    ) -> tuple[str, str] | None:
         """Move by ``command``, observe, update the model and record the step.
+
+        ``returning`` marks a move of the return to the best travels.
 
         Returns
         -------
@@ -612,6 +663,7 @@ class _Trace:
         self.features, self.tips, self.contour = new_features, new_tips, contour
         status, normal, tangential, self.lost, self.why = _contact_report(driver)
         self.commands.append(command)
+        self.returning.append(returning)
         self.errors.append(error)
         self.travels.append(travel)
         self.contours.append(contour)
@@ -632,6 +684,10 @@ class _Trace:
             self.callback(ControlStep(len(self.commands), error, travel, command, status))
         return None if failure is None else ("hand-error", failure)
 
+    def record_limit(self, limit: float) -> None:
+        """The step limit after the last recorded step (none when the move was not observed)."""
+        self.limits.extend([limit] * (len(self.commands) - len(self.limits)))
+
     def result(self, stop: str, reason: str) -> ControlResult:
         """The :class:`ControlResult` of what was recorded."""
         return ControlResult(
@@ -646,6 +702,7 @@ class _Trace:
             contours=self.contours,
             fingertips=np.asarray(self.fingertips),
             step_limits=np.asarray(self.limits),
+            returning=np.asarray(self.returning, dtype=bool),
             stop=stop,
             reason=reason,
         )

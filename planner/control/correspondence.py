@@ -12,9 +12,10 @@ The desired displacement ``e`` that the step aims at comes in two kinds
 (:data:`CORRESPONDENCES`, the option ``correspondence`` of the controller):
 
 * ``"closest"`` (default, :func:`closest_point_residuals`): closest points both ways,
-  recomputed at every observation as in ICP. It is the linearisation of the contour
-  error by which a loop is judged, so a step that the model expects to help does
-  reduce that error;
+  recomputed at every observation as in ICP. The step is then Gauss-Newton on the
+  squared closest-point distances, a surrogate of the contour error by which a loop is
+  judged (a mean of unsquared distances): it aims at that error, though a step is not
+  guaranteed to reduce it;
 * ``"polar"`` (:func:`polar_residuals`): feature ``j`` toward the target's crossing of
   the same ray, ``e_j = y_j - x_j``. Where the target has a corner or a concavity away
   from the object's own points (a diamond over a rectangle) the two rays' crossings are
@@ -102,8 +103,8 @@ CORRESPONDENCES = ("closest", "polar")
 """How the desired displacement ``e`` is formed (:class:`Residuals`):
 
 * ``"polar"``: feature ``j`` moves to the target's crossing of its own ray;
-* ``"closest"``: closest points both ways, the linearisation of :func:`contour_error`
-  (:func:`closest_point_residuals`).
+* ``"closest"``: closest points both ways, a Gauss-Newton surrogate of
+  :func:`contour_error` (:func:`closest_point_residuals`).
 """
 
 
@@ -172,11 +173,12 @@ def polar_residuals(features: np.ndarray, goal: np.ndarray) -> Residuals:
 
 
 def closest_point_residuals(features: np.ndarray, target: np.ndarray) -> Residuals:
-    """Closest-point correspondence both ways: the linearisation of the contour error.
+    """Closest-point correspondence both ways: a Gauss-Newton surrogate of the contour error.
 
     :func:`planner.control.contour_error` averages two means: of the distance from each
     point of the contour to the target, and from each point of the target to the
-    contour. Its Gauss-Newton residuals are the same two sets of closest-point vectors:
+    contour. The residuals are the same two sets of closest-point vectors (the step then
+    minimises their weighted squares, not the mean distances themselves):
 
     * each feature ``x_j`` toward its closest point on the target polygon;
     * each target vertex ``y_i`` from its closest point on the feature polygon (a blend

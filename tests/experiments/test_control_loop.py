@@ -69,8 +69,9 @@ def test_on_the_diamond_the_adaptive_model_does_clearly_better_than_the_papers()
 
 def _held_or_said(run):
     """The grasp holds through the loop, or the stopping reason says what happened."""
-    if run.result.stop in ("grasp-lost", "hand-error"):
-        assert run.result.reason
+    said = {"grasp-lost": "lost", "hand-error": "could not complete the move"}
+    if run.result.stop in said:
+        assert said[run.result.stop] in run.result.reason
     else:
         assert not run.lost
 

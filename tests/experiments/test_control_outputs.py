@@ -49,6 +49,7 @@ def test_csv_has_one_row_per_observation(run):
     assert [int(r["step"]) for r in rows] == list(range(run.result.steps + 1))
     assert np.allclose([float(r["travel_f3"]) for r in rows], run.result.travels[:, 2], atol=1e-4)
     assert rows[-1]["contact_f1"] == "stick"
+    assert [int(r["returning"]) for r in rows[1:]] == run.result.returning.astype(int).tolist()
 
 
 def test_truth_is_recorded_beside_what_the_controller_saw(run):
@@ -105,9 +106,29 @@ def test_the_command_line_passes_the_loop_options(monkeypatch, tmp_path):
     assert bad.value.code == 2
 
 
-def test_the_command_runs_with_the_papers_options(tmp_path):
-    buf = io.StringIO()
-    code = control.command(
-        "sponge-heart", steps=2, out=None, stream=buf, correspondence="polar", retract=False
+def test_run_control_passes_the_loop_options_to_the_controller():
+    # a per-step limit wide enough that the steps are not all clipped alike
+    pushing = control.run_control(
+        "sponge-heart",
+        steps=4,
+        cell_factory=FakeCell,
+        retract=False,
+        correspondence="polar",
+        max_step=20.0,
     )
-    assert code in (0, 1) and "reduction" in buf.getvalue()
+    assert np.all(pushing.result.commands >= 0.0)
+    default = control.run_control("sponge-heart", steps=4, cell_factory=FakeCell, max_step=20.0)
+    assert not np.allclose(default.result.commands, pushing.result.commands)
+    with pytest.raises(ValueError, match="steps="):
+        control.run_control("sponge-heart", cell_factory=FakeCell, max_steps=3)
+    with pytest.raises(ValueError, match="correspondence must be one of"):
+        control.run_control("sponge-heart", cell_factory=FakeCell, correspondence="nearest")
+
+
+def test_the_parser_names_agree_with_the_controller():
+    from experiments import cli
+    from planner.control import CONTROLLERS
+    from planner.control.correspondence import CORRESPONDENCES
+
+    assert set(cli.CONTROLLERS) == set(CONTROLLERS)
+    assert set(cli.CORRESPONDENCES) == set(CORRESPONDENCES)

@@ -162,6 +162,10 @@ def test_runs_are_bit_identical():
         ({"features": 4}, "at least 8"),
         ({"qp": "cvxpy", "reg": 0.0}, "reg > 0"),
         ({"correspondence": "nearest"}, "correspondence must be one of"),
+        ({"max_steps": 2.5}, "max_steps must be an integer"),
+        ({"patience": True}, "patience must be an integer"),
+        ({"retract": "yes"}, "retract must be True or False"),
+        ({"trust_region": 1}, "trust_region must be True or False"),
     ],
 )
 def test_bad_options(kwargs, match):
@@ -283,8 +287,11 @@ def test_a_stalled_retracting_loop_returns_to_its_best_travels():
     assert result.travels[4].max() > 3.0  # where it had got to when it stalled
     assert np.allclose(result.travels[-1], 0.0, atol=1e-3)
     assert result.final_error == pytest.approx(result.initial_error, abs=1e-2)
-    assert np.abs(result.commands[5:]).max() <= 2.0 + 1e-12  # back within the step limit
+    assert np.abs(result.commands[4:]).max() <= 2.0 + 1e-12  # back within the step limit
     assert result.step_limits.shape == (result.steps,)
+    assert not result.returning[:4].any() and result.returning[4:].all()
+    assert np.allclose(result.step_limits[4:], 2.0)  # a return move's limit is max_step
+    assert result.step_time.shape == (4,)  # the return's moves are no controller steps
 
 
 def test_a_retracting_loop_that_uses_its_budget_ends_at_its_best_travels():
@@ -296,3 +303,80 @@ def test_a_retracting_loop_that_uses_its_budget_ends_at_its_best_travels():
     assert result.steps > 3 and np.allclose(result.travels[-1], 0.0, atol=1e-3)
     pushing = _run(LinearHand(task, grasp, K), max_steps=3, retract=False)
     assert pushing.steps == 3 and "returned" not in pushing.reason
+
+
+class _StuckHand(LinearHand):
+    """F1 silently refuses to move back (a blocked finger that raises nothing)."""
+
+    def move(self, displacements):
+        d = np.array(displacements, float)
+        d[0] = max(d[0], 0.0)
+        super().move(d)
+
+
+class _FailingReturnHand(LinearHand):
+    """Fails the first move that takes a finger back."""
+
+    def move(self, displacements):
+        if np.min(displacements) < 0.0:
+            raise RuntimeError("no equilibrium at the smallest increment")
+        super().move(displacements)
+
+
+def _worsening(cls=LinearHand, **kwargs):
+    task, grasp = _heart()
+    hand = cls(task, grasp, K, **kwargs)
+    hand.A *= -1.0  # every push makes the error grow; the fixed model keeps pushing
+    return hand
+
+
+def test_the_return_ends_when_the_hand_comes_no_closer():
+    result = _run(_worsening(_StuckHand), "diminishing-rigidity", patience=4)
+    assert result.stop == "stalled" and "did not come closer" in result.reason
+    assert result.returning.sum() <= 2 + 2  # ceil(3.75 mm / 2 mm) + 2 at the most
+    assert result.step_limits.shape == (result.steps,)
+
+
+def test_a_failure_or_a_lost_grasp_during_the_return_is_the_stop():
+    failed = _run(_worsening(_FailingReturnHand), "diminishing-rigidity", patience=4)
+    assert failed.stop == "hand-error" and "while returning" in failed.reason
+    assert failed.step_limits.shape == (failed.steps,) and failed.returning[-1]
+    lost = _run(_worsening(ReportingHand, lose_after=5), "diminishing-rigidity", patience=4)
+    assert lost.stop == "grasp-lost" and "while returning" in lost.reason
+    assert "F1 slipped" in lost.reason and lost.returning.sum() == 1
+
+
+def test_a_grasp_lost_on_the_stalling_step_stops_as_lost_without_a_return():
+    hand = _worsening(ReportingHand, lose_after=4)
+    result = _run(hand, "diminishing-rigidity", patience=4)
+    assert result.stop == "grasp-lost" and "F1 slipped" in result.reason
+    assert result.steps == 4 and len(hand.moves) == 4 and not result.returning.any()
+
+
+def test_the_step_follows_the_chosen_correspondence():
+    from planner.control.correspondence import closest_point_residuals, polar_residuals
+    from planner.control.step import normal_equations, solve_step_fast, step_bounds
+
+    task, grasp = _heart()
+    commands = {}
+    for kind in ("closest", "polar"):
+        hand = LinearHand(task, grasp, K)
+        ctrl = ShapeController(
+            hand, hand.observer, task, grasp, correspondence=kind, max_step=20.0
+        )  # a box wide enough that the two steps are not both clipped
+        contour, tips = hand.contour(), hand.fingertips()
+        features = polar_features(contour, task.centre, ctrl.angles)
+        command, _ = ctrl.step_command(features, tips, contour, np.zeros(3))
+        jac = dr_jacobian(features, contacts_on_contour(contour, tips), grasp.push_directions, K)
+        res = (
+            closest_point_residuals(features, task.target)
+            if kind == "closest"
+            else polar_residuals(features, polar_features(task.target, task.centre, ctrl.angles))
+        )
+        hessian, rhs = normal_equations(
+            res.stack(jac), res.displacement, res.weights, 0.5, ctrl.options.ridge
+        )
+        lo, hi = step_bounds(np.zeros(3), hand.stroke, 20.0, True)
+        assert np.allclose(command, solve_step_fast(hessian, rhs, lo, hi), atol=1e-12)
+        commands[kind] = command
+    assert not np.allclose(commands["closest"], commands["polar"], atol=1e-3)
