@@ -679,16 +679,22 @@ def _edge_field(
     outside: RegionModel,
     local_sigma: float,
     guard: int,
+    window: tuple[int, int, int, int] | None = None,
 ) -> np.ndarray:
     """Colour projected on the Fisher direction, minus the local half-way level.
 
     The half-way level is the mean of the local inside and outside means (Gaussian
     windows of ``local_sigma`` px), taken on pixels at least ``guard`` px off the
     level set's boundary so that the blurred edge itself does not bias them. Positive
-    on the object's side of the edge, zero on the edge.
+    on the object's side of the edge, zero on the edge. With ``window`` ``(x0, y0, x1,
+    y1)``, only that part of the crop is returned (the projection is taken on the whole
+    crop all the same: one matrix product, whose rounding may depend on its length).
     """
     direction = discriminant(inside, outside)[0].astype(np.float32)
     f = (feats.reshape(-1, 3) @ direction).reshape(mask.shape)
+    if window is not None:
+        x0, y0, x1, y1 = window
+        f, mask = f[y0:y1, x0:x1], mask[y0:y1, x0:x1]
     kernel = np.ones((3, 3), np.uint8)
     inner = cv2.erode(mask.astype(np.uint8), kernel, iterations=guard).astype(np.float32)
     outer = cv2.erode((~mask).astype(np.uint8), kernel, iterations=guard, borderValue=1)
@@ -700,6 +706,29 @@ def _edge_field(
         level = np.float32(direction @ fallback)
         means.append(np.where(weight > 1e-3, total / np.maximum(weight, 1e-3), level))
     return (f - 0.5 * (means[0] + means[1])).astype(np.float32)
+
+
+def _edge_window(
+    chain: np.ndarray, shape: tuple[int, int], local_sigma: float, guard: int, reach: float
+) -> tuple[int, int, int, int]:
+    """Window ``(x0, y0, x1, y1)`` of the crop that the sub-pixel step's samples depend on.
+
+    The samples lie within ``reach + 0.5`` px of the chain's pixels (and their bilinear
+    neighbours one more); each value there is a Gaussian blur (OpenCV's window: radius
+    ``round(4 local_sigma)``) of bands eroded ``guard`` times by a 3 x 3 kernel. Beyond
+    that margin (plus one pixel) the crop cannot change them; where the window meets the
+    crop's edge, the crop's own border rules apply, as before. Its left column is a
+    multiple of 16: the blur's vector loops then group the columns as on the whole crop
+    (their last, partial group may round differently), so that a window reaching the
+    crop's right edge gives the same values there too.
+    """
+    h, w = shape
+    margin = int(math.ceil(reach)) + 2 + int(round(4.0 * local_sigma)) + guard + 1
+    x0 = max(int(chain[:, 0].min()) - margin, 0) // 16 * 16
+    y0 = max(int(chain[:, 1].min()) - margin, 0)
+    x1 = min(int(chain[:, 0].max()) + margin + 1, w)
+    y1 = min(int(chain[:, 1].max()) + margin + 1, h)
+    return x0, y0, x1, y1
 
 
 def _subpixel_edges(
@@ -718,16 +747,22 @@ def _subpixel_edges(
 
     Returns the edge points, (N, 2) crop pixels; where no edge is found within ``reach``
     px, the point is put on the pixel boundary (half a pixel out).
+
+    The edge field is computed on the chain's bounding box grown by what its samples
+    read (the reach, the Gaussian window's radius and the guard's erosion), not on the
+    whole crop: the same values at every sample (:func:`_edge_window`).
     """
-    g = _edge_field(feats, mask, inside, outside, local_sigma, guard)
+    wx0, wy0, wx1, wy1 = _edge_window(chain, mask.shape, local_sigma, guard, reach)
+    g = _edge_field(feats, mask, inside, outside, local_sigma, guard, (wx0, wy0, wx1, wy1))
     # outward normals of the counter-clockwise chain (interior on the left)
     tangent = np.roll(chain, -2, axis=0) - np.roll(chain, 2, axis=0)
     norm = np.linalg.norm(tangent, axis=1, keepdims=True)
     tangent = tangent / np.where(norm > 0, norm, 1.0)
     normal = np.column_stack([tangent[:, 1], -tangent[:, 0]])
     s = np.arange(-reach + 0.5, reach + 0.5 + step / 2, step)
-    px = (chain[:, 0:1] + s[None, :] * normal[:, 0:1]).astype(np.float32)
-    py = (chain[:, 1:2] + s[None, :] * normal[:, 1:2]).astype(np.float32)
+    # in float32 first, then shifted to the window by whole pixels (exact)
+    px = (chain[:, 0:1] + s[None, :] * normal[:, 0:1]).astype(np.float32) - np.float32(wx0)
+    py = (chain[:, 1:2] + s[None, :] * normal[:, 1:2]).astype(np.float32) - np.float32(wy0)
     vals = cv2.remap(g, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     # inside-to-outside crossings (g from >= 0 to < 0); keep the one nearest the pixel edge
     cross = (vals[:, :-1] >= 0) & (vals[:, 1:] < 0)
