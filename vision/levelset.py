@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LevelSetResult", "RegionModel", "discriminant", "fast_level_set"]
+__all__ = ["LevelSetResult", "RegionModel", "discriminant", "fast_level_set", "region_models"]
 
 # frozen cells (image border, samples outside the image) hold +-4: they act as exterior /
 # interior neighbours but never enter a list
@@ -74,11 +74,13 @@ class LevelSetResult:
         Cycle-one iterations run.
     converged : bool
         Whether the stopping rule was met before ``max_iter``.
-    inside_model, outside_model : RegionModel
-        Final colour models of the two regions.
+    inside_model, outside_model : RegionModel or None
+        Final colour models of the two regions (None when a fixed-speed run was asked
+        for none, ``final_models=False``).
     separation : float
         Distance between the two means in units of the pooled standard deviation
-        (Mahalanobis); small values mean there is no object to separate.
+        (Mahalanobis); small values mean there is no object to separate (NaN without
+        the models).
     """
 
     inside: np.ndarray
@@ -87,8 +89,8 @@ class LevelSetResult:
     lout: np.ndarray
     iterations: int
     converged: bool
-    inside_model: RegionModel
-    outside_model: RegionModel
+    inside_model: RegionModel | None
+    outside_model: RegionModel | None
     separation: float
 
 
@@ -165,6 +167,33 @@ def _final_models(
         n = x.shape[0]
         models.append(_region_model(n, np.ones(n) @ x, x.T @ x, floor))
     return models[0], models[1], discriminant(*models)[1]
+
+
+def region_models(
+    features: np.ndarray, inside: np.ndarray, valid: np.ndarray, *, variance_floor: float = 1.0
+) -> tuple[RegionModel, RegionModel, float]:
+    """The Gaussian models that a fixed-speed :func:`fast_level_set` returns, from its
+    final interior.
+
+    Parameters
+    ----------
+    features : ndarray, shape (H, W, C)
+        The level set's features.
+    inside : ndarray of bool, shape (H, W)
+        Its final interior (``LevelSetResult.inside``).
+    valid : ndarray of bool, shape (H, W)
+        The pixels it modelled: its ``valid`` less its ``held_inside``.
+    variance_floor : float
+        As in :func:`fast_level_set`.
+
+    Returns
+    -------
+    inside_model, outside_model : RegionModel
+    separation : float
+        As in :class:`LevelSetResult` (for ``final_models=False`` runs, computed later).
+    """
+    feats, ins, ok = _check_level_set_input(features, inside, valid)
+    return _final_models(feats, ins, ok, variance_floor)
 
 
 class _Regions:
@@ -457,6 +486,7 @@ def fast_level_set(
     speed: np.ndarray | Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
     speed_tile: int = 8,
     held_inside: np.ndarray | None = None,
+    final_models: bool = True,
 ) -> LevelSetResult:
     """Evolve a curve by the fast two-cycle level set (Shi and Karl 2008).
 
@@ -503,6 +533,11 @@ def fast_level_set(
         Valid pixels held interior: they never join a list and, like the pixels outside
         ``valid``, are left out of the colour models (the deep interior of an object
         whose contour may only move within a band). Only with a fixed ``speed``.
+    final_models : bool
+        With a fixed ``speed``: whether to compute the two Gaussian models of the final
+        regions. False, for a caller that does not read them (a round whose result only
+        seeds the next): ``inside_model`` and ``outside_model`` are then None and
+        ``separation`` NaN. Ignored without a fixed speed (the models drive the curve).
 
     Returns
     -------
@@ -578,6 +613,8 @@ def fast_level_set(
         phi_img[held] = -3
     if isinstance(regions, _Regions):
         models = (regions.inside, regions.outside, regions.separation)
+    elif not final_models:
+        models = (None, None, float("nan"))
     else:
         models = _final_models(feats, phi_img < 0, ok, variance_floor)
     return LevelSetResult(

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -45,7 +45,7 @@ from vision.appearance import (
     held_out_accuracy,
 )
 from vision.depthcue import DepthCue, behind_seed, known_depth
-from vision.levelset import LevelSetResult, fast_level_set
+from vision.levelset import LevelSetResult, fast_level_set, region_models
 
 __all__ = [
     "TrackState",
@@ -470,7 +470,7 @@ def refine_region(
             img_k, whole = reduced[0], reduced[1:]
             if not mask_k.any():  # too thin to survive the reduction
                 img_k, mask_k, seed_k, depth_k, f, whole = image, mask, seed, depth, 1, None
-        inside, box, colour, result = _refine_round(
+        inside, box, colour, result, modelled = _refine_round(
             img_k,
             mask_k,
             seed_k,
@@ -498,6 +498,11 @@ def refine_region(
             if f == 1:
                 break
             k = rounds - 1  # converged on the reduced frame: the full-resolution round
+    # the rounds skip the final Gaussian models; the sub-pixel step reads the last one's
+    inside_model, outside_model, separation = region_models(colour, result.inside, modelled)
+    result = replace(
+        result, inside_model=inside_model, outside_model=outside_model, separation=separation
+    )
     state.previous_grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
     return inside, box, colour, result, state
 
@@ -650,6 +655,9 @@ def expand_mask(
 def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fraction, min_ring, guard):
     """One round of :func:`refine_region` on a frame (full or reduced); fills ``state``.
 
+    Returns the component under the seed, the crop, its colour features, the level set
+    (without its final Gaussian models) and the pixels those models would be taken on.
+
     ``whole``: the frame's colour and appearance features when the caller has them
     (a reduced frame, shared by its rounds), else None (computed on the crop).
     """
@@ -682,18 +690,20 @@ def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fractio
     state.depth = None if crop_depth is None else DepthCue.fit(crop_depth, inner, outer)
     speed = _data_speed(state.appearance, feats, state.depth, crop_depth)
     valid = sd <= band
+    held = sd < -band
     result = fast_level_set(
         colour,
         prev & valid,
         valid=valid,
         speed=speed,
-        held_inside=sd < -band,
+        held_inside=held,
         max_iter=400,
+        final_models=False,
     )
     inside = _component_at(result.inside, (seed[0] - x0, seed[1] - y0))
     if not inside.any():
         raise ValueError("no object found at the seed: the mixture level set lost it")
-    return inside, box, colour, result
+    return inside, box, colour, result, valid & ~held
 
 
 def _adopt_parts(model, feats, sd, ring, guard, seed, box, behind, known):
