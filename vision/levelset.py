@@ -37,6 +37,8 @@ __all__ = ["LevelSetResult", "RegionModel", "discriminant", "fast_level_set", "r
 # interior neighbours but never enter a list
 _FROZEN_OUT = np.int8(4)
 _FROZEN_IN = np.int8(-4)
+# phi (-4 .. 4) clipped to [-3, 3], as float64, indexed by phi itself (negative from the end)
+_CLIPPED_PHI = np.array([0.0, 1.0, 2.0, 3.0, 3.0, -3.0, -3.0, -2.0, -1.0])
 
 
 @dataclass(frozen=True)
@@ -264,6 +266,18 @@ def _gaussian_offsets(grid: _Grid, radius: int, sigma: float):
     return offsets, weights / weights.sum()
 
 
+def _sorted_unique(values: np.ndarray) -> np.ndarray:
+    """``np.unique`` of a 1-D integer array (sorted), without its general-case layers
+    (the level set calls it twice per cycle on a few points)."""
+    v = np.sort(values)
+    if v.size < 2:
+        return v
+    first = np.empty(v.size, dtype=bool)
+    first[0] = True
+    np.not_equal(v[1:], v[:-1], out=first[1:])
+    return v[first]
+
+
 class _FastLevelSet:
     """The two lists and the switch / clean operations of Shi and Karl."""
 
@@ -298,7 +312,7 @@ class _FastLevelSet:
             return moved
         phi[moved] = -1
         nb = grid.neighbours(moved).ravel()
-        new = np.unique(nb[phi[nb] == 3])
+        new = _sorted_unique(nb[phi[nb] == 3])
         phi[new] = 1
         self.lout = np.concatenate([self.lout[keep], new])
         self.lin = np.concatenate([self.lin, moved])
@@ -312,7 +326,7 @@ class _FastLevelSet:
             return moved
         phi[moved] = 1
         nb = grid.neighbours(moved).ravel()
-        new = np.unique(nb[phi[nb] == -3])
+        new = _sorted_unique(nb[phi[nb] == -3])
         phi[new] = -1
         self.lin = np.concatenate([self.lin[keep], new])
         self.lout = np.concatenate([self.lout, moved])
@@ -322,7 +336,7 @@ class _FastLevelSet:
         """Points of ``lin`` without an exterior neighbour become interior."""
         if self.lin.size == 0:
             return
-        boundary = np.any(self.phi[self.grid.neighbours(self.lin)] > 0, axis=0)
+        boundary = (self.phi[self.grid.neighbours(self.lin)] > 0).any(axis=0)
         self.phi[self.lin[~boundary]] = -3
         self.lin = self.lin[boundary]
 
@@ -330,7 +344,7 @@ class _FastLevelSet:
         """Points of ``lout`` without an interior neighbour become exterior."""
         if self.lout.size == 0:
             return
-        boundary = np.any(self.phi[self.grid.neighbours(self.lout)] < 0, axis=0)
+        boundary = (self.phi[self.grid.neighbours(self.lout)] < 0).any(axis=0)
         self.phi[self.lout[~boundary]] = 3
         self.lout = self.lout[boundary]
 
@@ -435,18 +449,19 @@ class _LazySpeed:
 
     def __init__(self, grid: _Grid, fn: Callable[[np.ndarray, np.ndarray], np.ndarray], tile):
         self.grid, self.fn, self.tile = grid, fn, int(tile)
-        self.values = np.zeros(grid.size)
-        self.known = np.zeros(grid.size, dtype=bool)
+        self.values = np.full(grid.size, np.nan)  # NaN: not evaluated yet
         self.tiles_w = -(-grid.w // self.tile)
         self.done = np.zeros(-(-grid.h // self.tile) * self.tiles_w, dtype=bool)
         d = np.arange(self.tile)
         self.dy, self.dx = (v.ravel() for v in np.meshgrid(d, d, indexing="ij"))
 
     def __call__(self, idx: np.ndarray) -> np.ndarray:
-        missing = idx[~self.known[idx]]
-        if missing.size:
-            self._evaluate(missing)
-        return self.values[idx]
+        vals = self.values[idx]
+        missing = np.isnan(vals)
+        if missing.any():
+            self._evaluate(idx[missing])
+            vals = self.values[idx]
+        return vals
 
     def _evaluate(self, idx: np.ndarray) -> None:
         g, t = self.grid, self.tile
@@ -467,7 +482,6 @@ class _LazySpeed:
             )
         flat = (rows + g.pad) * g.wp + cols + g.pad
         self.values[flat] = vals
-        self.known[flat] = True
 
 
 def fast_level_set(
@@ -578,7 +592,8 @@ def fast_level_set(
     win_offsets, win_weights = _gaussian_offsets(grid, smooth_radius, smooth_sigma)
 
     def smoothed(idx: np.ndarray) -> np.ndarray:
-        vals = np.clip(phi[grid.window(idx, win_offsets)], -3, 3).astype(np.float64)
+        # phi clipped to [-3, 3] as float64, by look-up (negative values index from the end)
+        vals = _CLIPPED_PHI[phi[grid.window(idx, win_offsets)]]
         return win_weights @ vals
 
     iterations = 0

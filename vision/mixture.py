@@ -379,6 +379,7 @@ def refine_region(
     min_ring: float = 6.0,
     guard: int = 2,
     factor: int = 1,
+    reduced_image: np.ndarray | None = None,
 ) -> tuple[np.ndarray, tuple[int, int, int, int], np.ndarray, LevelSetResult, TrackState]:
     """Detection with the mixture model: refit, rerun the level set, keep the seed's part.
 
@@ -431,6 +432,9 @@ def refine_region(
         Pixels either side of the contour left out of the fits.
     factor : int
         Reduction of the rounds before the last (>= 1; 1: all at full resolution).
+    reduced_image : ndarray, optional
+        ``image`` reduced ``factor`` times by :func:`reduce_frame`, when the caller has
+        it already (not reduced again).
 
     Returns
     -------
@@ -463,7 +467,10 @@ def refine_region(
         f = 1 if last else factor
         img_k, mask_k, seed_k, depth_k, whole = image, mask, seed, depth, None
         if f > 1:
-            small, mask_k, seed_k, depth_k = reduce_frame(image, mask, seed, depth, f)
+            small, mask_k, seed_k, depth_k = reduce_frame(
+                image, mask, seed, depth, f, reduced_image=reduced_image
+            )
+            reduced_image = small
             if reduced is None:
                 colour_small = colour_features(small)
                 reduced = (small, colour_small, appearance_features(small, colour=colour_small))
@@ -579,6 +586,8 @@ def reduce_frame(
     seed: tuple[float, float],
     depth: np.ndarray | None,
     factor: int,
+    *,
+    reduced_image: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, tuple[float, float], np.ndarray | None]:
     """A frame, a region, a seed and a depth image reduced ``factor`` times.
 
@@ -594,6 +603,10 @@ def reduce_frame(
         Depth, mm (NaN = unknown).
     factor : int
         Reduction (>= 1).
+    reduced_image : ndarray, optional
+        The image this function returned for the same frame and factor before (a
+        caller reducing several regions of one frame): returned as it is, not reduced
+        again.
 
     Returns
     -------
@@ -607,7 +620,13 @@ def reduce_frame(
     if h < 3 or w < 3:
         raise ValueError(f"the image is too small to reduce {factor} times")
     hf, wf = h * factor, w * factor
-    small = cv2.resize(image[:hf, :wf], (w, h), interpolation=cv2.INTER_AREA)
+    if reduced_image is None:
+        small = cv2.resize(image[:hf, :wf], (w, h), interpolation=cv2.INTER_AREA)
+    elif reduced_image.shape[:2] == (h, w):
+        small = reduced_image
+    else:
+        raise ValueError(f"reduced_image must have shape ({h}, {w}, 3), received "
+                         f"{reduced_image.shape}")
     cover = cv2.resize(mask[:hf, :wf].astype(np.float32), (w, h), interpolation=cv2.INTER_AREA)
     sx = min(max((seed[0] + 0.5) / factor - 0.5, 0.0), w - 1.0)
     sy = min(max((seed[1] + 0.5) / factor - 0.5, 0.0), h - 1.0)

@@ -469,6 +469,7 @@ def _detect_mixture(img, initial, box, seed, depth_mm, state, evidence=None):
     factor = max(1, math.ceil(math.sqrt(area / MIXTURE_REDUCE_PIXELS))) if min(h, w) >= 32 else 1
     full = np.zeros((h, w), dtype=bool)
     full[box[1] : box[3], box[0] : box[2]] = initial
+    small = None  # the reduced frame, shared with the refinement's reduced rounds
     if factor > 1:
         small, start, small_seed, _ = reduce_frame(img, full, seed, None, factor)
         sbox = _clip_box([v / factor for v in box], small.shape[1], small.shape[0])
@@ -489,7 +490,9 @@ def _detect_mixture(img, initial, box, seed, depth_mm, state, evidence=None):
         cut = full & ~behind_seed(depth_mm, seed)
         part = _select_component(cut, seed)
         full = part if part.any() else full
-    inside, box, feats, fine, found = refine_region(img, full, seed, depth=depth_mm, factor=factor)
+    inside, box, feats, fine, found = refine_region(
+        img, full, seed, depth=depth_mm, factor=factor, reduced_image=small
+    )
     if evidence is not None:
         _check_mixture_evidence(img, inside, box, feats, seed, factor, *evidence)
     if state is not None:
