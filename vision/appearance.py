@@ -105,7 +105,7 @@ def texture_channel(intensity: np.ndarray, sigma: float = 1.5) -> np.ndarray:
     """
     if not (np.isfinite(sigma) and sigma > 0):
         raise ValueError(f"texture sigma must be > 0 px, received {sigma!r}")
-    i = np.asarray(intensity, dtype=np.float32)
+    i = np.ascontiguousarray(intensity, dtype=np.float32)  # a channel's view: blur faster
     mean = cv2.GaussianBlur(i, (0, 0), sigma)
     sq = cv2.GaussianBlur(i * i, (0, 0), sigma)
     return np.sqrt(np.maximum(sq - mean * mean, 0.0))
@@ -166,7 +166,12 @@ def appearance_features(
         colour = colour_features(img)
     if not texture:
         return colour
-    return np.concatenate([colour, texture_channel(colour[..., 0], texture_sigma)[..., None]], 2)
+    tex = texture_channel(colour[..., 0], texture_sigma)
+    if colour.dtype != np.float32 or not colour.flags.c_contiguous or colour.size == 0:
+        return np.concatenate([colour, tex[..., None]], 2)
+    out = np.empty(colour.shape[:2] + (4,), dtype=np.float32)
+    cv2.mixChannels([colour, tex], [out], [0, 0, 1, 1, 2, 2, 3, 3])  # a copy, faster
+    return out
 
 
 @dataclass(frozen=True)
