@@ -167,7 +167,8 @@ def appearance_features(
     if not texture:
         return colour
     tex = texture_channel(colour[..., 0], texture_sigma)
-    if colour.dtype != np.float32 or not colour.flags.c_contiguous or colour.size == 0:
+    plain = colour.dtype == np.float32 and colour.flags.c_contiguous and colour.shape[2:] == (3,)
+    if not plain or colour.size == 0:
         return np.concatenate([colour, tex[..., None]], 2)
     out = np.empty(colour.shape[:2] + (4,), dtype=np.float32)
     cv2.mixChannels([colour, tex], [out], [0, 0, 1, 1, 2, 2, 3, 3])  # a copy, faster
