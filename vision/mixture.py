@@ -575,9 +575,15 @@ def region_evidence(
 def _mean_displacement(before: np.ndarray, after: np.ndarray) -> float:
     """Mean distance a contour moved, px: the pixels that changed sides over the number
     of boundary pixels of ``after`` (a contour shifted by d px everywhere gives d)."""
-    m = after.astype(np.uint8)
+    # on the bounding box of both regions (and a pixel around it): nothing changes outside
+    x, y, w, h = cv2.boundingRect((before | after).astype(np.uint8))
+    if w == 0:
+        return 0.0
+    rows = slice(max(y - 1, 0), y + h + 1)
+    cols = slice(max(x - 1, 0), x + w + 1)
+    m = after[rows, cols].astype(np.uint8)
     edge = np.count_nonzero(m - cv2.erode(m, np.ones((3, 3), np.uint8)))
-    return np.count_nonzero(before != after) / max(edge, 1)
+    return np.count_nonzero(before[rows, cols] != after[rows, cols]) / max(edge, 1)
 
 
 def reduce_frame(

@@ -8,7 +8,7 @@ import pytest
 
 from vision.appearance import appearance_features, colour_features, texture_channel
 from vision.levelset import _CLIPPED_PHI, _sorted_unique, fast_level_set, region_models
-from vision.mixture import reduce_frame
+from vision.mixture import _mean_displacement, reduce_frame
 from vision.segment import _edge_field, _edge_window, _pixel_contour, _subpixel_edges
 
 
@@ -135,3 +135,23 @@ def test_windowed_subpixel_step_is_the_whole_crop_one(case):
     assert window[0] % 16 == 0
     got = _subpixel_edges(colour, mask, chain, inside, outside)
     assert np.array_equal(got, _edges_on_whole_crop(colour, mask, chain, inside, outside))
+
+
+def test_mean_displacement_on_the_bounding_box_is_the_whole_frame_one():
+    def whole(before, after):
+        m = after.astype(np.uint8)
+        edge = np.count_nonzero(m - cv2.erode(m, np.ones((3, 3), np.uint8)))
+        return np.count_nonzero(before != after) / max(edge, 1)
+
+    rng = np.random.default_rng(11)
+    for case in range(200):
+        h, w = (int(v) for v in rng.integers(3, 60, 2))
+        before = rng.random((h, w)) < rng.random()
+        after = np.zeros((h, w), bool)
+        y0, x0 = int(rng.integers(0, h)), int(rng.integers(0, w))
+        after[y0 : y0 + int(rng.integers(1, h)), x0 : x0 + int(rng.integers(1, w))] = True
+        if case % 4 == 0:
+            before[:] = False
+        if case % 7 == 0:
+            after[:] = False
+        assert _mean_displacement(before, after) == whole(before, after)
