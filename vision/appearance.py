@@ -340,19 +340,7 @@ class GaussianMixture:
 
     def _component_log(self, x: np.ndarray) -> np.ndarray:
         """``log w_k + log N(x | mu_k, S_k)``, shape (K, N)."""
-        whiten, shift, const = self._whitening()
-        xt = np.ascontiguousarray(x.T)  # (C, N): the products below run over long rows
-        w, b = whiten.astype(x.dtype), shift.astype(x.dtype)
-        # z_k = L_k^-1 (x - mu_k), all components at once, row by row and elementwise: the
-        # same sums in the same order on any machine and thread count (a BLAS product may
-        # split them differently)
-        out = np.zeros((self.weights.size, x.shape[0]), dtype=x.dtype)
-        for i in range(x.shape[1]):
-            z = w[:, i, 0, None] * xt[0] - b[:, i, None]
-            for j in range(1, i + 1):  # L^-1 is lower triangular
-                z += w[:, i, j, None] * xt[j]
-            out += z * z
-        return const.astype(x.dtype)[:, None] - 0.5 * out
+        return _whitened_log(*self._whitening(), x)
 
     def _whitening(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per component: ``L^-1`` (``S = L L^T``), ``L^-1 mu`` and the log normaliser
@@ -383,6 +371,29 @@ class GaussianMixture:
     def _responsibilities(self, x: np.ndarray) -> np.ndarray:
         log = self._component_log_fit(x)
         return np.exp(log - _logsumexp(log, axis=0)[None, :]).T
+
+
+def _whitened_log(
+    whiten: np.ndarray, shift: np.ndarray, const: np.ndarray, x: np.ndarray
+) -> np.ndarray:
+    """``const_k - |L_k^-1 x - L_k^-1 mu_k|^2 / 2`` for stacked components, shape (K, N).
+
+    Each component's row is computed on its own, elementwise, so stacking the components
+    of several mixtures (:meth:`MixtureAppearance.log_ratio`) gives every row the value
+    its mixture alone would.
+    """
+    xt = np.ascontiguousarray(x.T)  # (C, N): the products below run over long rows
+    w, b = whiten.astype(x.dtype), shift.astype(x.dtype)
+    # z_k = L_k^-1 (x - mu_k), all components at once, row by row and elementwise: the
+    # same sums in the same order on any machine and thread count (a BLAS product may
+    # split them differently)
+    out = np.zeros((whiten.shape[0], x.shape[0]), dtype=x.dtype)
+    for i in range(x.shape[1]):
+        z = w[:, i, 0, None] * xt[0] - b[:, i, None]
+        for j in range(1, i + 1):  # L^-1 is lower triangular
+            z += w[:, i, j, None] * xt[j]
+        out += z * z
+    return const.astype(x.dtype)[:, None] - 0.5 * out
 
 
 def _check_samples(
@@ -683,9 +694,15 @@ class MixtureAppearance:
             raise ValueError(
                 f"features must have shape (H, W, {self.inside.means.shape[1]}), received {f.shape}"
             )
-        x = f.reshape(-1, f.shape[2])
-        log_in = self.inside.log_likelihood(x)
-        ratio = np.clip(log_in - self.outside.log_likelihood(x), -self.cap, self.cap)
+        x = _check_samples(
+            f.reshape(-1, f.shape[2]), f.shape[2], allow_empty=True, keep_float32=True
+        )
+        # both mixtures' components in one pass (each row as its mixture alone gives it)
+        k = self.inside.weights.size
+        parts = [self.inside._whitening(), self.outside._whitening()]
+        rows = _whitened_log(*(np.concatenate(p) for p in zip(*parts, strict=True)), x)
+        log_in = _logsumexp(rows[:k], axis=0)
+        ratio = np.clip(log_in - _logsumexp(rows[k:], axis=0), -self.cap, self.cap)
         return ratio.reshape(f.shape[:2]).astype(np.float32)
 
 

@@ -6,7 +6,12 @@ import cv2
 import numpy as np
 import pytest
 
-from vision.appearance import appearance_features, colour_features, texture_channel
+from vision.appearance import (
+    MixtureAppearance,
+    appearance_features,
+    colour_features,
+    texture_channel,
+)
 from vision.levelset import _CLIPPED_PHI, _sorted_unique, fast_level_set, region_models
 from vision.mixture import _mean_displacement, reduce_frame
 from vision.segment import _edge_field, _edge_window, _pixel_contour, _subpixel_edges
@@ -155,3 +160,21 @@ def test_mean_displacement_on_the_bounding_box_is_the_whole_frame_one():
         if case % 7 == 0:
             after[:] = False
         assert _mean_displacement(before, after) == whole(before, after)
+
+
+def test_log_ratio_is_the_clipped_difference_of_the_two_log_likelihoods():
+    rng = np.random.default_rng(13)
+    img = _photo(rng, 90, 120)
+    feats = appearance_features(img)
+    yy, xx = np.mgrid[:90, :120]
+    inside = np.hypot(xx - 60, yy - 45) < 25
+    model = MixtureAppearance.fit(feats, inside, ~inside, cap=5.0)
+    model = model.adopt([0]) if model.outside.weights.size > 1 else model  # unequal sizes
+    x = feats.reshape(-1, 4)
+    direct = np.clip(
+        model.inside.log_likelihood(x) - model.outside.log_likelihood(x), -5.0, 5.0
+    ).astype(np.float32)
+    got = model.log_ratio(feats)
+    assert got.dtype == np.float32
+    assert np.array_equal(got, direct.reshape(90, 120))
+    assert np.array_equal(model.log_ratio(feats[:0]), np.zeros((0, 120), np.float32))
