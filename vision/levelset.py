@@ -466,7 +466,7 @@ class _LazySpeed:
     def _evaluate(self, idx: np.ndarray) -> None:
         g, t = self.grid, self.tile
         r, c = np.divmod(idx, g.wp)
-        tiles = np.unique((r - g.pad) // t * self.tiles_w + (c - g.pad) // t)
+        tiles = _sorted_unique((r - g.pad) // t * self.tiles_w + (c - g.pad) // t)
         tiles = tiles[~self.done[tiles]]
         self.done[tiles] = True
         ty, tx = np.divmod(tiles, self.tiles_w)

@@ -171,7 +171,7 @@ def _signed_distance(mask: np.ndarray) -> np.ndarray:
     m = mask.astype(np.uint8)
     out = cv2.distanceTransform(1 - m, cv2.DIST_L2, 3)
     ins = cv2.distanceTransform(m, cv2.DIST_L2, 3)
-    return np.where(mask, -ins + 0.5, out - 0.5).astype(np.float32)
+    return np.where(mask, -ins + 0.5, out - 0.5).astype(np.float32, copy=False)
 
 
 def _predict_shift(
@@ -338,8 +338,11 @@ def _data_speed(
     curve reaches (:func:`vision.levelset.fast_level_set`).
     """
 
+    flat = feats.reshape(-1, 1, feats.shape[-1])  # one index per pixel: a faster gather
+    width = feats.shape[1]
+
     def data(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        out = model.log_ratio(feats[rows, cols][:, None, :])[:, 0]
+        out = model.log_ratio(flat[rows * width + cols])[:, 0]
         if cue is not None and depth is not None:
             out += cue.log_ratio(depth[rows, cols][:, None])[:, 0]
         return out
