@@ -143,7 +143,7 @@ def _region_model(n, s, ss, floor: np.ndarray) -> RegionModel:
     """Gaussian model from a pixel count, feature sum and sum of outer products."""
     n_eff = max(n, 1)
     mean = s / n_eff
-    cov = ss / n_eff - np.outer(mean, mean)
+    cov = ss / n_eff - mean[:, None] * mean[None, :]  # np.outer's product, fewer layers
     return RegionModel(mean=mean, cov=0.5 * (cov + cov.T) + floor, count=int(n))
 
 

@@ -699,7 +699,8 @@ def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fractio
         colour = colour_features(image[y0:y1, x0:x1])
         feats = appearance_features(image[y0:y1, x0:x1], colour=colour)
     else:
-        colour, feats = whole[0][y0:y1, x0:x1], whole[1][y0:y1, x0:x1]
+        # the features' crop made contiguous once (the fits and the speed read it flat)
+        colour, feats = whole[0][y0:y1, x0:x1], np.ascontiguousarray(whole[1][y0:y1, x0:x1])
     inner = sd < -guard
     outer = (sd > guard) & (sd <= ring + guard)
     if inner.sum() < 10 or outer.sum() < 10:
