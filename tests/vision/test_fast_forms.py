@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
+from vision import segment
 from vision.appearance import (
     MixtureAppearance,
     appearance_features,
@@ -14,7 +15,7 @@ from vision.appearance import (
 )
 from vision.levelset import _CLIPPED_PHI, _sorted_unique, fast_level_set, region_models
 from vision.mixture import _mean_displacement, reduce_frame
-from vision.segment import _edge_field, _edge_window, _pixel_contour, _subpixel_edges
+from vision.segment import _edge_window, _pixel_contour, _subpixel_edges
 
 
 def _photo(rng, h, w):
@@ -99,30 +100,8 @@ def test_reduce_frame_reuses_a_reduced_image():
         reduce_frame(img, second, (70.0, 50.0), None, 2, reduced_image=small)
 
 
-def _edges_on_whole_crop(feats, mask, chain, inside, outside):
-    """The sub-pixel step with the edge field of the whole crop (its direct form)."""
-    g = _edge_field(feats, mask, inside, outside, 3.0, 2)
-    tangent = np.roll(chain, -2, axis=0) - np.roll(chain, 2, axis=0)
-    norm = np.linalg.norm(tangent, axis=1, keepdims=True)
-    tangent = tangent / np.where(norm > 0, norm, 1.0)
-    normal = np.column_stack([tangent[:, 1], -tangent[:, 0]])
-    s = np.arange(-3.0 + 0.5, 3.0 + 0.5 + 0.125, 0.25)
-    px = (chain[:, 0:1] + s[None, :] * normal[:, 0:1]).astype(np.float32)
-    py = (chain[:, 1:2] + s[None, :] * normal[:, 1:2]).astype(np.float32)
-    vals = cv2.remap(g, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    cross = (vals[:, :-1] >= 0) & (vals[:, 1:] < 0)
-    cost = np.where(cross, np.abs(0.5 * (s[:-1] + s[1:]) - 0.5)[None, :], np.inf)
-    k = np.argmin(cost, axis=1)
-    rows = np.arange(chain.shape[0])
-    v0, v1 = vals[rows, k], vals[rows, k + 1]
-    frac = v0 / np.where(v0 - v1 > 0, v0 - v1, 1.0)
-    offset = np.where(np.isfinite(cost[rows, k]), s[k] + frac * 0.25, 0.5)
-    edges = chain + offset[:, None] * normal
-    return 0.25 * (np.roll(edges, 1, axis=0) + 2.0 * edges + np.roll(edges, -1, axis=0))
-
-
 @pytest.mark.parametrize("case", range(8))
-def test_windowed_subpixel_step_is_the_whole_crop_one(case):
+def test_windowed_subpixel_step_is_the_whole_crop_one(case, monkeypatch):
     rng = np.random.default_rng(case)
     h, w = int(rng.integers(60, 260)), int(rng.integers(60, 260))
     img = _photo(rng, h, w)
@@ -139,7 +118,9 @@ def test_windowed_subpixel_step_is_the_whole_crop_one(case):
     window = _edge_window(chain, mask.shape, 3.0, 2, 3.0)
     assert window[0] % 16 == 0
     got = _subpixel_edges(colour, mask, chain, inside, outside)
-    assert np.array_equal(got, _edges_on_whole_crop(colour, mask, chain, inside, outside))
+    # the direct form: the edge field of the whole crop
+    monkeypatch.setattr(segment, "_edge_window", lambda *a: (0, 0, w, h))
+    assert np.array_equal(got, _subpixel_edges(colour, mask, chain, inside, outside))
 
 
 def test_mean_displacement_on_the_bounding_box_is_the_whole_frame_one():
