@@ -115,8 +115,8 @@ def steps_to(errors: np.ndarray, level: float) -> int | None:
     return int(hit[0]) if hit.size else None
 
 
-def _row(name, planner, open_red, label, loop, errors, print_fn) -> dict[str, Any]:
-    reduction = float(1.0 - errors[-1] / errors[0])
+def _row(name, planner, open_red, label, loop, print_fn) -> dict[str, Any]:
+    reduction = loop.reduction
     eff = efficiency(reduction, open_red)
     shown = f"{eff:10.3f}" if np.isfinite(eff) else f"{'n/a':>10s}"
     print_fn(
@@ -127,7 +127,7 @@ def _row(name, planner, open_red, label, loop, errors, print_fn) -> dict[str, An
         "reduction": reduction,
         "efficiency": eff,
         "steps": loop.result.steps,
-        "errors": errors,
+        "errors": loop.true_errors,
         "stop": loop.result.stop,
         "lost": loop.lost,
         "tracking_px": float(np.nanmax(loop.tracking_px)),
@@ -206,10 +206,10 @@ def run(
         reduction per task) and ``steps_to_dr`` (median steps to reach the
         diminishing-rigidity final error); ``timings`` (:func:`step_timings`); ``demo``
         (reduction per controller).
-        Reductions are of the simulator's contour, with the error function that
-        ``best_open_loop`` uses, so that the efficiency compares like with like.
+        Reductions are of the simulator's contour (``ControlRun.true_errors``), with the
+        error function that ``best_open_loop`` uses, so that the efficiency compares like
+        with like.
     """
-    from experiments.sim import contour_error
     from experiments.sim.openloop import best_open_loop
 
     tasks = canonical_tasks()
@@ -236,10 +236,7 @@ def run(
             for label, controller, extra in VARIANTS:
                 loop = run_control(task, controller=controller, steps=budget, grasp=grasp, **extra)
                 runs.append(loop)
-                errors = np.array([contour_error(c, task.target) for c in loop.true_contours])
-                entry[label] = _row(
-                    name, planner, open_loop.reduction, label, loop, errors, print_fn
-                )
+                entry[label] = _row(name, planner, open_loop.reduction, label, loop, print_fn)
             report["tasks"][planner][name] = entry
     report["summary"] = {
         planner: _summarise(planner, per_task, print_fn)

@@ -49,6 +49,7 @@ from planner.control.occlusion import hidden_by_fingertips
 from planner.control.step import QP_SOLVERS, StepQP, normal_equations, solve_step_fast, step_bounds
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness
 from planner.types import Grasp, Task
+from planner.validation import check_choice, check_count
 
 PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand", "frame")
 """Timed parts of a step. ``hand`` is the driver's move (a simulator's solve) and
@@ -150,14 +151,7 @@ class ControlOptions:
 
     def __post_init__(self) -> None:
         for name in ("max_steps", "patience", "features"):
-            value = getattr(self, name)
-            if not isinstance(value, int | np.integer) or isinstance(value, bool):
-                raise ValueError(f"{name} must be an integer, received {value!r}")
-        if self.max_steps < 1 or self.patience < 1:
-            raise ValueError(
-                f"max_steps and patience must be >= 1, received {self.max_steps!r} and "
-                f"{self.patience!r}"
-            )
+            check_count(name, getattr(self, name), 1)
         for name in ("retract", "trust_region"):
             if not isinstance(getattr(self, name), bool | np.bool_):
                 raise ValueError(f"{name} must be True or False, received {getattr(self, name)!r}")
@@ -174,12 +168,8 @@ class ControlOptions:
             raise ValueError(f"gain must lie in (0, 1], received {self.gain!r}")
         if not (0.0 < self.broyden_gain <= 1.0):
             raise ValueError(f"broyden_gain must lie in (0, 1], received {self.broyden_gain!r}")
-        if self.correspondence not in CORRESPONDENCES:
-            raise ValueError(
-                f"correspondence must be one of {CORRESPONDENCES}, received {self.correspondence!r}"
-            )
-        if self.qp not in QP_SOLVERS:
-            raise ValueError(f"qp must be one of {QP_SOLVERS}, received {self.qp!r}")
+        check_choice("correspondence", self.correspondence, CORRESPONDENCES)
+        check_choice("qp", self.qp, QP_SOLVERS)
         if self.k is not None and not (np.isfinite(self.k) and self.k > 0):
             raise ValueError(f"k must be > 0 (1/mm), received {self.k!r}")
         if self.reg is not None and not (np.isfinite(self.reg) and self.reg >= 0):
@@ -569,10 +559,8 @@ class ShapeController:
             if ended is not None:
                 return ended[0], f"{reason}; while returning to {where}: {ended[1]}"
             if trace.lost:
-                why = trace.why or "no reason given"
-                return "grasp-lost", (
-                    f"{reason}; while returning to {where}, the hand reports the grasp lost: {why}"
-                )
+                code, words = self._verdict(True, trace.why, trace.errors[-1])
+                return code, f"{reason}; while returning to {where}, {words}"
             now = float(np.abs(target - trace.travels[-1]).max())
             if now < opt.min_command:
                 return stop, f"{reason}; returned to {where}, error now {trace.errors[-1]:.3f} mm"
@@ -640,10 +628,8 @@ class _Trace:
         except (ValueError, RuntimeError) as exc:  # no frame, or the tracking failed
             self.lost, self.why = _contact_report(driver)[3:]
             if self.lost:
-                return "grasp-lost", (
-                    f"the hand reports the grasp lost: {self.why or 'no reason given'}; "
-                    f"no observation after the move: {exc}"
-                )
+                code, words = ctrl._verdict(True, self.why, self.errors[-1])
+                return code, f"{words}; no observation after the move: {exc}"
             return (
                 "observation-lost",
                 f"no observation after the move {np.round(command, 3)}: {exc}",
