@@ -270,7 +270,7 @@ def track_region(
     colour = colour_features(crop)
     feats = appearance_features(crop, colour=colour)
     crop_depth = None if depth is None else depth[y0:y1, x0:x1]
-    inner, outer = _model_regions(sd, hidden, band, options.guard)
+    inner, outer = _model_regions(sd, options.guard, 2.0 * band, hidden)
     if not inner.any() or not outer.any():
         raise ValueError("the tracked object is too small or too hidden to model")
     if state.appearance is None:
@@ -296,7 +296,7 @@ def track_region(
             f"contour still look like it (< {100 * options.min_support:.0f} %)"
         )
     if options.update_rate > 0:
-        inner, outer = _model_regions(_signed_distance(inside), hidden, band, options.guard)
+        inner, outer = _model_regions(_signed_distance(inside), options.guard, 2.0 * band, hidden)
         if inner.sum() >= 10 and outer.sum() >= 10:
             state.appearance = state.appearance.updated(feats, inner, outer, options.update_rate)
             if crop_depth is not None and state.depth is not None:
@@ -350,11 +350,22 @@ def _data_speed(
     return data
 
 
-def _model_regions(sd, hidden, band: float, guard: int) -> tuple[np.ndarray, np.ndarray]:
-    """Pixels that fit the inside model and the outside ring (``2 band`` wide)."""
-    inner = (sd < -guard) & ~hidden
-    outer = (sd > guard) & (sd <= 2.0 * band + guard) & ~hidden
+def _model_regions(
+    sd: np.ndarray, guard: float, width: float, hidden: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pixels that fit the inside model (``guard`` px in from the contour) and the outside
+    ring (from ``guard`` px out, ``width`` wide), less the ``hidden`` ones."""
+    inner = sd < -guard
+    outer = (sd > guard) & (sd <= width + guard)
+    if hidden is not None:
+        inner &= ~hidden
+        outer &= ~hidden
     return inner, outer
+
+
+def _ring_width(mask: np.ndarray, ring_fraction: float, min_ring: float) -> float:
+    """Width of the surroundings' ring, px: ``max(min_ring, ring_fraction sqrt(area))``."""
+    return max(min_ring, ring_fraction * math.sqrt(float(mask.sum())))
 
 
 def _component_at(inside: np.ndarray, seed: tuple[float, float]) -> np.ndarray:
@@ -566,10 +577,9 @@ def region_evidence(
         raise ValueError("features must be (H, W, C) and inside (H, W)")
     if not mask.any():
         return 0.5
-    sd = _signed_distance(mask)
-    ring = max(min_ring, ring_fraction * math.sqrt(float(mask.sum())))
-    deep = sd < -guard
-    around = (sd > guard) & (sd <= guard + ring)
+    deep, around = _model_regions(
+        _signed_distance(mask), guard, _ring_width(mask, ring_fraction, min_ring)
+    )
     if deep.sum() < max(min_pixels, 4) or around.sum() < max(min_pixels, 4):
         return 0.5
     return held_out_accuracy(features, deep, around)
@@ -634,8 +644,9 @@ def reduce_frame(
     elif reduced_image.shape[:2] == (h, w):
         small = reduced_image
     else:
-        raise ValueError(f"reduced_image must have shape ({h}, {w}, 3), received "
-                         f"{reduced_image.shape}")
+        raise ValueError(
+            f"reduced_image must have shape ({h}, {w}, 3), received {reduced_image.shape}"
+        )
     cover = cv2.resize(mask[:hf, :wf].astype(np.float32), (w, h), interpolation=cv2.INTER_AREA)
     sx = min(max((seed[0] + 0.5) / factor - 0.5, 0.0), w - 1.0)
     sy = min(max((seed[1] + 0.5) / factor - 0.5, 0.0), h - 1.0)
@@ -689,7 +700,7 @@ def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fractio
     ``whole``: the frame's colour and appearance features when the caller has them
     (a reduced frame, shared by its rounds), else None (computed on the crop).
     """
-    ring = max(min_ring, ring_fraction * math.sqrt(float(mask.sum())))
+    ring = _ring_width(mask, ring_fraction, min_ring)
     reach = 4.0 * ring if first else 2.0 * ring
     box = _crop_box(mask, reach + guard + 4)
     x0, y0, x1, y1 = box
@@ -701,8 +712,7 @@ def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fractio
     else:
         # the features' crop made contiguous once (the fits and the speed read it flat)
         colour, feats = whole[0][y0:y1, x0:x1], np.ascontiguousarray(whole[1][y0:y1, x0:x1])
-    inner = sd < -guard
-    outer = (sd > guard) & (sd <= ring + guard)
+    inner, outer = _model_regions(sd, guard, ring)
     if inner.sum() < 10 or outer.sum() < 10:
         inner, outer = prev, ~prev
     if not outer.any():
