@@ -388,6 +388,7 @@ def refine_region(
     *,
     depth: np.ndarray | None = None,
     rounds: int = 3,
+    full_rounds: int = 2,
     tol: float = 1.0,
     ring_fraction: float = 0.25,
     min_ring: float = 6.0,
@@ -421,7 +422,10 @@ def refine_region(
     per block, holes stay holes; ring and guard in reduced pixels), where the contour
     may move far at a fraction of the cost, and the last round (after the reduced
     rounds converged, or after ``rounds - 1`` of them) at full resolution from that
-    result (interpolated back), where it moves a few pixels.
+    result (interpolated back), where it moves a few pixels. The full-resolution stage
+    follows the same rule: it repeats, up to ``full_rounds`` rounds, while a round moves
+    the contour by ``tol`` px or more (the models refitted on the full-resolution
+    region see the fine colours and texture that the block means blurred).
 
     Parameters
     ----------
@@ -434,7 +438,10 @@ def refine_region(
     depth : ndarray, shape (H, W), optional
         From :func:`vision.depthcue.check_depth`, mm (NaN = unknown).
     rounds : int
-        Most refit rounds (>= 1).
+        Most refit rounds (>= 1); with ``factor > 1``, the rounds before the last run
+        reduced and the last one is the first at full resolution.
+    full_rounds : int
+        Most rounds at full resolution when ``factor > 1`` (>= 1).
     tol : float
         The rounds stop once a round after the first moves the contour by less than
         this, on average, in the pixels of the frame it ran on (pixels that changed
@@ -465,6 +472,8 @@ def refine_region(
     """
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, received {rounds}")
+    if full_rounds < 1:
+        raise ValueError(f"full_rounds must be >= 1, received {full_rounds}")
     if not tol >= 0:
         raise ValueError(f"tol must be >= 0, received {tol!r}")
     if int(factor) != factor or factor < 1:
@@ -474,8 +483,10 @@ def refine_region(
     if not mask.any():
         raise ValueError("the initial region of the refinement is empty")
     state = TrackState()
-    reduced = None  # the reduced frame and its features, computed once for its rounds
+    reduced = None  # the reduced frame's features, computed once for its rounds
+    at_full = None  # the last full-resolution round's features, for the next one
     k = 0
+    full_done = 0  # rounds run at full resolution after the reduced ones
     while True:
         last = k == rounds - 1
         f = 1 if last else factor
@@ -487,22 +498,28 @@ def refine_region(
             reduced_image = small
             if reduced is None:
                 colour_small = colour_features(small)
-                reduced = (small, colour_small, appearance_features(small, colour=colour_small))
-            img_k, whole = reduced[0], reduced[1:]
+                reduced = _FeatureWindow(
+                    0, 0, colour_small, appearance_features(small, colour=colour_small)
+                )
+            img_k, whole = small, reduced
             if not mask_k.any():  # too thin to survive the reduction
                 img_k, mask_k, seed_k, depth_k, f, whole = image, mask, seed, depth, 1, None
-        inside, box, colour, result, modelled = _refine_round(
+        else:
+            whole = at_full
+        inside, box, colour, result, modelled, window = _refine_round(
             img_k,
             mask_k,
             seed_k,
             depth_k,
             state,
             whole=whole,
-            first=k == 0,
+            first=k == 0 and full_done == 0,
             ring_fraction=ring_fraction,
             min_ring=min_ring / f,
             guard=max(1, round(guard / f)) if f > 1 else guard,
         )
+        if f == 1:
+            at_full = window
         if f > 1:
             new = expand_mask(inside, box, mask_k.shape, f, mask.shape)
             if not new.any():
@@ -513,7 +530,10 @@ def refine_region(
         moved = _mean_displacement(mask, new) / f
         mask = new
         if last:
-            break
+            full_done += 1
+            if factor == 1 or full_done >= full_rounds or moved < tol:
+                break
+            continue  # the full-resolution round moved it: refit there once more
         k += 1
         if k >= 2 and moved < tol:  # a refit on its own result barely moved it
             if f == 1:
@@ -691,14 +711,40 @@ def expand_mask(
     return np.pad(big, ((0, shape[0] - big.shape[0]), (0, shape[1] - big.shape[1])), mode="edge")
 
 
+@dataclass(frozen=True)
+class _FeatureWindow:
+    """Colour and appearance features of a window of a frame, its corner at ``(x0, y0)``:
+    computed once, read by the rounds whose crops it covers."""
+
+    x0: int
+    y0: int
+    colour: np.ndarray
+    feats: np.ndarray
+
+    def covers(self, box: tuple[int, int, int, int]) -> bool:
+        h, w = self.colour.shape[:2]
+        x0, y0, x1, y1 = box
+        return x0 >= self.x0 and y0 >= self.y0 and x1 <= self.x0 + w and y1 <= self.y0 + h
+
+    def crop(self, box: tuple[int, int, int, int]) -> tuple[np.ndarray, np.ndarray]:
+        """The colour features and the appearance features (contiguous: the fits and
+        the speed read them flat) of the crop ``box``, frame pixels."""
+        rows = slice(box[1] - self.y0, box[3] - self.y0)
+        cols = slice(box[0] - self.x0, box[2] - self.x0)
+        return self.colour[rows, cols], np.ascontiguousarray(self.feats[rows, cols])
+
+
 def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fraction, min_ring, guard):
     """One round of :func:`refine_region` on a frame (full or reduced); fills ``state``.
 
     Returns the component under the seed, the crop, its colour features, the level set
-    (without its final Gaussian models) and the pixels those models would be taken on.
+    (without its final Gaussian models), the pixels those models would be taken on and
+    the features' window (for the next round on the same frame).
 
-    ``whole``: the frame's colour and appearance features when the caller has them
-    (a reduced frame, shared by its rounds), else None (computed on the crop).
+    ``whole``: a :class:`_FeatureWindow` of the frame when the caller has one (the
+    reduced frame, shared by its rounds; the previous full-resolution round's crop),
+    read when it covers this round's crop; else None, and the features are computed on
+    the crop.
     """
     ring = _ring_width(mask, ring_fraction, min_ring)
     reach = 4.0 * ring if first else 2.0 * ring
@@ -706,12 +752,13 @@ def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fractio
     x0, y0, x1, y1 = box
     prev = mask[y0:y1, x0:x1]
     sd = _signed_distance(prev)
-    if whole is None:
+    window = whole if whole is not None and whole.covers(box) else None
+    if window is None:
         colour = colour_features(image[y0:y1, x0:x1])
         feats = appearance_features(image[y0:y1, x0:x1], colour=colour)
+        window = _FeatureWindow(x0, y0, colour, feats)
     else:
-        # the features' crop made contiguous once (the fits and the speed read it flat)
-        colour, feats = whole[0][y0:y1, x0:x1], np.ascontiguousarray(whole[1][y0:y1, x0:x1])
+        colour, feats = window.crop(box)
     inner, outer = _model_regions(sd, guard, ring)
     if inner.sum() < 10 or outer.sum() < 10:
         inner, outer = prev, ~prev
@@ -742,7 +789,7 @@ def _refine_round(image, mask, seed, depth, state, *, whole, first, ring_fractio
     inside = _component_at(result.inside, (seed[0] - x0, seed[1] - y0))
     if not inside.any():
         raise ValueError("no object found at the seed: the mixture level set lost it")
-    return inside, box, colour, result, valid & ~held
+    return inside, box, colour, result, valid & ~held, window
 
 
 def _adopt_parts(model, feats, sd, ring, guard, seed, box, behind, known):

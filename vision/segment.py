@@ -24,7 +24,8 @@ Region models (``region_model``):
   neighbourhood. On rendered scenes it is as accurate as the mixture and three to four
   times faster, and the task definition and the experiments rest on it;
 - ``"mixture"``: the same two stages, then the level set runs again, in up to three
-  rounds, with the log ratio of colour-and-texture Gaussian mixtures refitted each round
+  rounds (and a second one at full resolution while the first moves the contour by a
+  pixel or more), with the log ratio of colour-and-texture Gaussian mixtures refitted each round
   on the interior and a ring around it (:mod:`vision.appearance`), plus the depth cue
   where a ``depth`` image is given (:mod:`vision.depthcue`; the pixels clearly behind the
   seed's surface are first cut away, holes are unknown). On a crop of more than

@@ -191,3 +191,37 @@ def test_reduced_refinement_finds_a_large_sponge_as_the_full_one_does():
         refine_region(frame.rgb, start, frame.object_seed, factor=0)
     with pytest.raises(ValueError, match="tol"):
         refine_region(frame.rgb, start, frame.object_seed, tol=-1.0)
+
+
+def test_full_resolution_rounds_repeat_while_they_move_the_contour(monkeypatch):
+    import vision.mixture as mixture
+
+    obj = ellipse(120.0, 80.0, angle=0.3)
+    frame = render_scene(obj, seed=7, layout=SceneLayout(colour="yellow", clutter=False))
+    truth = frame.object_mask
+    start = cv2.erode(truth.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
+    shapes = []
+    real_round = mixture._refine_round
+
+    def counted(image, *args, **kwargs):
+        shapes.append(image.shape[:2])
+        return real_round(image, *args, **kwargs)
+
+    monkeypatch.setattr(mixture, "_refine_round", counted)
+
+    def full_rounds_run(**options):
+        shapes.clear()
+        inside, box, *_ = refine_region(frame.rgb, start, frame.object_seed, factor=2, **options)
+        full = np.zeros(truth.shape, bool)
+        full[box[1] : box[3], box[0] : box[2]] = inside
+        assert iou(full, truth) > 0.97
+        return sum(s == truth.shape for s in shapes), len(shapes)
+
+    # tol 0: every full-resolution round "moved", so the stage runs to its limit
+    assert full_rounds_run(tol=0.0, full_rounds=1) == (1, 3)
+    assert full_rounds_run(tol=0.0, full_rounds=2) == (2, 4)
+    assert full_rounds_run(tol=0.0, full_rounds=3) == (3, 5)
+    # a tolerance no round reaches: one full-resolution round, as with full_rounds=1
+    assert full_rounds_run(tol=1e9, full_rounds=3) == (1, 3)
+    with pytest.raises(ValueError, match="full_rounds"):
+        refine_region(frame.rgb, start, frame.object_seed, factor=2, full_rounds=0)
