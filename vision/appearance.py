@@ -249,7 +249,10 @@ class GaussianMixture:
         for _ in range(1, k):
             if d2.sum() <= 0:
                 break
-            centres.append(x[rng.choice(x.shape[0], p=d2 / d2.sum())])
+            # rng.choice(n, p=d2 / d2.sum()) without its checks: the same draw
+            cdf = (d2 / d2.sum()).cumsum()
+            cdf /= cdf[-1]
+            centres.append(x[int(cdf.searchsorted(rng.random(), side="right"))])
             dists.append(np.sum((x - centres[-1]) ** 2, axis=1))
             d2 = np.minimum(d2, dists[-1])
         labels = np.argmin(np.array(dists), axis=0)

@@ -407,12 +407,17 @@ def _cycle(
     stay in. Cycle one passes the data speed, cycle two the smoothed level set. Returns
     whether any point moved.
     """
+    # a clean only has work after its switch moved points: the lists meet their rule
+    # after every clean, and the other list's switch and clean only add neighbours of
+    # the opposite sign (a Lin point never loses an exterior neighbour to a switch-out)
     moved_in = ls.switch_in(outside_stays(ls.lout))
-    regions.move(moved_in, +1)
-    ls.clean_lin()
+    if moved_in.size:
+        regions.move(moved_in, +1)
+        ls.clean_lin()
     moved_out = ls.switch_out(inside_stays(ls.lin))
-    regions.move(moved_out, -1)
-    ls.clean_lout()
+    if moved_out.size:
+        regions.move(moved_out, -1)
+        ls.clean_lout()
     return moved_in.size > 0 or moved_out.size > 0
 
 

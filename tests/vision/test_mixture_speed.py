@@ -122,6 +122,27 @@ def test_em_steps_match_their_direct_forms():
         np.testing.assert_allclose(fast.covs[k], cov, rtol=1e-8, atol=1e-8)
 
 
+def test_kmeans_start_draws_the_centres_rng_choice_would():
+    # the k-means++ start of a fit, written with Generator.choice as the textbook has it
+    def direct_start(x, rng, k):
+        centres = [x[rng.integers(x.shape[0])]]
+        d2 = np.sum((x - centres[0]) ** 2, axis=1)
+        for _ in range(1, k):
+            centres.append(x[rng.choice(x.shape[0], p=d2 / d2.sum())])
+            d2 = np.minimum(d2, np.sum((x - centres[-1]) ** 2, axis=1))
+        return np.array(centres)
+
+    for seed in range(20):
+        rng = np.random.default_rng(100 + seed)
+        x = rng.normal(0.0, 1.0, (400, 4)) * rng.uniform(1, 50, 4)
+        direct = direct_start(x, np.random.default_rng(seed), 5)
+        # no EM iteration: the fit is the M-step of the start's hard assignment
+        gm = GaussianMixture._em(x, np.random.default_rng(seed), 5, 0, 4.0)
+        labels = np.argmin(((x[:, None, :] - direct[None]) ** 2).sum(axis=2), axis=1)
+        want = np.array([x[labels == j].mean(axis=0) for j in range(5) if (labels == j).any()])
+        np.testing.assert_allclose(gm.means, want, rtol=1e-12)
+
+
 def test_region_fit_draws_the_subset_a_fit_on_the_gathered_pixels_would():
     rng = np.random.default_rng(6)
     feats = rng.normal(100.0, 20.0, (80, 120, 4)).astype(np.float32)
