@@ -29,6 +29,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 __all__ = ["LevelSetResult", "RegionModel", "discriminant", "fast_level_set", "region_models"]
@@ -37,6 +38,8 @@ __all__ = ["LevelSetResult", "RegionModel", "discriminant", "fast_level_set", "r
 # interior neighbours but never enter a list
 _FROZEN_OUT = np.int8(4)
 _FROZEN_IN = np.int8(-4)
+# the 4-neighbour cross (with its centre), for the initial lists
+_CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 # phi (-4 .. 4) clipped to [-3, 3], as float64, indexed by phi itself (negative from the end)
 _CLIPPED_PHI = np.array([0.0, 1.0, 2.0, 3.0, 3.0, -3.0, -3.0, -2.0, -1.0])
 
@@ -284,21 +287,18 @@ class _FastLevelSet:
     def __init__(self, grid: _Grid, phi: np.ndarray):
         self.grid = grid
         self.phi = phi
-        # the padding holds the wrapped rows' values (periodic) or frozen cells, so the
-        # neighbours of the interior cells are the shifted views of the padded array
+        # the padding holds the wrapped rows' values (periodic) or frozen cells, so every
+        # interior cell's four neighbours lie in the padded array: a cell has a neighbour
+        # of a sign where the dilation of that sign's cells by the 4-neighbour cross
+        # covers it (the cell itself, of the other sign, adds nothing)
         p, h, w = grid.pad, grid.h, grid.w
         grid2d = phi.reshape(grid.hp, grid.wp)
         own = grid2d[p : p + h, p : p + w]
-        shifted = [
-            grid2d[p - 1 : p - 1 + h, p : p + w],
-            grid2d[p + 1 : p + 1 + h, p : p + w],
-            grid2d[p : p + h, p - 1 : p - 1 + w],
-            grid2d[p : p + h, p + 1 : p + 1 + w],
-        ]
         lin = np.zeros((grid.hp, grid.wp), dtype=bool)
         lout = np.zeros((grid.hp, grid.wp), dtype=bool)
-        lin[p : p + h, p : p + w] = (own == -3) & np.logical_or.reduce([v > 0 for v in shifted])
-        lout[p : p + h, p : p + w] = (own == 3) & np.logical_or.reduce([v < 0 for v in shifted])
+        for lst, sign, near in ((lin, -3, grid2d > 0), (lout, 3, grid2d < 0)):
+            touched = cv2.dilate(near.view(np.uint8), _CROSS)[p : p + h, p : p + w]
+            lst[p : p + h, p : p + w] = (own == sign) & touched.view(bool)
         self.lin = np.flatnonzero(lin)
         self.lout = np.flatnonzero(lout)
         phi[self.lin] = -1
@@ -380,11 +380,13 @@ def _initial_phi(
 ) -> np.ndarray:
     """The flat, padded level-set function: -3 inside, 3 outside, frozen where not valid
     (exterior) or held (interior)."""
-    phi2d = np.where(init, np.int8(-3), np.int8(3)).astype(np.int8)
+    phi = np.full((grid.hp, grid.wp), _FROZEN_OUT, dtype=np.int8)
+    p = grid.pad
+    phi2d = phi[p : p + grid.h, p : p + grid.w]
+    np.subtract(np.int8(3), init.view(np.int8) * np.int8(6), out=phi2d)  # -3 in, 3 out
     phi2d[~ok] = _FROZEN_OUT
     if held is not None:
         phi2d[held] = _FROZEN_IN
-    phi = grid.pad_array(phi2d, _FROZEN_OUT)
     if inside_left:
         phi[:, : grid.pad] = _FROZEN_IN
     phi = phi.ravel()
