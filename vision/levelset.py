@@ -383,7 +383,8 @@ def _initial_phi(
     phi = np.full((grid.hp, grid.wp), _FROZEN_OUT, dtype=np.int8)
     p = grid.pad
     phi2d = phi[p : p + grid.h, p : p + grid.w]
-    np.subtract(np.int8(3), init.view(np.int8) * np.int8(6), out=phi2d)  # -3 in, 3 out
+    # -3 inside, 3 outside (the multiply casts the booleans to 0 / 1, whatever their bytes)
+    np.subtract(np.int8(3), np.multiply(init, np.int8(6), dtype=np.int8), out=phi2d)
     phi2d[~ok] = _FROZEN_OUT
     if held is not None:
         phi2d[held] = _FROZEN_IN
@@ -409,9 +410,12 @@ def _cycle(
     stay in. Cycle one passes the data speed, cycle two the smoothed level set. Returns
     whether any point moved.
     """
-    # a clean only has work after its switch moved points: the lists meet their rule
-    # after every clean, and the other list's switch and clean only add neighbours of
-    # the opposite sign (a Lin point never loses an exterior neighbour to a switch-out)
+    # a clean only has work after its switch moved points: the initial lists meet their
+    # rules (Lin points have an exterior neighbour, Lout points an interior one), the
+    # points a switch adds are neighbours of the points it moved, so they meet theirs at
+    # once, and the other list's switch and clean only turn cells toward the opposite
+    # sign (a Lin point never loses an exterior neighbour to a switch-out or a clean of
+    # Lout, nor a Lout point an interior one to a switch-in or a clean of Lin)
     moved_in = ls.switch_in(outside_stays(ls.lout))
     if moved_in.size:
         regions.move(moved_in, +1)

@@ -422,10 +422,18 @@ def refine_region(
     per block, holes stay holes; ring and guard in reduced pixels), where the contour
     may move far at a fraction of the cost, and the last round (after the reduced
     rounds converged, or after ``rounds - 1`` of them) at full resolution from that
-    result (interpolated back), where it moves a few pixels. The full-resolution stage
-    follows the same rule: it repeats, up to ``full_rounds`` rounds, while a round moves
-    the contour by ``tol`` px or more (the models refitted on the full-resolution
-    region see the fine colours and texture that the block means blurred).
+    result (interpolated back), where it moves a few pixels. After reduced rounds, the
+    full-resolution stage follows the same rule: it repeats, up to ``full_rounds``
+    rounds in all, while a round moves the contour by ``tol`` px or more (the models
+    refitted on the full-resolution region see the fine colours and texture that the
+    block means blurred). So with ``factor > 1`` up to ``rounds - 1 + full_rounds``
+    rounds run. A reduced round whose region is too thin to survive the reduction runs
+    at full resolution in its place (it counts as a reduced round).
+
+    A full-resolution round reads the previous one's features where their crop covers
+    its own (the object did not grow); the pixels any round reads lie at least ``guard +
+    4`` px inside its crop, with the default ``guard`` as far as the texture window
+    reaches (6 px), so their features are those a computation on the crop itself gives.
 
     Parameters
     ----------
@@ -441,7 +449,8 @@ def refine_region(
         Most refit rounds (>= 1); with ``factor > 1``, the rounds before the last run
         reduced and the last one is the first at full resolution.
     full_rounds : int
-        Most rounds at full resolution when ``factor > 1`` (>= 1).
+        Most rounds at full resolution after reduced ones (>= 1; ``factor > 1`` and
+        ``rounds > 1``).
     tol : float
         The rounds stop once a round after the first moves the contour by less than
         this, on average, in the pixels of the frame it ran on (pixels that changed
@@ -487,6 +496,7 @@ def refine_region(
     at_full = None  # the last full-resolution round's features, for the next one
     k = 0
     full_done = 0  # rounds run at full resolution after the reduced ones
+    ran_reduced = False
     while True:
         last = k == rounds - 1
         f = 1 if last else factor
@@ -503,7 +513,9 @@ def refine_region(
                 )
             img_k, whole = small, reduced
             if not mask_k.any():  # too thin to survive the reduction
-                img_k, mask_k, seed_k, depth_k, f, whole = image, mask, seed, depth, 1, None
+                img_k, mask_k, seed_k, depth_k, f, whole = image, mask, seed, depth, 1, at_full
+            else:
+                ran_reduced = True
         else:
             whole = at_full
         inside, box, colour, result, modelled, window = _refine_round(
@@ -513,7 +525,7 @@ def refine_region(
             depth_k,
             state,
             whole=whole,
-            first=k == 0 and full_done == 0,
+            first=k == 0,
             ring_fraction=ring_fraction,
             min_ring=min_ring / f,
             guard=max(1, round(guard / f)) if f > 1 else guard,
@@ -531,7 +543,7 @@ def refine_region(
         mask = new
         if last:
             full_done += 1
-            if factor == 1 or full_done >= full_rounds or moved < tol:
+            if not ran_reduced or full_done >= full_rounds or moved < tol:
                 break
             continue  # the full-resolution round moved it: refit there once more
         k += 1
@@ -711,7 +723,7 @@ def expand_mask(
     return np.pad(big, ((0, shape[0] - big.shape[0]), (0, shape[1] - big.shape[1])), mode="edge")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _FeatureWindow:
     """Colour and appearance features of a window of a frame, its corner at ``(x0, y0)``:
     computed once, read by the rounds whose crops it covers."""

@@ -221,18 +221,25 @@ def test_full_resolution_rounds_repeat_while_they_move_the_contour(monkeypatch):
     frame = render_scene(obj, seed=7, layout=SceneLayout(colour="yellow", clutter=False))
     truth = frame.object_mask
     start = cv2.erode(truth.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
-    shapes = []
+    shapes, firsts, windows = [], [], []
     real_round = mixture._refine_round
 
     def counted(image, *args, **kwargs):
         shapes.append(image.shape[:2])
-        return real_round(image, *args, **kwargs)
+        firsts.append(kwargs["first"])
+        windows.append(kwargs["whole"])
+        out = real_round(image, *args, **kwargs)
+        windows[-1] = (windows[-1], out[-1])  # the window it was given, the one it kept
+        return out
 
     monkeypatch.setattr(mixture, "_refine_round", counted)
 
     def full_rounds_run(**options):
-        shapes.clear()
-        inside, box, *_ = refine_region(frame.rgb, start, frame.object_seed, factor=2, **options)
+        shapes.clear(), firsts.clear(), windows.clear()
+        inside, box, *_ = refine_region(
+            frame.rgb, start, frame.object_seed, factor=2, depth=frame.depth, **options
+        )
+        assert firsts == [True] + [False] * (len(firsts) - 1)  # the hand-over: once
         full = np.zeros(truth.shape, bool)
         full[box[1] : box[3], box[0] : box[2]] = inside
         assert iou(full, truth) > 0.97
@@ -242,7 +249,24 @@ def test_full_resolution_rounds_repeat_while_they_move_the_contour(monkeypatch):
     assert full_rounds_run(tol=0.0, full_rounds=1) == (1, 3)
     assert full_rounds_run(tol=0.0, full_rounds=2) == (2, 4)
     assert full_rounds_run(tol=0.0, full_rounds=3) == (3, 5)
+    # each full-resolution round after the first is given the one before's window
+    full_rounds_run(tol=0.0, full_rounds=3)
+    for (given, _), (_, kept) in zip(windows[3:], windows[2:4], strict=True):
+        assert given is kept
     # a tolerance no round reaches: one full-resolution round, as with full_rounds=1
     assert full_rounds_run(tol=1e9, full_rounds=3) == (1, 3)
+    # no reduced round ran (rounds=1): the one round is the stage, with or without depth
+    assert full_rounds_run(tol=0.0, rounds=1, full_rounds=3) == (1, 1)
     with pytest.raises(ValueError, match="full_rounds"):
         refine_region(frame.rgb, start, frame.object_seed, factor=2, full_rounds=0)
+
+
+def test_a_boolean_view_of_a_255_mask_starts_the_level_set_as_its_bools_do():
+    speed = _two_blobs()
+    start = np.zeros(speed.shape, np.uint8)
+    start[30:40, 25:35] = 255  # a cv2-style mask, read as booleans without a cast
+    plain = fast_level_set(np.zeros(speed.shape), start > 0, speed=speed)
+    viewed = fast_level_set(np.zeros(speed.shape), start.view(bool), speed=speed)
+    assert plain.inside.sum() > 100
+    np.testing.assert_array_equal(viewed.inside, plain.inside)
+    np.testing.assert_array_equal(viewed.phi, plain.phi)
