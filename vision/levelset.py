@@ -134,6 +134,8 @@ class _Grid:
         return out
 
     def unpad(self, flat: np.ndarray) -> np.ndarray:
+        """The interior cells of a padded array (flat or (hp, wp), contiguous): a view,
+        so writing into it writes the array."""
         p = self.pad
         return flat.reshape(self.hp, self.wp)[p : p + self.h, p : p + self.w]
 
@@ -291,14 +293,13 @@ class _FastLevelSet:
         # interior cell's four neighbours lie in the padded array: a cell has a neighbour
         # of a sign where the dilation of that sign's cells by the 4-neighbour cross
         # covers it (the cell itself, of the other sign, adds nothing)
-        p, h, w = grid.pad, grid.h, grid.w
         grid2d = phi.reshape(grid.hp, grid.wp)
-        own = grid2d[p : p + h, p : p + w]
-        lin = np.zeros((grid.hp, grid.wp), dtype=bool)
-        lout = np.zeros((grid.hp, grid.wp), dtype=bool)
+        own = grid.unpad(phi)
+        lin = np.zeros(grid.size, dtype=bool)
+        lout = np.zeros(grid.size, dtype=bool)
         for lst, sign, near in ((lin, -3, grid2d > 0), (lout, 3, grid2d < 0)):
-            touched = cv2.dilate(near.view(np.uint8), _CROSS)[p : p + h, p : p + w]
-            lst[p : p + h, p : p + w] = (own == sign) & touched.view(bool)
+            touched = grid.unpad(cv2.dilate(near.view(np.uint8), _CROSS))
+            grid.unpad(lst)[...] = (own == sign) & touched.view(bool)
         self.lin = np.flatnonzero(lin)
         self.lout = np.flatnonzero(lout)
         phi[self.lin] = -1
@@ -380,17 +381,15 @@ def _initial_phi(
 ) -> np.ndarray:
     """The flat, padded level-set function: -3 inside, 3 outside, frozen where not valid
     (exterior) or held (interior)."""
-    phi = np.full((grid.hp, grid.wp), _FROZEN_OUT, dtype=np.int8)
-    p = grid.pad
-    phi2d = phi[p : p + grid.h, p : p + grid.w]
+    phi = np.full(grid.size, _FROZEN_OUT, dtype=np.int8)
+    phi2d = grid.unpad(phi)  # the interior cells, a view
     # -3 inside, 3 outside (the multiply casts the booleans to 0 / 1, whatever their bytes)
     np.subtract(np.int8(3), np.multiply(init, np.int8(6), dtype=np.int8), out=phi2d)
     phi2d[~ok] = _FROZEN_OUT
     if held is not None:
         phi2d[held] = _FROZEN_IN
     if inside_left:
-        phi[:, : grid.pad] = _FROZEN_IN
-    phi = phi.ravel()
+        phi.reshape(grid.hp, grid.wp)[:, : grid.pad] = _FROZEN_IN
     if grid.canon is not None:
         phi = phi[grid.canon]  # pad rows mirror the wrapped rows (read through canon)
     return phi

@@ -530,13 +530,12 @@ def refine_region(
             min_ring=min_ring / f,
             guard=max(1, round(guard / f)) if f > 1 else guard,
         )
-        if f == 1:
-            at_full = window
         if f > 1:
             new = expand_mask(inside, box, mask_k.shape, f, mask.shape)
             if not new.any():
                 raise ValueError("no object found at the seed: the mixture level set lost it")
         else:
+            at_full = window
             new = np.zeros_like(mask)
             new[box[1] : box[3], box[0] : box[2]] = inside
         moved = _mean_displacement(mask, new) / f
