@@ -9,6 +9,7 @@ before OpenCV sees it (libpng would print its own line to stderr).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import cv2
@@ -217,20 +218,38 @@ def save_frame(frame: Frame, rgb_path: str | Path, depth_path: str | Path) -> No
     Raises
     ------
     ValueError
-        For an unknown suffix, or depths beyond the 16-bit range.
+        For an unknown suffix, depths beyond the 16-bit range, or two paths naming the
+        same file (after resolving ``..`` and links; the depth would overwrite the
+        colour image). Every check runs before anything is written.
     """
     rp, dp = Path(rgb_path), Path(depth_path)
     if rp.suffix.lower() not in _RGB_SUFFIXES:
         raise ValueError(f"RGB output must be .png, .jpg or .jpeg, received {rp.name}")
+    depth_suffix = dp.suffix.lower()
+    if depth_suffix not in (".png", ".npy"):
+        raise ValueError(f"depth output must be .png or .npy, received {dp.name}")
+    if _same_file(rp, dp):
+        raise ValueError(
+            f"the RGB and depth outputs are the same file ({rp}): the depth would overwrite "
+            "the colour image"
+        )
+    if depth_suffix == ".png":
+        d = np.nan_to_num(frame.depth, nan=0.0)
+        if d.max(initial=0.0) > 65535:
+            raise ValueError(f"depth up to {d.max():.0f} mm does not fit a 16-bit PNG")
     if not cv2.imwrite(str(rp), frame.rgb):
         raise ValueError(f"cannot write {rp}")
-    if dp.suffix.lower() == ".npy":
+    if depth_suffix == ".npy":
         np.save(dp, frame.depth.astype(np.float32))
-        return
-    if dp.suffix.lower() != ".png":
-        raise ValueError(f"depth output must be .png or .npy, received {dp.name}")
-    d = np.nan_to_num(frame.depth, nan=0.0)
-    if d.max(initial=0.0) > 65535:
-        raise ValueError(f"depth up to {d.max():.0f} mm does not fit a 16-bit PNG")
-    if not cv2.imwrite(str(dp), np.rint(d).astype(np.uint16)):
+    elif not cv2.imwrite(str(dp), np.rint(d).astype(np.uint16)):
         raise ValueError(f"cannot write {dp}")
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    """Whether two paths name one file: equal once resolved, or one file by two links."""
+    if a.resolve() == b.resolve():
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (yet): not the same file
+        return False
