@@ -20,6 +20,7 @@ import numpy as np
 
 from planner.geometry import nearest_on_contour, rotate
 from planner.types import Task
+from vision.appearance import check_region_model
 from vision.camera import KinectCamera, PalmView
 from vision.frame import Frame
 from vision.moments import ShapeMoments, contour_moments, fill_contour
@@ -49,6 +50,12 @@ class TaskDetails:
         Origin of the palm frame, pixels.
     camera : KinectCamera
         Camera model the contours were measured with.
+    turn_margin : float
+        How much better the kept turn of the target fits than the other one (the mean
+        contour distances of the two turns, mm, subtracted; see :func:`align_target`).
+        Near 0 the target's main axis fits the object about as well both ways round,
+        and sensor noise can pick either: a grasp planned for such a task may turn by
+        half a turn between frames of the same scene.
     """
 
     object_px: np.ndarray
@@ -61,6 +68,7 @@ class TaskDetails:
     target_moments: ShapeMoments
     palm_centre_px: tuple[float, float]
     camera: KinectCamera = field(default_factory=KinectCamera)
+    turn_margin: float = float("nan")
 
     @property
     def view(self) -> PalmView:
@@ -140,17 +148,24 @@ def align_target(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, f
     rotation : float
         The turn applied, radians in ``(-pi, pi]``.
     """
+    aligned, rotation, _ = _align(initial, target)
+    return aligned, rotation
+
+
+def _align(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """:func:`align_target`, and how much smaller the kept turn's mean contour distance
+    is than the other turn's (mm, >= 0)."""
     mo = contour_moments(initial)
     mt = contour_moments(target)
     moved = np.asarray(target, dtype=np.float64) - mt.centroid + mo.centroid
     base = mo.angle - mt.angle
-    best = None
+    fits = []
     for turn in (base, base + math.pi):
         candidate = rotate(moved, turn, mo.centroid)
         dist = _mean_distance(candidate, np.asarray(initial, dtype=np.float64))
-        if best is None or dist < best[0]:
-            best = (dist, candidate, math.remainder(turn, 2.0 * math.pi))
-    return best[1], best[2]
+        fits.append((dist, candidate, math.remainder(turn, 2.0 * math.pi)))
+    best, other = (fits[0], fits[1]) if fits[0][0] <= fits[1][0] else (fits[1], fits[0])
+    return best[1], best[2], other[0] - best[0]
 
 
 def _check_palm(palm: object, shape: tuple[int, ...]) -> tuple[float, float]:
@@ -174,6 +189,7 @@ def define_task(
     camera: KinectCamera | None = None,
     palm_centre_px: tuple[float, float] | None = None,
     *,
+    region_model: str = "gaussian",
     return_details: bool = False,
 ) -> Task | tuple[Task, TaskDetails]:
     """The reshaping task of a frame: object and aligned, scaled target in mm (Fig. 5b).
@@ -190,6 +206,11 @@ def define_task(
     palm_centre_px : tuple of float, optional
         Pixel of the palm centre (default: the frame's, else the object's centroid, as
         the paper assumes the object centred on the palm).
+    region_model : {"gaussian", "mixture"}
+        Region model of both detections (:func:`vision.detect_contour`). With
+        ``"mixture"`` the object's detection also uses the frame's depth: a sponge of
+        the palm's colour, or a thin second colour (a scouring layer), is told from
+        the palm by depth where colour cannot tell them apart.
     return_details : bool
         Whether to return :class:`TaskDetails` as well.
 
@@ -205,8 +226,10 @@ def define_task(
     Raises
     ------
     ValueError
-        When a seed is missing or off the image, a contour is not found, or the depth
-        at a contour is missing.
+        When a seed is missing or off the image, a contour is not found (the message
+        names the seed) or reaches the image's border (the frame cuts the shape), or
+        the depth at a contour is missing or nearer than :data:`MIN_TASK_DEPTH_MM`
+        (a depth map in metres).
     """
     if not isinstance(frame, Frame):
         raise ValueError(f"frame must be a vision.Frame, received {type(frame).__name__}")
@@ -215,14 +238,15 @@ def define_task(
     t_seed = frame.target_seed if target_seed is None else target_seed
     if o_seed is None or t_seed is None:
         raise ValueError("define_task needs an object seed and a target seed (pixels x, y)")
-    object_px = detect_contour(frame.rgb, o_seed)
+    region_model = check_region_model(region_model)
+    object_px = _find(frame, o_seed, "object", region_model)
     if palm_centre_px is not None:
         palm = _check_palm(palm_centre_px, frame.rgb.shape)
     elif frame.palm_centre_px is not None:
         palm = frame.palm_centre_px
     else:
         palm = tuple(contour_moments(object_px).centroid)
-    target_px = detect_contour(frame.rgb, t_seed)
+    target_px = _find(frame, t_seed, "target", region_model)
     if (
         fill_contour(target_px, frame.rgb.shape[:2])[int(round(o_seed[1])), int(round(o_seed[0]))]
         or fill_contour(object_px, frame.rgb.shape[:2])[
@@ -233,11 +257,11 @@ def define_task(
             f"the object seed {tuple(o_seed)} and the target seed {tuple(t_seed)} find the same "
             "shape: put the target seed inside the target outline, away from the object"
         )
-    z_object = contour_depth(frame.depth, object_px)
-    z_target = contour_depth(frame.depth, target_px)
+    z_object = _plane_depth(frame.depth, object_px, "object")
+    z_target = _plane_depth(frame.depth, target_px, "target")
     initial = PalmView(cam, palm, z_object).palm_from_pixels(object_px)
     target_mm = PalmView(cam, palm, z_target).palm_from_pixels(target_px)
-    aligned, rotation = align_target(initial, target_mm)
+    aligned, rotation, margin = _align(initial, target_mm)
     task = Task(initial=initial, target=aligned, centre=(0.0, 0.0))
     if not return_details:
         return task
@@ -252,5 +276,44 @@ def define_task(
         target_moments=contour_moments(target_mm),
         palm_centre_px=(float(palm[0]), float(palm[1])),
         camera=cam,
+        turn_margin=float(margin),
     )
     return task, details
+
+
+#: Depths nearer than this (mm) are refused as a task's: a Kinect reads from about 500 mm,
+#: and a depth map in metres reads about 1.
+MIN_TASK_DEPTH_MM = 100.0
+
+
+def _find(frame: Frame, seed, what: str, region_model: str) -> np.ndarray:
+    """The contour under ``seed`` (``what``: "object" or "target"), refused when it is
+    not found or runs along the image's border (the frame cuts the shape: its contour
+    there is the border's, not the shape's)."""
+    depth = frame.depth if region_model == "mixture" and what == "object" else None
+    try:
+        contour = detect_contour(frame.rgb, seed, region_model=region_model, depth=depth)
+    except ValueError as exc:
+        raise ValueError(f"{what} seed ({seed[0]:g}, {seed[1]:g}): {exc}") from None
+    h, w = frame.rgb.shape[:2]
+    lo, hi = contour.min(axis=0), contour.max(axis=0)
+    if lo[0] < 1.0 or lo[1] < 1.0 or hi[0] > w - 2.0 or hi[1] > h - 2.0:
+        raise ValueError(
+            f"the {what} found at the seed ({seed[0]:g}, {seed[1]:g}) reaches the image's "
+            f"border (its box spans x {lo[0]:.0f}..{hi[0]:.0f}, y {lo[1]:.0f}..{hi[1]:.0f} "
+            f"of {w} x {h}): the frame cuts it, so its contour is not the {what}'s; move "
+            f"the camera or the {what} so that it lies wholly in view"
+        )
+    return contour
+
+
+def _plane_depth(depth: np.ndarray, contour_px: np.ndarray, what: str) -> float:
+    """:func:`contour_depth`, refused below :data:`MIN_TASK_DEPTH_MM` (a depth map in
+    metres, or a reading no Kinect gives)."""
+    z = contour_depth(depth, contour_px)
+    if z < MIN_TASK_DEPTH_MM:
+        raise ValueError(
+            f"the {what}'s depth reads {z:.3g}, nearer than {MIN_TASK_DEPTH_MM:g} mm (a "
+            f"Kinect reads from about 500 mm): depth maps are in mm; is this one in metres?"
+        )
+    return z

@@ -126,3 +126,69 @@ def test_task_details_view_maps_the_detected_object_to_the_task():
     assert np.allclose(det.view.palm_from_pixels(det.object_px), task.initial)
     assert np.allclose(det.view.pixels_from_palm(task.initial), det.object_px)
     assert det.view.depth == det.object_depth
+
+
+def test_a_shape_cut_by_the_image_border_is_refused():
+    """The frame cuts the sponge: its contour runs along the border, not the sponge."""
+    frame = render_scene(OBJECT, TARGET, seed=0, layout=SceneLayout(palm_centre_px=(20, 240)))
+    with pytest.raises(ValueError, match="object found at the seed .* reaches the image's border"):
+        define_task(frame)
+
+
+def test_a_depth_map_in_metres_is_refused():
+    frame = render_scene(OBJECT, TARGET, seed=0)
+    metres = Frame(
+        rgb=frame.rgb,
+        depth=frame.depth / 1000.0,
+        camera=frame.camera,
+        palm_centre_px=frame.palm_centre_px,
+        object_seed=frame.object_seed,
+        target_seed=frame.target_seed,
+    )
+    with pytest.raises(ValueError, match="in metres"):
+        define_task(metres)
+
+
+def test_a_failed_detection_names_its_seed():
+    frame = render_scene(OBJECT, TARGET, seed=0)
+    grey = Frame(
+        rgb=np.full_like(frame.rgb, 120),
+        depth=frame.depth,
+        camera=frame.camera,
+        object_seed=frame.object_seed,
+        target_seed=frame.target_seed,
+    )
+    x, y = frame.object_seed
+    with pytest.raises(ValueError, match=rf"^object seed \({x:g}, {y:g}\): no object found"):
+        define_task(grey)
+
+
+def test_the_mixture_model_with_depth_finds_a_sponge_of_the_palms_colour():
+    """Colour alone takes the palm with the sponge; the frame's depth separates them."""
+    frame = render_scene(
+        rounded_rectangle(100.0, 70.0, 5.0),
+        TARGET,
+        seed=0,
+        layout=SceneLayout(colour=(128, 126, 124)),
+    )
+    truth = abs(contour_moments(frame.object_px).area)
+    _, colour = define_task(frame, return_details=True)
+    _, depth = define_task(frame, region_model="mixture", return_details=True)
+    assert abs(contour_moments(colour.object_px).area) > 1.5 * truth
+    assert abs(contour_moments(depth.object_px).area) == pytest.approx(truth, rel=0.05)
+    with pytest.raises(ValueError, match="region_model"):
+        define_task(frame, region_model="grabcut")
+
+
+def test_turn_margin_is_how_much_better_the_kept_turn_fits():
+    frame = render_scene(OBJECT, random_blob(40.0, seed=3, roughness=0.3), seed=2)
+    task, det = define_task(frame, return_details=True)
+    centre = contour_moments(task.initial).centroid
+    other = 2.0 * centre - task.target  # the other turn: half a turn about the centroid
+
+    def mean_distance(a, b):
+        return 0.5 * (nearest_on_contour(a, b)[0].mean() + nearest_on_contour(b, a)[0].mean())
+
+    kept = mean_distance(task.target, task.initial)
+    assert det.turn_margin > 0.5  # the blobs are far from symmetric under a half turn
+    assert mean_distance(other, task.initial) - kept == pytest.approx(det.turn_margin, abs=1e-9)
