@@ -50,6 +50,7 @@ from vision.levelset import LevelSetResult, fast_level_set, region_models
 __all__ = [
     "TrackState",
     "TrackingOptions",
+    "check_occluders",
     "expand_mask",
     "occluder_mask",
     "reduce_frame",
@@ -119,8 +120,14 @@ class TrackingOptions:
     def __post_init__(self) -> None:
         if self.band is not None and not (math.isfinite(self.band) and self.band > 0):
             raise ValueError(f"band must be > 0 px, received {self.band!r}")
-        if not (self.band_fraction > 0 and self.min_band > 0 and self.shape_weight >= 0):
-            raise ValueError("band_fraction and min_band must be > 0, shape_weight >= 0")
+        for name, value, least in (
+            ("band_fraction", self.band_fraction, 0.0),
+            ("min_band", self.min_band, 0.0),
+        ):
+            if not (math.isfinite(value) and value > least):
+                raise ValueError(f"{name} must be > 0, received {value!r}")
+        if not (math.isfinite(self.shape_weight) and self.shape_weight >= 0):
+            raise ValueError(f"shape_weight must be >= 0 nats, received {self.shape_weight!r}")
         if not 0.0 <= self.update_rate <= 1.0:
             raise ValueError(f"update_rate must be in [0, 1], received {self.update_rate!r}")
 
@@ -131,13 +138,69 @@ class TrackingOptions:
         return max(self.min_band, self.band_fraction * math.sqrt(max(area, 0.0)))
 
 
+def check_occluders(occluders, image_shape: tuple[int, ...]):
+    """Validate the caller's occluders for an image and put them in one of two forms.
+
+    Parameters
+    ----------
+    occluders : None, array_like (H, W), or array_like (K, 3) or (3,)
+        A mask of the image's shape (bool, or any numbers: non-zero is hidden, as an
+        OpenCV 0 / 255 mask), or discs ``(x, y, radius)`` in pixels (the fingertips).
+        An array of the image's shape is a mask, whatever its width.
+    image_shape : tuple of int
+        ``(H, W, ...)`` of the image.
+
+    Returns
+    -------
+    None, ndarray of bool (H, W), or ndarray (K, 3) float64
+
+    Raises
+    ------
+    ValueError
+        For a bool mask of another shape, discs not of shape (K, 3), non-finite values
+        or negative radii.
+    """
+    if occluders is None:
+        return None
+    arr = np.asarray(occluders)
+    if arr.ndim == 2 and arr.shape == tuple(image_shape[:2]):
+        if not (arr.dtype == bool or np.issubdtype(arr.dtype, np.number)):
+            raise ValueError(f"occluders: a mask must be numeric or bool, received {arr.dtype}")
+        return arr != 0
+    if arr.dtype == bool:
+        raise ValueError(
+            f"occluders: a mask must have the image's shape {tuple(image_shape[:2])}, "
+            f"received {arr.shape}"
+        )
+    return _discs(arr)
+
+
+def _discs(arr: np.ndarray) -> np.ndarray:
+    """Occluder discs ``(x, y, radius)`` as a (K, 3) float array, or ValueError."""
+    if arr.size == 0:
+        return np.zeros((0, 3))
+    if not np.issubdtype(arr.dtype, np.number):
+        raise ValueError(f"occluders must be numeric discs, received dtype {arr.dtype}")
+    discs = arr.astype(np.float64).reshape(1, 3) if arr.shape == (3,) else arr
+    if discs.ndim != 2 or discs.shape[1] != 3:
+        raise ValueError(
+            f"occluders must be a mask of the image's shape or discs (x, y, radius) of "
+            f"shape (K, 3), received shape {arr.shape}"
+        )
+    discs = discs.astype(np.float64)
+    if not np.all(np.isfinite(discs)) or np.any(discs[:, 2] < 0):
+        raise ValueError("occluders must be finite discs (x, y, radius >= 0) in pixels")
+    return discs
+
+
 def occluder_mask(occluders, shape: tuple[int, int], offset=(0, 0)) -> np.ndarray:
-    """Pixels hidden by the caller's occluders.
+    """Pixels hidden by the caller's occluders, in a crop of the image.
 
     Parameters
     ----------
     occluders : None, ndarray of bool (H, W), or array_like (K, 3)
-        A mask of the full image, or discs ``(x, y, radius)`` in pixels (fingertips).
+        As :func:`check_occluders` returns them: a bool mask of the full image, or
+        discs ``(x, y, radius)`` in pixels (fingertips).
     shape : tuple of int
         ``(h, w)`` of the crop to return.
     offset : tuple of int
@@ -157,9 +220,7 @@ def occluder_mask(occluders, shape: tuple[int, int], offset=(0, 0)) -> np.ndarra
         sub = arr[y0 : y0 + h, x0 : x0 + w]
         out[: sub.shape[0], : sub.shape[1]] = sub
         return out
-    discs = np.asarray(occluders, dtype=np.float64).reshape(-1, 3) if arr.size else np.zeros((0, 3))
-    if not np.all(np.isfinite(discs)) or np.any(discs[:, 2] < 0):
-        raise ValueError("occluders must be discs (x, y, radius >= 0) in pixels or a bool mask")
+    discs = _discs(arr)
     yy, xx = np.mgrid[:h, :w]
     for x, y, r in discs:
         out |= (xx + offset[0] - x) ** 2 + (yy + offset[1] - y) ** 2 <= r * r

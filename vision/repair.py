@@ -49,7 +49,7 @@ def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
     ------
     ValueError
         For non-numeric or non-finite values, a wrong shape, fewer than 3 distinct
-        points, or an empty sequence.
+        points, points all on one line (no region), or an empty sequence.
     """
     arr = _as_points(contour, name)
     try:
@@ -57,7 +57,19 @@ def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
     except ValueError as exc:
         if "intersects itself" not in str(exc) and "zero area" not in str(exc):
             raise
+    if _collinear(arr):
+        raise ValueError(
+            f"{name} encloses no area: its points lie on one line (a contour must go "
+            f"around a region)"
+        )
     return simple_polygon(_outline_of_region(arr))
+
+
+def _collinear(points: np.ndarray) -> bool:
+    """Whether all points lie on one straight line (to rounding)."""
+    d = points - points.mean(axis=0)
+    s = np.linalg.svd(d, compute_uv=False)
+    return bool(s[-1] <= 1e-9 * max(float(s[0]), 1e-300))
 
 
 def _as_points(contour, name: str) -> np.ndarray:

@@ -64,6 +64,7 @@ from vision.logpolar import LogPolar
 from vision.mixture import (
     TrackingOptions,
     TrackState,
+    check_occluders,
     expand_mask,
     reduce_frame,
     refine_region,
@@ -242,6 +243,8 @@ def detect_contour(
     img = check_image(image)
     seed = _check_seed(seed_xy, img.shape)
     mixture = check_region_model(region_model) == "mixture"
+    _check_options(margin=margin, min_separation=min_separation)
+    coarse_size = _check_coarse_size(coarse_size)
     _check_state(state)
     _check_mixture_only(mixture, depth=depth, state=state)
     depth_mm = None if depth is None else check_depth(depth, img.shape)
@@ -376,8 +379,10 @@ def track_contour(
     img = check_image(image)
     prev = repair_contour(previous, name="previous")
     mixture = check_region_model(region_model) == "mixture"
+    _check_options(margin=margin, min_separation=min_separation)
     _check_state(state)
     _check_mixture_only(mixture, depth=depth, occluders=occluders, state=state)
+    occluders = check_occluders(occluders, img.shape)
     h, w = img.shape[:2]
     x0, y0 = prev.min(axis=0) - margin
     x1, y1 = prev.max(axis=0) + margin + 1
@@ -436,6 +441,36 @@ def _check_mixture_only(mixture: bool, **options) -> None:
             f"{', '.join(given)} need region_model='mixture' (the single-Gaussian model "
             f"of the paper uses colour only)"
         )
+
+
+def _check_options(*, margin: float, min_separation: float) -> None:
+    """``margin`` finite and >= 0 (px or a fraction), ``min_separation`` finite and > 0
+    (0 would take any region, a uniform image's included, as an object)."""
+    for name, value, ok in (
+        ("margin", margin, lambda v: v >= 0),
+        ("min_separation", min_separation, lambda v: v > 0),
+    ):
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a number, received {value!r}") from None
+        if not (math.isfinite(v) and ok(v)):
+            least = ">= 0" if name == "margin" else "> 0"
+            raise ValueError(f"{name} must be finite and {least}, received {value!r}")
+
+
+def _check_coarse_size(size) -> tuple[int, int]:
+    """``(n_rho, n_theta)`` as two integers, at least (2, 3)."""
+    try:
+        n_rho, n_theta = size
+        ok = all(float(v) == int(v) for v in (n_rho, n_theta))
+    except (TypeError, ValueError):
+        ok = False
+    if not ok or int(n_rho) < 2 or int(n_theta) < 3:
+        raise ValueError(
+            f"coarse_size must be two integers (n_rho >= 2, n_theta >= 3), received {size!r}"
+        )
+    return (int(n_rho), int(n_theta))
 
 
 def _check_state(state) -> None:

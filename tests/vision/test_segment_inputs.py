@@ -1,0 +1,99 @@
+"""Inputs of detection and tracking that users give: occluder masks as OpenCV makes them,
+options out of range, degenerate previous contours."""
+
+import numpy as np
+import pytest
+
+from vision import SceneLayout, TrackingOptions, detect_contour, render_scene, track_contour
+from vision.mixture import check_occluders, occluder_mask
+from vision.scene import rounded_rectangle
+
+SPONGE = rounded_rectangle(100.0, 66.0, 10.0, angle=0.25)
+
+
+@pytest.fixture(scope="module")
+def frame():
+    return render_scene(SPONGE, seed=0, layout=SceneLayout(colour="red"))
+
+
+def test_an_opencv_mask_hides_what_the_bool_mask_hides():
+    shape = (48, 64, 3)
+    hidden = np.zeros(shape[:2], bool)
+    hidden[10:20, 30:45] = True
+    as_bool = check_occluders(hidden, shape)
+    for mask in (hidden.astype(np.uint8) * 255, hidden.astype(np.uint8), hidden.astype(float)):
+        got = check_occluders(mask, shape)
+        assert got.dtype == bool and np.array_equal(got, as_bool)
+        assert np.array_equal(occluder_mask(got, (20, 30), (25, 5)), hidden[5:25, 25:55])
+
+
+def test_occluder_discs_and_their_errors():
+    shape = (48, 64, 3)
+    one = check_occluders((10.0, 12.0, 3.0), shape)
+    assert one.shape == (1, 3)
+    assert occluder_mask(one, shape[:2]).sum() == 29  # the lattice points of a radius-3 disc
+    assert check_occluders(np.zeros((0, 3)), shape).shape == (0, 3)
+    for bad, match in (
+        (np.zeros((10, 10), bool), "image's shape"),
+        (np.zeros((64, 48), bool), "image's shape"),
+        (np.array([[10.0, 12.0]]), r"shape \(K, 3\)"),
+        (np.array([[10.0, np.nan, 3.0]]), "finite"),
+        (np.array([[10.0, 12.0, -1.0]]), "radius >= 0"),
+        (np.array([["a", "b", "c"]]), "numeric"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            check_occluders(bad, shape)
+
+
+def test_tracking_reads_a_uint8_mask_as_the_bool_mask(frame):
+    contour = detect_contour(frame.rgb, frame.object_seed)
+    hidden = np.zeros(frame.shape, bool)
+    x, y = frame.object_seed
+    hidden[int(y) - 12 : int(y) + 12, int(x) + 20 : int(x) + 60] = True
+    runs = [
+        track_contour(frame.rgb, contour, region_model="mixture", occluders=mask)
+        for mask in (hidden, hidden.astype(np.uint8) * 255)
+    ]
+    assert np.array_equal(runs[0], runs[1])
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, -1.0, "wide"])
+def test_margin_out_of_range_is_refused(frame, value):
+    contour = detect_contour(frame.rgb, frame.object_seed)
+    with pytest.raises(ValueError, match="margin"):
+        track_contour(frame.rgb, contour, margin=value)
+    with pytest.raises(ValueError, match="margin"):
+        detect_contour(frame.rgb, frame.object_seed, margin=value)
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, np.nan])
+def test_min_separation_must_be_positive(frame, value):
+    with pytest.raises(ValueError, match="min_separation"):
+        detect_contour(frame.rgb, frame.object_seed, min_separation=value)
+
+
+@pytest.mark.parametrize("size", [64, (64,), (64, 2), (1, 64), (64.5, 64), "ab"])
+def test_coarse_size_must_be_two_integers(frame, size):
+    with pytest.raises(ValueError, match="coarse_size"):
+        detect_contour(frame.rgb, frame.object_seed, coarse_size=size)
+
+
+def test_a_uniform_image_has_no_object():
+    with pytest.raises(ValueError, match="no object"):
+        detect_contour(np.full((120, 160, 3), 90, np.uint8), (80.0, 60.0))
+
+
+def test_a_previous_contour_on_one_line_is_refused(frame):
+    line = np.array([[200.0, 200.0], [250.0, 230.0], [300.0, 260.0]])
+    for model in ("gaussian", "mixture"):
+        with pytest.raises(ValueError, match="encloses no area"):
+            track_contour(frame.rgb, line, region_model=model)
+
+
+def test_tracking_options_name_the_option_out_of_range():
+    with pytest.raises(ValueError, match="shape_weight"):
+        TrackingOptions(shape_weight=-1.0)
+    with pytest.raises(ValueError, match="min_band"):
+        TrackingOptions(min_band=0.0)
+    with pytest.raises(ValueError, match="band_fraction"):
+        TrackingOptions(band_fraction=float("nan"))
