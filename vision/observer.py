@@ -17,6 +17,7 @@ calls at every step (``observer(fingertips, radius) -> contour``). It
 
 from __future__ import annotations
 
+import inspect
 import time
 from collections.abc import Callable
 from typing import Any
@@ -93,7 +94,7 @@ class ContourObserver:
         self.angles = feature_angles(rays)
         self.margin = float(margin)
         self.record = bool(record)
-        self.track_options = dict(track_options or {})
+        self.track_options = _check_track_options(track_options)
         self._px = view.pixels_from_palm(check_contour(initial_mm, name="initial_mm"))
         self._estimate: np.ndarray | None = None
         self.contours_px: list[np.ndarray] = []
@@ -120,8 +121,17 @@ class ContourObserver:
         Raises
         ------
         ValueError
-            When the source gives no frame or tracking loses the object.
+            For fingertips not finite (K, 2) or a radius not > 0, when the source gives
+            no frame, or when tracking loses the object.
         """
+        tips = np.asarray(fingertips, dtype=np.float64)
+        if tips.ndim != 2 or tips.shape[1] != 2 or not np.all(np.isfinite(tips)):
+            raise ValueError(
+                f"fingertips must be finite (x, y) centres in mm, shape (K, 2), received "
+                f"shape {tips.shape}"
+            )
+        if not (np.isfinite(radius) and radius > 0):
+            raise ValueError(f"radius must be a fingertip radius > 0 mm, received {radius!r}")
         start = time.perf_counter()
         frame = self.source()
         self.frame_seconds = time.perf_counter() - start
@@ -137,7 +147,7 @@ class ContourObserver:
             self._estimate,
             self.centre,
             self.angles,
-            np.asarray(fingertips, dtype=np.float64),
+            tips,
             float(radius),
             self.margin,
         )
@@ -147,3 +157,24 @@ class ContourObserver:
         if self.record:
             self.images.append(frame.rgb)
         return estimate.copy()
+
+
+#: track_contour's parameters the observer sets itself (every frame's image and contour).
+_OWN_TRACK_ARGUMENTS = ("image", "previous", "return_details")
+
+
+def _check_track_options(options) -> dict[str, Any]:
+    """``track_options`` as a dict of :func:`vision.track_contour` keywords, refused at
+    construction (not at the first frame) when a key is not one of them."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise ValueError(f"track_options must be a dict, received {type(options).__name__}")
+    known = set(inspect.signature(track_contour).parameters) - set(_OWN_TRACK_ARGUMENTS)
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise ValueError(
+            f"track_options {unknown} are not keywords of vision.track_contour "
+            f"(known: {', '.join(sorted(known))})"
+        )
+    return dict(options)
