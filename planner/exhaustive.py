@@ -28,7 +28,7 @@ from planner.heuristic.ranking import (
     rank_and_build,
     separated,
 )
-from planner.pipeline import Stage, StageFailure, StageLog, check_work_to_do
+from planner.pipeline import Stage, StageFailure, StageLog, check_work_to_do, with_size_note
 from planner.prepared import MAX_POINTS, PreparedTask, prepare_task
 from planner.types import GraspArrays, PlanDetails, PlanResult, Task
 from planner.validation import PlannerError, check_count
@@ -202,7 +202,7 @@ def plan_exhaustive(
     try:
         grasps = _sample_and_rank(prep, hand, opt, log)
     except StageFailure as failure:
-        return log.result("exhaustive", details, failure)
+        return with_size_note(log.result("exhaustive", details, failure), prep, hand)
     return log.result("exhaustive", details, None, grasps)
 
 

@@ -23,6 +23,8 @@ from enum import StrEnum
 from typing import Any, Protocol
 
 import numpy as np
+from scipy.spatial import ConvexHull
+from scipy.spatial.distance import pdist
 
 from hand import BarrettHand
 from planner.prepared import PreparedTask, prepare_task
@@ -36,7 +38,9 @@ __all__ = [
     "StageFailure",
     "StageLog",
     "check_work_to_do",
+    "fingertip_size_note",
     "off_centre_hint",
+    "with_size_note",
 ]
 
 
@@ -207,8 +211,9 @@ class Pipeline:
         -------
         PlanResult
             The first result with a grasp, or the last one, whose reason also names the
-            first threshold's reason and, when the palm centre is far from the object,
-            says so.
+            first threshold's reason, says so first when the object is smaller than a
+            fingertip (:func:`fingertip_size_note`) and, when the palm centre is far from
+            the object, says that too.
         """
         start = time.perf_counter()
         prep = prepared if prepared is not None else prepare_task(task, hand, points=self.points)
@@ -231,6 +236,7 @@ class Pipeline:
             result.reason = f"{first_reason} (also with lowered thresholds: {result.reason})"
         elif len(thresholds) > 1:
             result.reason = f"{first_reason} (also with lowered thresholds)"
+        result = with_size_note(result, prep, hand)
         hint = off_centre_hint(prep)
         if hint:
             result.reason = f"{result.reason}; {hint}"
@@ -299,3 +305,61 @@ def off_centre_hint(prep: PreparedTask) -> str | None:
         f"the palm centre is {offset:.1f} mm from the object's centre, and the polar "
         "association assumes the object centred on the palm: method='exhaustive' does not"
     )
+
+
+def fingertip_size_note(prep: PreparedTask, finger_width: float) -> str | None:
+    """A note when the object is smaller than a fingertip, else None.
+
+    Every planner keeps a grasp's three contacts pairwise at least a finger width apart
+    (:func:`planner.heuristic.ranking.separated`), and they lie on the resampled initial
+    contour, so an object whose diameter (largest distance between two of its points)
+    is under the finger width has no grasp whatever the target. The stage that removes
+    the last candidate is then often an earlier one (a finger-width stretch of so small
+    a contour is never flat: the curvature stage), whose own reason hides the cause.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    finger_width : float
+        Width of a fingertip, mm.
+
+    Returns
+    -------
+    str or None
+    """
+    hull = prep.initial[ConvexHull(prep.initial).vertices]
+    across = float(pdist(hull).max())
+    if across >= finger_width:
+        return None
+    return (
+        f"the object is smaller than a fingertip: {across:.1f} mm across at most, under the "
+        f"{finger_width:.1f} mm finger width, so no two fingertips can touch it a finger "
+        "width apart"
+    )
+
+
+def with_size_note(result: PlanResult, prep: PreparedTask, hand: BarrettHand) -> PlanResult:
+    """``result`` with its reason led by :func:`fingertip_size_note` where that applies.
+
+    The failed stage and the stages' own reason are kept (the note comes after the
+    stage's name, the stages' reason after the note). Results with a grasp, and runs
+    ended before any stage because the target already matches, are returned unchanged.
+
+    Parameters
+    ----------
+    result : PlanResult
+        Modified in place.
+    prep : PreparedTask
+    hand : BarrettHand
+
+    Returns
+    -------
+    PlanResult
+        ``result``.
+    """
+    if result.best is not None or result.failed_stage in (None, Stage.PREPARE):
+        return result
+    note = fingertip_size_note(prep, hand.finger_width)
+    if note:
+        result.reason = f"{result.failed_stage}: {note}; {result.reason}"
+    return result

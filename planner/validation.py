@@ -23,6 +23,12 @@ __all__ = [
 ]
 
 
+#: dtype kinds :func:`as_real_array` converts: integers, floats, and objects (checked
+#: one by one against :data:`_NOT_NUMBERS`).
+_NUMERIC_KINDS = "iufO"
+_NOT_NUMBERS = (bool, np.bool_, str, bytes)
+
+
 class PlannerError(ValueError):
     """Malformed input to the planner (bad option, array shape, method name, ...).
 
@@ -115,8 +121,11 @@ def check_positive(name: str, value: object, *, allow_zero: bool = False) -> flo
     Raises
     ------
     PlannerError
-        When ``value`` is not a finite number ``> 0`` (``>= 0`` with ``allow_zero``).
+        When ``value`` is not a finite number ``> 0`` (``>= 0`` with ``allow_zero``);
+        booleans and strings are refused even where ``float`` would convert them.
     """
+    if isinstance(value, (bool, np.bool_, str, bytes)):
+        raise PlannerError(f"{name} must be a number, received {value!r}")
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -147,12 +156,18 @@ def as_real_array(name: str, value: Any, *, copy: bool = False) -> np.ndarray:
     ------
     PlannerError
         For complex values (numpy would drop the imaginary part with only a warning),
-        or values that are not numbers.
+        or values that are not numbers: booleans, strings (numpy would parse digits),
+        dates and other non-numeric dtypes, which ``float64`` would silently convert.
     """
     try:
         raw = np.asarray(value)
         if np.iscomplexobj(raw):
             raise PlannerError(f"{name} must be real, received complex values")
+        if raw.dtype.kind not in _NUMERIC_KINDS or (
+            raw.dtype.kind == "O" and any(isinstance(v, _NOT_NUMBERS) for v in raw.flat)
+        ):
+            kind = raw.dtype if raw.dtype.kind != "O" else "objects that are not all numbers"
+            raise PlannerError(f"{name} must be a numeric array, received {kind}")
         return np.array(raw, dtype=np.float64, copy=copy or None)
     except (TypeError, ValueError) as exc:
         if isinstance(exc, PlannerError):

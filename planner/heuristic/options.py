@@ -122,7 +122,8 @@ class HeuristicOptions:
         sponge (90 deg) and arcs tighter than about half a finger width in radius,
         and keeps gently curved sides; the paper's threshold was set empirically.
     threshold : float or None
-        Region distance threshold in mm; the mean distance (paper III-D) if None.
+        Region distance threshold in mm, > 0: target points farther than this from the
+        initial contour make the grasp regions (paper III-D); the mean distance if None.
     max_grasps : int
         Grasps returned at most.
     refine : int
@@ -145,5 +146,8 @@ class HeuristicOptions:
         check_count("max_grasps", self.max_grasps, 1)
         check_count("refine", self.refine, 0, most=100)
         check_turn(self.curvature_turn_deg)
-        if self.threshold is not None and not np.isfinite(self.threshold):
-            raise PlannerError(f"threshold must be finite mm or None, received {self.threshold!r}")
+        if self.threshold is not None:
+            # a distance between contours: at or below 0 every target point would be
+            # "far", leaving no support region and the paper's regions meaningless
+            value = check_positive("threshold (region distance, mm, or None)", self.threshold)
+            object.__setattr__(self, "threshold", value)
