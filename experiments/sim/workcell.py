@@ -23,9 +23,11 @@ from experiments.sim.mesh import SpongeMesh, mesh_contour
 from experiments.sim.solver import SimulationError, SolverOptions, SpongeSolver
 from hand import BarrettHand
 from planner import Grasp, Task
-from planner.geometry import first_self_intersection, nearest_on_contour
+from planner.geometry import first_self_intersection, nearest_on_contour, perimeter
+from planner.heuristic.options import HeuristicOptions
+from planner.validation import check_array
 
-__all__ = ["SimState", "SimulatedHand", "Workcell", "start_centres"]
+__all__ = ["SimState", "SimulatedHand", "Workcell", "check_grasp_on_object", "start_centres"]
 
 FINGERS = ("F1", "F2", "F3")
 
@@ -136,6 +138,51 @@ def start_centres(
     return out
 
 
+def check_grasp_on_object(task: Task, grasp: Grasp) -> float:
+    """Check that the grasp's contacts lie on the task's initial contour.
+
+    The planners find contacts on the initial contour resampled to
+    ``HeuristicOptions.points`` points (one sampling step apart), then move them onto the
+    task's own contour (:func:`planner.heuristic.ranking.on_input_contour`), so the
+    grasps of :func:`planner.plan` lie on it to rounding; a contact computed on the
+    resampled contour (a chord) lies within half a step of it. A contact farther than a
+    whole step is not on this object: most likely the grasp of another task, or of the
+    task before it was moved.
+
+    Parameters
+    ----------
+    task : planner.Task
+    grasp : planner.Grasp
+
+    Returns
+    -------
+    float
+        The tolerance used, mm: the initial contour's perimeter over the planner's default
+        number of points.
+
+    Raises
+    ------
+    ValueError
+        When the contacts or the convergence point are not finite, or a contact lies
+        farther than the tolerance from ``task.initial``.
+    """
+    contacts = check_array("grasp.contacts", grasp.contacts, (3, 2))
+    convergence = check_array("grasp.convergence", grasp.convergence, (2,))
+    if np.any(np.linalg.norm(convergence - contacts, axis=1) == 0.0):
+        raise ValueError("grasp.convergence must differ from every contact (the push direction)")
+    tol = perimeter(task.initial) / HeuristicOptions.points
+    gap = nearest_on_contour(contacts, task.initial)[0]
+    off = np.flatnonzero(gap > tol)
+    if off.size:
+        where = ", ".join(f"{FINGERS[k]} {gap[k]:.2f} mm" for k in off)
+        raise ValueError(
+            f"grasp contacts must lie on the task's initial contour (within {tol:.2f} mm, "
+            f"one sampling step of the planner); received {where} from it: the grasp of "
+            "another task?"
+        )
+    return tol
+
+
 class SimulatedHand:
     """The Barrett hand acting on the simulated sponge; implements :class:`hand.HandDriver`.
 
@@ -223,7 +270,8 @@ class Workcell:
     task : planner.Task
         The task; ``task.initial`` is the sponge's contour, mm, palm frame.
     grasp : planner.Grasp
-        The grasp: contacts, push directions, ``theta_c``, ``phi``.
+        The grasp: contacts, push directions, ``theta_c``, ``phi``. Its contacts must lie
+        on ``task.initial`` (:func:`check_grasp_on_object`).
     hand : hand.BarrettHand, optional
         Hand model (finger width, friction angle, stroke); the default BH8-262.
     material : Foam, optional
@@ -251,6 +299,7 @@ class Workcell:
             raise ValueError(f"task must be a planner.Task, received {type(task).__name__}")
         if not isinstance(grasp, Grasp):
             raise ValueError(f"grasp must be a planner.Grasp, received {type(grasp).__name__}")
+        check_grasp_on_object(task, grasp)
         self.task, self.grasp, self.seed = task, grasp, int(seed)
         self.hand_model = BarrettHand() if hand is None else hand
         self.material = Foam() if material is None else material
