@@ -23,6 +23,10 @@ Two folder layouts are read (nothing is copied; the data's licences forbid it):
 The seed of each image is the mask's interior point farthest from its boundary. Scores:
 intersection over union outside the unknown band, and the boundary error, the mean over
 both boundaries of each boundary pixel's distance to the other boundary (px).
+
+A bad image / mask pair (an unreadable file, a mask whose size differs from its image's,
+a mask without any object pixel) is reported on one line naming the file and skipped,
+and so is a sequence holding such a frame; the summary says how many were skipped.
 """
 
 from __future__ import annotations
@@ -74,12 +78,58 @@ class Score:
 
 def _read_mask(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """(object, known) boolean masks from a ground-truth mask image."""
-    m = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    m = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE) if path.is_file() else None
     if m is None:
         raise ValueError(f"cannot read mask {path}")
     if np.isin(m, (0, 255)).all() or len(np.unique(m)) <= 2:
         return m > 0, np.ones(m.shape, dtype=bool)
     return m == 255, (m == 0) | (m == 255)
+
+
+def _load_pair(
+    image_path: Path, mask_path: Path, *, need_object: bool = True
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Image, object mask and known mask of one pair, checked.
+
+    Parameters
+    ----------
+    image_path, mask_path : Path
+        The colour image and its ground-truth mask.
+    need_object : bool
+        Refuse a mask without any object pixel (the image is to be seeded from it; a
+        later frame of a sequence may show no object).
+
+    Returns
+    -------
+    image : ndarray, shape (H, W, 3), uint8
+        BGR image.
+    truth, known : ndarray of bool, shape (H, W)
+        Object pixels and the pixels outside the unknown band.
+
+    Raises
+    ------
+    ValueError
+        Naming the file: an unreadable image or mask, a mask whose size differs from
+        the image's, or (with ``need_object``) a mask without any object pixel.
+    """
+    try:
+        image = read_rgb(image_path)  # its messages name the file
+    except OSError as exc:
+        raise ValueError(f"cannot read image {image_path}: {exc}") from None
+    truth, known = _read_mask(mask_path)
+    if truth.shape != image.shape[:2]:
+        raise ValueError(
+            f"mask {mask_path} is {truth.shape[1]} x {truth.shape[0]} px but its image "
+            f"{image_path.name} is {image.shape[1]} x {image.shape[0]} px"
+        )
+    if need_object and not truth.any():
+        raise ValueError(f"mask {mask_path} holds no object pixel")
+    return image, truth, known
+
+
+def _skip(what: str, exc: Exception) -> None:
+    """Report one skipped pair or sequence on one line."""
+    print(f"skipped {what}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}")
 
 
 def seed_of(mask: np.ndarray) -> tuple[float, float]:
@@ -240,7 +290,14 @@ def run_images(
 ) -> dict[str, dict[str, Score]]:
     """Detection on a GrabCut-style folder; prints the per-image table and medians.
 
-    ``names`` restricts the run to those images; ``peers=False`` runs ours only.
+    ``names`` restricts the run to those images; ``peers=False`` runs ours only. A bad
+    pair (see :func:`_load_pair`) is reported on one line naming the file and skipped;
+    the summary counts the skipped pairs.
+
+    Raises
+    ------
+    ValueError
+        When the folder holds no pair, or every pair was skipped.
     """
     pairs = [p for p in _pairs(folder) if names is None or p[0] in names]
     if not pairs:
@@ -248,8 +305,11 @@ def run_images(
     methods = _methods(_has_skimage(), peers)
     scores: dict[str, dict[str, Score]] = {}
     for name, img_path, mask_path in pairs:
-        image = read_rgb(img_path)
-        truth, known = _read_mask(mask_path)
+        try:
+            image, truth, known = _load_pair(img_path, mask_path)
+        except ValueError as exc:
+            _skip(name, exc)
+            continue
         seed = seed_of(truth)
         row = {
             label: _timed(lambda i=image, s=seed, m=model: _ours(i, s, m), truth, known)
@@ -261,7 +321,12 @@ def run_images(
         if "MCV" in methods:
             row["MCV"] = _timed(lambda i=image, s=seed, t=truth: _chan_vese(i, s, t), truth, known)
         scores[name] = row
+    skipped = len(pairs) - len(scores)
+    if not scores:
+        raise ValueError(f"every one of the {skipped} image / mask pairs in {folder} was skipped")
     _report_images(scores, methods)
+    if skipped:
+        print(f"  skipped {skipped} of {len(pairs)} image / mask pairs (named above)")
     return scores
 
 
@@ -272,7 +337,8 @@ def _contour_of(mask: np.ndarray) -> np.ndarray:
 
 
 def _track_sequence(frames: list[tuple[Path, Path]]) -> dict[str, list[float]]:
-    truth0, _ = _read_mask(frames[0][1])
+    """Track one sequence; ValueError naming the file of a bad frame (see _load_pair)."""
+    image0, truth0, _ = _load_pair(*frames[0])
     first = _contour_of(truth0)
     gc_prev = truth0
     out: dict[str, list[float]] = {"grabCut": [], "grabCut ms": []}
@@ -281,12 +347,11 @@ def _track_sequence(frames: list[tuple[Path, Path]]) -> dict[str, list[float]]:
         state = None
         if model == "mixture":  # the models are fitted on the frame the contour belongs to
             state = TrackState()
-            track_contour(read_rgb(frames[0][0]), first, region_model=model, state=state)
+            track_contour(image0, first, region_model=model, state=state)
         runs[label] = (model, state, first)
         out[label], out[f"{label} ms"] = [], []
     for img_path, mask_path in frames[1:]:
-        image = read_rgb(img_path)
-        truth, known = _read_mask(mask_path)
+        image, truth, known = _load_pair(img_path, mask_path, need_object=False)
         for label, (model, state, contour) in runs.items():
             t0 = time.perf_counter()
             try:
@@ -314,12 +379,21 @@ def run_video(folder: Path) -> dict[str, dict[str, list[float]]]:
     print(f"{'sequence':<12}{'frames':>7}{'ours IoU':>10}{'ours min':>10}{'paper IoU':>11}"
           f"{'grabCut IoU':>13}{'ours ms':>9}{'paper ms':>10}{'grabCut ms':>12}")
     for name, frames in seqs.items():
-        r = _track_sequence(frames)
+        try:
+            r = _track_sequence(frames)
+        except ValueError as exc:
+            _skip(f"sequence {name}", exc)
+            continue
         results[name] = r
         print(f"{name:<12}{len(frames):>7}{np.mean(r['ours']):10.3f}{np.min(r['ours']):10.3f}"
               f"{np.mean(r['paper']):11.3f}{np.mean(r['grabCut']):13.3f}"
               f"{np.median(r['ours ms']):9.1f}{np.median(r['paper ms']):10.1f}"
               f"{np.median(r['grabCut ms']):12.1f}")
+    skipped = len(seqs) - len(results)
+    if not results:
+        raise ValueError(f"every one of the {skipped} sequences in {folder} was skipped")
+    if skipped:
+        print(f"skipped {skipped} of {len(seqs)} sequences (named above)")
     return results
 
 
