@@ -2,14 +2,17 @@
 
 Exit status: 0 on success, :data:`EXIT_NO_GRASP` (1) when the planner finds no grasp,
 :data:`EXIT_ERROR` (2) for an error (bad option or input, unreadable or unwritable file),
-always with a one-line message on stderr and no traceback.
+always with a one-line message on stderr and no traceback. A command that writes files
+prints its results first, then writes each file ("wrote PATH" per file written); a file
+that cannot be written is named on one line on stderr, the others are still written, and
+the command exits with :data:`EXIT_ERROR` at the end.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -30,8 +33,12 @@ BENCHES = ("planner", "convex", "vision", "sim", "control", "robustness")
 EXIT_NO_GRASP = 1
 EXIT_ERROR = 2
 _EPILOG = (
-    f"exit status: 0 success, {EXIT_NO_GRASP} no grasp found, {EXIT_ERROR} error (bad option "
-    "or input, unreadable or unwritable file); errors are one line on stderr"
+    f"exit status: 0 success, {EXIT_NO_GRASP} no grasp found (control: or the loop did not "
+    f"reduce the error), {EXIT_ERROR} error (bad option or input, no command, unreadable or "
+    "unwritable file); errors are one line on stderr. Results are printed before any file "
+    f"is written; a file that cannot be written is named on stderr, the others are still "
+    f"written, and the exit status is then {EXIT_ERROR}. A value that starts with '-' is "
+    "written with '=': --object-seed=-5,240"
 )
 # planner.control's names, spelled out so that the parser does not import the planner
 # (start-up time; tests/experiments/test_control_outputs.py checks they agree)
@@ -73,6 +80,9 @@ class _Parser(argparse.ArgumentParser):
     """An argument parser whose usage errors are one line (and exit with EXIT_ERROR)."""
 
     def error(self, message: str):  # noqa: D102 - argparse's hook
+        if message.endswith("expected one argument"):  # e.g. --object-seed -5,240
+            option = message.removeprefix("argument ").split(":")[0].split("/")[-1]
+            message += f" (a value that starts with '-' is written {option}=VALUE)"
         self.exit(EXIT_ERROR, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -119,8 +129,18 @@ def build_parser() -> argparse.ArgumentParser:
     plan = sub.add_parser("plan", help="plan a grasp from an RGB-D frame on disk")
     plan.add_argument("--rgb", required=True, help="colour image (PNG or JPG)")
     plan.add_argument("--depth", required=True, help="depth: 16-bit PNG in mm, or .npy")
-    plan.add_argument("--object-seed", required=True, type=_pixel, help="X,Y pixel on the object")
-    plan.add_argument("--target-seed", required=True, type=_pixel, help="X,Y pixel in the target")
+    plan.add_argument(
+        "--object-seed",
+        required=True,
+        type=_pixel,
+        help="X,Y pixel on the object (a negative X is written --object-seed=-X,Y)",
+    )
+    plan.add_argument(
+        "--target-seed",
+        required=True,
+        type=_pixel,
+        help="X,Y pixel in the target (a negative X is written --target-seed=-X,Y)",
+    )
     plan.add_argument(
         "--palm-centre",
         type=_pixel,
@@ -159,7 +179,12 @@ def build_parser() -> argparse.ArgumentParser:
     control.add_argument("--method", default="heuristic", choices=METHODS)
     control.add_argument("--controller", default="diminishing-rigidity", choices=CONTROLLERS)
     control.add_argument(
-        "--steps", type=_bounded(int, 1, 1000), default=40, help="step budget of the loop"
+        "--steps",
+        type=_bounded(int, 1, 1000),
+        default=40,
+        help="budget of the loop's model steps; a loop that ends above its best error then "
+        "returns to the travels of its best observation in extra moves (not with "
+        "--push-only), which the progress and the summary count apart",
     )
     control.add_argument(
         "--correspondence",
@@ -237,23 +262,81 @@ def print_result(result, out=print) -> None:
     )
 
 
-def _write_figures(result, task, details, frame, out: Path) -> None:
-    """Write the Fig. 5, 6, 7 and 12 pictures of a run into ``out``."""
+Writer = tuple[Path, Callable[[Path], object]]
+"""A file to write and the function that writes it, given the path."""
+
+
+def _cannot(exc: BaseException) -> str:
+    """Why a write failed, in words (an OSError's ``strerror`` without its path)."""
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    return _one_line(exc)
+
+
+def _write_each(command: str, writers: Sequence[Writer]) -> bool:
+    """Write every file of ``writers``, each on its own: one failure does not stop the rest.
+
+    Prints ``wrote PATH`` on stdout for each file written and, for a file that cannot be
+    written, one line on stderr naming it. A figure left open by a failed write is closed.
+
+    Parameters
+    ----------
+    command : str
+        The subcommand, for the error lines.
+    writers : sequence of (Path, callable)
+        Each file and the function that writes it (called with the path).
+
+    Returns
+    -------
+    bool
+        True when every file was written.
+    """
+    ok = True
+    for path, write in writers:
+        before = _open_figures()
+        try:
+            write(path)
+        except (OSError, ValueError) as exc:
+            ok = False
+            sys.stdout.flush()  # the lines of the files written so far come first
+            print(f"shapegrasp {command}: cannot write {path}: {_cannot(exc)}", file=sys.stderr)
+            _close_figures_since(before)
+        else:
+            print(f"wrote {path}")
+    return ok
+
+
+def _open_figures() -> set[int]:
+    """Numbers of the open matplotlib figures (none when pyplot was never imported)."""
+    plt = sys.modules.get("matplotlib.pyplot")
+    return set() if plt is None else set(plt.get_fignums())
+
+
+def _close_figures_since(before: set[int]) -> None:
+    """Close the figures opened since ``before`` (a failed savefig leaves its figure open)."""
+    plt = sys.modules.get("matplotlib.pyplot")
+    for number in () if plt is None else set(plt.get_fignums()) - before:
+        plt.close(number)
+
+
+def _figure_writers(result, task, details, frame, out: Path) -> list[Writer]:
+    """The Fig. 5, 6, 7 and 12 pictures of a run, to be written into ``out``."""
     from experiments import figures, vision_figures
 
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
+    writers: list[Writer] = []
     if frame is not None and details is not None:
-        paths.append(
-            vision_figures.plot_logpolar(frame.rgb, frame.object_seed, out / "fig5a_logpolar.png")
+        writers.append(
+            (
+                out / "fig5a_logpolar.png",
+                lambda p: vision_figures.plot_logpolar(frame.rgb, frame.object_seed, p),
+            )
         )
-    paths.append(vision_figures.plot_aligned_task(task, out / "fig5b_task.png"))
+    writers.append((out / "fig5b_task.png", lambda p: vision_figures.plot_aligned_task(task, p)))
     if result.method == "heuristic":
-        paths.append(figures.plot_distance_map(result, out / "fig6_distance.png"))
-        paths.append(figures.plot_regions(result, out / "fig7_regions.png"))
-    paths.append(figures.plot_grasp(result, out / "fig12_grasp.png"))
-    for path in paths:
-        print(f"wrote {path}")
+        writers.append((out / "fig6_distance.png", lambda p: figures.plot_distance_map(result, p)))
+        writers.append((out / "fig7_regions.png", lambda p: figures.plot_regions(result, p)))
+    writers.append((out / "fig12_grasp.png", lambda p: figures.plot_grasp(result, p)))
+    return writers
 
 
 def _report_task(task, details) -> None:
@@ -279,14 +362,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     _report_task(task, details)
     result = plan(task, method=args.method)
     print_result(result)
-    _write_figures(result, task, details, frame, out)
+    written = _write_each("demo", _figure_writers(result, task, details, frame, out))
     if result.best is None:
-        return EXIT_NO_GRASP
-    if args.control:
-        from experiments.control import command
-
-        return command("demo", method=args.method, out=out / "control", seed=args.seed)
-    return 0
+        status = EXIT_NO_GRASP
+    elif args.control:
+        status = _control("demo", "demo", method=args.method, out=out / "control", seed=args.seed)
+    else:
+        status = 0
+    return status if written else EXIT_ERROR
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -307,7 +390,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     print_result(result)
     if out is not None:
         frame = replace(frame, object_seed=args.object_seed)
-        _write_figures(result, task, details, frame, out)
+        if not _write_each("plan", _figure_writers(result, task, details, frame, out)):
+            return EXIT_ERROR
     return 0 if result.best is not None else EXIT_NO_GRASP
 
 
@@ -355,16 +439,109 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_sim(args: argparse.Namespace) -> int:
     from experiments.sim import write_figure
 
-    _writable_folder(args.out)
-    print(f"wrote {write_figure(args.out, travel=args.travel)}")
-    return 0
+    out = _writable_folder(args.out)
+    figure = (out / "sim_workcell.png", lambda p: write_figure(p.parent, travel=args.travel))
+    return 0 if _write_each("sim", [figure]) else EXIT_ERROR
+
+
+def _progress(budget: int) -> tuple[Callable, Callable[[], None]]:
+    """Progress of a control loop on stdout: a callback and its closer.
+
+    One line per move on a terminal (:func:`experiments.control.format_step`), a tqdm bar
+    otherwise. The bar counts every move, as the summary's ``steps`` does: its total is
+    the budget of model steps and grows by the moves of a return to the best travels made
+    beyond the budget (which the lines mark).
+    """
+    from experiments.control import format_step
+
+    if sys.stdout.isatty():
+
+        def line(step, err: float) -> None:
+            note = "  (return to the best travels)" if step.step > budget else ""
+            print(format_step(step, err) + note)
+
+        return line, lambda: None
+    from tqdm import tqdm
+
+    bar = tqdm(total=budget, file=sys.stdout, unit="step", leave=True, ncols=80)
+
+    def advance(step, err: float) -> None:
+        if step.step > bar.total:  # a return move beyond the budget
+            bar.total = step.step
+        if step.step > 0:
+            bar.update(1)
+        bar.set_postfix_str(f"error {err:.2f} mm" + (", returning" if step.step > budget else ""))
+
+    return advance, bar.close
+
+
+def _moves_line(result, budget: int) -> str:
+    """How the loop's moves split into model steps and return moves."""
+    back = int(result.returning.sum())
+    return (
+        f"  moves: {result.steps - back} model steps (budget {budget}) and {back} return "
+        "moves to the travels of the best observation"
+    )
+
+
+def _control(command: str, task: str, *, out: str | Path, steps: int = 40, **kw) -> int:
+    """Run the closed loop on the workcell, print its summary, then write its outputs.
+
+    Parameters
+    ----------
+    command : str
+        The subcommand, for the error lines.
+    task : str
+        ``"demo"`` or a canonical scenario's name (checked before the loop starts).
+    out : str or Path
+        Output folder.
+    steps : int
+        Budget of model steps.
+    **kw
+        ``method``, ``controller``, ``seed`` and the control options of
+        :func:`experiments.control.run_control`.
+
+    Returns
+    -------
+    int
+        0 when the error went down and the observation held to the end,
+        :data:`EXIT_NO_GRASP` when not, :data:`EXIT_ERROR` when an output was not written.
+    """
+    from experiments import control as ctl
+    from planner.control import STOPS
+
+    seed = kw.get("seed", 0)
+    name, the_task = ctl.resolve_task(task, seed)  # an unknown name fails before any progress
+    callback, close = _progress(steps)
+    try:
+        run = ctl.run_control(the_task, steps=steps, progress=callback, **kw)
+    finally:
+        close()
+    run.name = name
+    lines = ctl.summary(run)
+    at = next((i + 1 for i, text in enumerate(lines) if text.startswith("steps ")), len(lines))
+    lines.insert(at, _moves_line(run.result, steps))
+    for text in lines:
+        print(text)
+    folder = Path(out)
+    written = _write_each(
+        command,
+        [
+            (folder / "control.csv", lambda p: ctl.write_csv(run, p)),
+            (folder / "control_contours.png", lambda p: ctl.plot_contours(run, p)),
+            (folder / "control_errors.png", lambda p: ctl.plot_errors(run, p)),
+            (folder / "control.gif", lambda p: ctl.write_gif(run, p)),
+        ],
+    )
+    if not written:
+        return EXIT_ERROR
+    return 0 if run.reduction > 0 and run.result.stop != STOPS[-1] else EXIT_NO_GRASP
 
 
 def _cmd_control(args: argparse.Namespace) -> int:
-    from experiments.control import command
-
     _writable_folder(args.out)
-    return command(
+    return _control(
+        "control",
         args.task,
         method=args.method,
         controller=args.controller,
@@ -413,23 +590,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``shapegrasp`` console script."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command is None:
+    if args.command is None:  # the help on stdout, the error on stderr, as for a bad option
         parser.print_help()
-        return 0
-    handlers = {
-        "demo": _cmd_demo,
-        "plan": _cmd_plan,
-        "bench": _cmd_bench,
-        "hand": _cmd_hand,
-        "sim": _cmd_sim,
-        "control": _cmd_control,
-        "compare": _cmd_compare,
-    }
+        print(
+            f"shapegrasp: error: no command given (one of {', '.join(_COMMANDS)})",
+            file=sys.stderr,
+        )
+        return EXIT_ERROR
     try:
-        return handlers[args.command](args)
+        return _COMMANDS[args.command](args)
     except (ValueError, OSError, MemoryError) as exc:  # PlannerError is a ValueError
         print(f"shapegrasp {args.command}: {_one_line(exc)}", file=sys.stderr)
         return EXIT_ERROR
+
+
+_COMMANDS = {
+    "demo": _cmd_demo,
+    "plan": _cmd_plan,
+    "bench": _cmd_bench,
+    "hand": _cmd_hand,
+    "sim": _cmd_sim,
+    "control": _cmd_control,
+    "compare": _cmd_compare,
+}
 
 
 def _one_line(exc: BaseException) -> str:
