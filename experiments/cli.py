@@ -184,7 +184,8 @@ def build_parser() -> argparse.ArgumentParser:
         default=40,
         help="budget of the loop's model steps; a loop that ends above its best error then "
         "returns to the travels of its best observation in extra moves (not with "
-        "--push-only), which the progress and the summary count apart",
+        "--push-only): a progress bar's total grows by those beyond the budget, and the summary "
+        "says how many moves were model steps and how many were return moves",
     )
     control.add_argument(
         "--correspondence",
@@ -478,9 +479,10 @@ def _progress(budget: int) -> tuple[Callable, Callable[[], None]]:
 def _moves_line(result, budget: int) -> str:
     """How the loop's moves split into model steps and return moves."""
     back = int(result.returning.sum())
+    model = result.steps - back
     return (
-        f"  moves: {result.steps - back} model steps (budget {budget}) and {back} return "
-        "moves to the travels of the best observation"
+        f"  moves: {model} model step{'' if model == 1 else 's'} (budget {budget}) and {back} "
+        f"return move{'' if back == 1 else 's'} to the travels of the best observation"
     )
 
 
