@@ -24,11 +24,13 @@ class KinectCamera:
     Parameters
     ----------
     width, height : int
-        Image size in pixels (640 x 480).
+        Image size in pixels (640 x 480), positive integers (numpy integers are stored
+        as ``int``).
     fov_horizontal, fov_vertical : float
         Fields of view in degrees (62 and 48.6, the Kinect's datasheet values).
     principal_point : tuple of float or None
-        ``(cx, cy)`` in pixels; the image centre ``((w - 1) / 2, (h - 1) / 2)`` when None.
+        ``(cx, cy)`` in pixels, finite; the image centre ``((w - 1) / 2, (h - 1) / 2)``
+        when None.
     """
 
     width: int = 640
@@ -38,12 +40,28 @@ class KinectCamera:
     principal_point: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        if int(self.width) < 1 or int(self.height) < 1:
-            raise ValueError(f"image size must be positive, received {self.width} x {self.height}")
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if (
+                isinstance(value, (bool, np.bool_))
+                or not isinstance(value, (int, np.integer))
+                or value < 1
+            ):
+                raise ValueError(f"{name} must be a positive integer (pixels), received {value!r}")
+            object.__setattr__(self, name, int(value))
         for name in ("fov_horizontal", "fov_vertical"):
             value = getattr(self, name)
-            if not (0.0 < value < 180.0):
-                raise ValueError(f"{name} must be in (0, 180) degrees, received {value}")
+            if not (_is_real(value) and 0.0 < value < 180.0):
+                raise ValueError(f"{name} must be in (0, 180) degrees, received {value!r}")
+        if self.principal_point is not None:
+            p = self.principal_point
+            ok = np.shape(p) == (2,) and all(_is_real(v) and math.isfinite(v) for v in p)
+            if not ok:
+                raise ValueError(
+                    f"principal_point must be a finite (cx, cy) pair of pixels or None, "
+                    f"received {p!r}"
+                )
+            object.__setattr__(self, "principal_point", (float(p[0]), float(p[1])))
 
     @property
     def focal_x(self) -> float:
@@ -232,6 +250,13 @@ class PalmView:
     def palm_from_pixels(self, pixels: np.ndarray) -> np.ndarray:
         """Pixels (N, 2) ``(x, y)`` to palm-frame points (N, 2) in mm on the plane."""
         return self.camera.pixels_to_palm(pixels, self.depth, self.palm_centre_px)
+
+
+def _is_real(value: object) -> bool:
+    """Whether ``value`` is a real number (booleans and strings are not)."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+        value, (bool, np.bool_)
+    )
 
 
 def _check_depth(z: float | np.ndarray) -> np.ndarray:

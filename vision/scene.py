@@ -87,6 +87,47 @@ FINGERTIP_COLOUR: tuple[int, int, int] = (182, 180, 176)
 FINGERTIP_HEIGHT: float = 5.0
 
 
+# --------------------------------------------------------------------------- checks
+
+
+def _check_real(name: str, value: object, *, least: float | None = 0.0, strict: bool = True):
+    """``value`` as a finite float, above ``least`` (at least it unless ``strict``).
+
+    Booleans and strings are refused (``float`` would convert them). ``least=None``
+    accepts any finite value.
+    """
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+        value, (bool, np.bool_)
+    )
+    x = float(value) if ok else math.nan
+    if not math.isfinite(x) or (least is not None and (x <= least if strict else x < least)):
+        bound = "" if least is None else f" and {'>' if strict else '>='} {least:g}"
+        raise ValueError(f"{name} must be a finite number{bound}, received {value!r}")
+    return x
+
+
+def _check_points(name: str, value: object, least: int = 3) -> int:
+    """A number of contour points: an integer of at least ``least`` (booleans refused)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer >= {least}, received {value!r}")
+    if value < least:
+        raise ValueError(f"{name} must be an integer >= {least}, received {value!r}")
+    return int(value)
+
+
+def _check_pixel(name: str, value: object) -> tuple[float, float] | None:
+    """An optional finite ``(x, y)`` pixel pair."""
+    if value is None:
+        return None
+    try:
+        p = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        p = np.full(0, np.nan)
+    if p.shape != (2,) or not np.all(np.isfinite(p)):
+        raise ValueError(f"{name} must be a finite (x, y) pixel pair or None, received {value!r}")
+    return (float(p[0]), float(p[1]))
+
+
 # --------------------------------------------------------------------------- shapes
 
 
@@ -96,17 +137,26 @@ def ellipse(a: float, b: float, *, angle: float = 0.0, n: int = 256) -> np.ndarr
     Parameters
     ----------
     a, b : float
-        Semi-axes along the rotated x and y axes (mm or any unit).
+        Semi-axes along the rotated x and y axes (mm or any unit), finite and > 0.
     angle : float
         Rotation in radians, from +x toward +y.
     n : int
-        Number of points.
+        Number of points, at least 3.
 
     Returns
     -------
     ndarray, shape (n, 2)
         Counter-clockwise contour.
+
+    Raises
+    ------
+    ValueError
+        For a semi-axis that is not a finite number > 0, fewer than 3 points, or an
+        angle that is not finite.
     """
+    a, b = _check_real("a (semi-axis)", a), _check_real("b (semi-axis)", b)
+    n = _check_points("n (points)", n)
+    angle = _check_real("angle", angle, least=None)
     t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
     return rotate(np.column_stack([a * np.cos(t), b * np.sin(t)]), angle)
 
@@ -131,7 +181,16 @@ def rounded_rectangle(
     -------
     ndarray, shape (N, 2)
         Counter-clockwise contour.
+
+    Raises
+    ------
+    ValueError
+        For sides or a spacing that are not finite numbers > 0, or a radius outside
+        ``(0, min(width, height) / 2)``.
     """
+    width, height = _check_real("width", width), _check_real("height", height)
+    spacing = _check_real("spacing", spacing)
+    angle = _check_real("angle", angle, least=None)
     if not (0.0 < radius < 0.5 * min(width, height)):
         raise ValueError(f"radius must be in (0, {0.5 * min(width, height)}), received {radius}")
     hx, hy = 0.5 * width - radius, 0.5 * height - radius
@@ -152,21 +211,35 @@ def random_blob(
     Parameters
     ----------
     radius : float
-        Mean radius.
+        Mean radius, finite and > 0.
     seed : int
         Seed of the random harmonics.
     roughness : float
-        Relative amplitude of the radius variation (below 0.5 keeps the blob star-shaped).
+        Relative amplitude of the radius variation, in ``[0, 1)``: the harmonics'
+        amplitudes sum to it, so the radius stays between ``(1 - roughness) radius``
+        and ``(1 + roughness) radius`` and the blob is star-shaped about the origin.
     harmonics : int
-        Highest harmonic used.
+        Highest harmonic used (harmonics 2 to this), at least 2.
     n : int
-        Number of points.
+        Number of points, at least 3.
 
     Returns
     -------
     ndarray, shape (n, 2)
         Counter-clockwise contour.
+
+    Raises
+    ------
+    ValueError
+        For a radius that is not a finite number > 0, a roughness outside ``[0, 1)``,
+        fewer than 2 harmonics or fewer than 3 points.
     """
+    radius = _check_real("radius", radius)
+    roughness = _check_real("roughness", roughness, strict=False)
+    if roughness >= 1.0:
+        raise ValueError(f"roughness must be in [0, 1), received {roughness!r}")
+    harmonics = _check_points("harmonics", harmonics, least=2)
+    n = _check_points("n (points)", n)
     rng = np.random.default_rng(seed)
     t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
     k = np.arange(2, harmonics + 1)
@@ -184,7 +257,8 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     source : str, Path or ndarray
         Path of a binary image (white object on black), or the image itself.
     size : float
-        Length of the longer side of the shape's bounding box, in output units (mm).
+        Length of the longer side of the shape's bounding box, in output units (mm),
+        finite and > 0.
     angle : float
         Rotation in radians, from +x toward +y, about the centroid.
 
@@ -192,7 +266,16 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     -------
     ndarray, shape (N, 2)
         Counter-clockwise contour about its centroid, smoothed over the pixel staircase.
+
+    Raises
+    ------
+    ValueError
+        For an image that cannot be read or holds no object of at least 8 boundary
+        pixels, a size that is not a finite number > 0 (0 gave all zeros, a negative
+        size a mirrored shape), or an angle that is not finite.
     """
+    size = _check_real("size", size)
+    angle = _check_real("angle", angle, least=None)
     if isinstance(source, (str, Path)):
         path = Path(source)
         image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
@@ -386,9 +469,10 @@ class SceneLayout:
     object_depth : float
         Depth of the sponge's top face, mm; the plane of the palm frame.
     palm_depth : float, optional
-        Depth of the palm, mm (default 30 mm below the sponge's top face).
+        Depth of the palm, mm, farther from the camera than ``object_depth`` (the
+        sponge lies on it; default 30 mm below the sponge's top face).
     target_depth : float, optional
-        Depth of the target card, mm (default 100 mm farther than the object).
+        Depth of the target card, mm, > 0 (default 100 mm farther than the object).
     palm_centre_px : tuple of float, optional
         Pixel of the palm centre (default ``(0.4 W, 0.5 H)``).
     target_centre_px : tuple of float, optional
@@ -403,7 +487,7 @@ class SceneLayout:
         Whether to add the three Barrett fingers (at a random spread) and objects on
         the table.
     texture : float
-        Strength of the sponge texture (0: flat colour).
+        Strength of the sponge texture, finite and >= 0 (0: flat colour).
     fingertips : ndarray, shape (K, 2), optional
         Fingertip centres in mm, palm frame (the frame of the object contour). Drawn as
         filled round tips in metallic grey (:data:`FINGERTIP_COLOUR`) over the sponge,
@@ -447,6 +531,10 @@ class SceneLayout:
     palm_colour: tuple[int, int, int] | None = None
 
     def __post_init__(self) -> None:
+        _check_real("texture", self.texture, strict=False)
+        _check_real("target_rotation", self.target_rotation, least=None)
+        for name in ("palm_centre_px", "target_centre_px"):
+            object.__setattr__(self, name, _check_pixel(name, getattr(self, name)))
         for name, top, closed in (
             ("scouring", 1.0, False),
             ("pores", 1.0, True),
@@ -467,8 +555,14 @@ class SceneLayout:
                     f"palm_colour must be a BGR triple in [0, 255], received {self.palm_colour!r}"
                 )
             object.__setattr__(self, "palm_colour", tuple(int(round(v)) for v in palm))
-        if not (math.isfinite(self.object_depth) and self.object_depth > 0):
-            raise ValueError(f"object_depth must be positive mm, received {self.object_depth}")
+        z_object = _check_real("object_depth (mm)", self.object_depth)
+        if self.palm_depth is not None:
+            # the sponge lies on the palm: its top face is nearer the camera
+            _check_real(
+                "palm_depth (mm, farther than object_depth)", self.palm_depth, least=z_object
+            )
+        if self.target_depth is not None:
+            _check_real("target_depth (mm)", self.target_depth)
         if self.target_style not in ("filled", "outline"):
             raise ValueError(
                 f"target_style must be 'filled' or 'outline', received {self.target_style!r}"
