@@ -292,6 +292,7 @@ def detect_contour(
                 f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the full-resolution "
                 f"level set lost it (colour separation {fine.separation:.2f})"
             )
+        _check_seed_colour(feats, box, seed, fine)
     contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel, img.shape)
     if not return_details:
         return contour
@@ -430,6 +431,27 @@ def track_contour(
     if not return_details:
         return contour
     return contour, DetectionDetails(None, None, None, None, box, fine, pixel)
+
+
+def _check_seed_colour(feats, box, seed, fine: LevelSetResult) -> None:
+    """Raise when the colour at the seed (its 3 x 3 pixels' mean) lies on the
+    background's side of the midpoint between the two final colour models: the region
+    found holds the seed but does not look like it (a thin shape the coarse stage cannot
+    resolve, on a card or a palm that then becomes the region)."""
+    inside, outside = fine.inside_model, fine.outside_model
+    if inside is None or outside is None:
+        return
+    x = min(max(int(round(seed[0])) - box[0], 0), feats.shape[1] - 1)
+    y = min(max(int(round(seed[1])) - box[1], 0), feats.shape[0] - 1)
+    patch = feats[max(y - 1, 0) : y + 2, max(x - 1, 0) : x + 2].reshape(-1, feats.shape[2])
+    direction, _ = discriminant(inside, outside)
+    side = float((patch.mean(axis=0) - 0.5 * (inside.mean + outside.mean)) @ direction)
+    if side < 0:
+        raise ValueError(
+            f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the region found "
+            f"around it does not look like it (the seed's colour lies on the background's "
+            f"side of the two colour models); is the object too thin for the coarse stage?"
+        )
 
 
 def _check_mixture_only(mixture: bool, **options) -> None:

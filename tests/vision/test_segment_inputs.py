@@ -97,3 +97,23 @@ def test_tracking_options_name_the_option_out_of_range():
         TrackingOptions(min_band=0.0)
     with pytest.raises(ValueError, match="band_fraction"):
         TrackingOptions(band_fraction=float("nan"))
+
+
+def test_a_region_that_does_not_look_like_the_seed_is_refused():
+    """A thin wrench printed on a card: the coarse stage cannot resolve it and the level
+    set finds the white card around the seed; the seed's colour is the background's side
+    of the two models, so detection says no object rather than return the card."""
+    from pathlib import Path
+
+    import experiments
+    from vision import silhouette
+
+    kimia = Path(experiments.__file__).parent / "data" / "kimia99"
+    frame = render_scene(
+        rounded_rectangle(140.0, 120.0, 5.0),
+        silhouette(kimia / "trainimage9_4.png", 76.0),
+        layout=SceneLayout(target_rotation=1.0),
+        seed=2,
+    )
+    with pytest.raises(ValueError, match="does not look like it"):
+        detect_contour(frame.rgb, frame.target_seed)
