@@ -27,6 +27,7 @@ import numpy as np
 
 __all__ = [
     "SCOURING_COLOUR",
+    "check_strength",
     "finger_shadow",
     "pore_darkening",
     "scouring_weight",
@@ -36,6 +37,38 @@ __all__ = [
 #: Colour of the scouring pad, BGR: a dark green.
 SCOURING_COLOUR: tuple[int, int, int] = (45, 135, 40)
 _SHADOW_BLUR_PX = 2.5
+
+
+def check_strength(name: str, value: object, *, closed: bool) -> float:
+    """An effect's strength or share: a real number in ``[0, 1]`` (``[0, 1)`` if not closed).
+
+    Parameters
+    ----------
+    name : str
+        Name of the parameter, for the message.
+    value : object
+        The value received.
+    closed : bool
+        Whether 1 is accepted (a shadow taking all the light, or a scouring layer over
+        the whole sponge, would leave nothing of it to see).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        For a value that is not a real number (booleans and strings included), NaN, or
+        outside the range.
+    """
+    real = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+        value, (bool, np.bool_)
+    )
+    x = float(value) if real else math.nan
+    if not (0.0 <= x and (x <= 1.0 if closed else x < 1.0)):
+        raise ValueError(f"{name} must be in [0, 1{']' if closed else ')'}, received {value!r}")
+    return x
 
 
 def _principal_axes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -68,7 +101,13 @@ def scouring_weight(
     Returns
     -------
     ndarray, shape (y1 - y0, x1 - x0), float32
+
+    Raises
+    ------
+    ValueError
+        For a ``fraction`` outside ``[0, 1)`` (:func:`check_strength`).
     """
+    fraction = check_strength("fraction", fraction, closed=False)
     centre, _, minor = _principal_axes(object_px)
     proj = (object_px - centre) @ minor
     edge = proj.max() - fraction * (proj.max() - proj.min())
@@ -104,7 +143,13 @@ def pore_darkening(
     -------
     ndarray, shape (y1 - y0, x1 - x0), float32
         In ``[0.4, 1]``.
+
+    Raises
+    ------
+    ValueError
+        For a ``strength`` outside ``[0, 1]`` (:func:`check_strength`).
     """
+    strength = check_strength("strength", strength, closed=True)
     x0, y0, x1, y1 = box
     tile = _pore_tile()
     ys = (np.arange(y0, y1) - int(anchor[1]) + 31) % tile.shape[0]
@@ -131,7 +176,13 @@ def specular_weight(
     ndarray, shape (y1 - y0, x1 - x0), float32
         ``strength * exp(-r^2 / (2 s^2))`` about a point a quarter of the sponge's
         extent up and left of its centre, ``s`` a tenth of its extent.
+
+    Raises
+    ------
+    ValueError
+        For a ``strength`` outside ``[0, 1]`` (:func:`check_strength`).
     """
+    strength = check_strength("strength", strength, closed=True)
     centre = object_px.mean(axis=0)
     extent = float(np.ptp(object_px, axis=0).min())
     spot = centre - 0.25 * extent / math.sqrt(2.0)
@@ -161,7 +212,20 @@ def finger_shadow(
     -------
     ndarray, shape (H, W), float32
         1 outside the shadow, ``1 - strength`` inside, blurred edges (2.5 px).
+
+    Raises
+    ------
+    ValueError
+        For a ``strength`` outside ``[0, 1)`` (:func:`check_strength`), or a finger
+        width that is not a finite number of pixels > 0.
     """
+    strength = check_strength("strength", strength, closed=False)
+    if not (
+        isinstance(finger_px, (int, float, np.integer, np.floating))
+        and math.isfinite(finger_px)
+        and finger_px > 0
+    ):
+        raise ValueError(f"finger_px must be a finite width > 0 (pixels), received {finger_px!r}")
     h, w = shape
     lo, hi = object_px.min(axis=0), object_px.max(axis=0)
     cy = 0.5 * (lo[1] + hi[1]) - 0.15 * (hi[1] - lo[1])

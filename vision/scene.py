@@ -35,6 +35,7 @@ from planner.geometry import check_contour, resample, rotate
 from vision.camera import KinectCamera, PalmView
 from vision.effects import (
     SCOURING_COLOUR,
+    check_strength,
     finger_shadow,
     pore_darkening,
     scouring_weight,
@@ -498,9 +499,9 @@ class SceneLayout:
         Radius of the drawn tips, mm (default 11.5, half the BH8-262 finger width,
         ``hand.BarrettHand().finger_width / 2``).
     scouring : float
-        Real-life effects (:mod:`vision.effects`; 0 or None leaves the frame as without
-        them). Share of the sponge's width covered by a green scouring layer along one
-        long side, ``[0, 1)``.
+        Real-life effects (:mod:`vision.effects`; 0, or None for ``palm_colour``, leaves
+        the frame as without them). Share of the sponge's width covered by a green
+        scouring layer along one long side, ``[0, 1)``.
     pores : float
         Strength of large dark pores, ``[0, 1]``.
     specular : float
@@ -535,19 +536,13 @@ class SceneLayout:
         _check_real("target_rotation", self.target_rotation, least=None)
         for name in ("palm_centre_px", "target_centre_px"):
             object.__setattr__(self, name, _check_pixel(name, getattr(self, name)))
-        for name, top, closed in (
-            ("scouring", 1.0, False),
-            ("pores", 1.0, True),
-            ("specular", 1.0, True),
-            ("shadow", 1.0, False),
+        for name, closed in (
+            ("scouring", False),
+            ("pores", True),
+            ("specular", True),
+            ("shadow", False),
         ):
-            value = getattr(self, name)
-            if not (
-                math.isfinite(value) and 0.0 <= value and (value <= top if closed else value < top)
-            ):
-                raise ValueError(
-                    f"{name} must be in [0, {top:g}{']' if closed else ')'}, received {value!r}"
-                )
+            check_strength(name, getattr(self, name), closed=closed)
         if self.palm_colour is not None:
             palm = np.asarray(self.palm_colour, dtype=np.float64)
             if palm.shape != (3,) or np.any(palm < 0) or np.any(palm > 255):

@@ -22,7 +22,10 @@ from vision import (
     rounded_rectangle,
     silhouette,
 )
+from vision.effects import finger_shadow, pore_darkening, scouring_weight, specular_weight
 
+SPONGE_PX = ellipse(40.0, 30.0) + [100.0, 100.0]
+BOX = (50, 60, 150, 140)
 KIMIA = Path(experiments.__file__).parent / "data" / "kimia99" / "trainimage2_1.png"
 
 
@@ -159,3 +162,28 @@ def test_scene_layout_keeps_valid_depths_and_renders():
 def test_rounded_rectangle_names_the_bad_side(args, kwargs, match):
     with pytest.raises(ValueError, match=rf"{match}.*received"):
         rounded_rectangle(*args, **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda: scouring_weight(SPONGE_PX, BOX, np.nan), "fraction"),
+        (lambda: scouring_weight(SPONGE_PX, BOX, 2.0), "fraction"),
+        (lambda: pore_darkening(BOX, np.array([100, 100]), -1.0), "strength"),
+        (lambda: specular_weight(SPONGE_PX, BOX, np.nan), "strength"),
+        (lambda: specular_weight(SPONGE_PX, BOX, "0.5"), "strength"),
+        (lambda: finger_shadow((200, 200), SPONGE_PX, 20.0, 2.0), "strength"),
+        (lambda: finger_shadow((200, 200), SPONGE_PX, -20.0, 0.5), "finger_px"),
+        (lambda: SceneLayout(shadow=np.nan), "shadow"),
+        (lambda: SceneLayout(pores=True), "pores"),
+    ],
+)
+def test_effects_refuse_strengths_out_of_range(call, match):
+    with pytest.raises(ValueError, match=rf"{match}.*received"):
+        call()
+
+
+def test_effects_in_range_are_unchanged():
+    assert np.all(pore_darkening(BOX, np.array([100, 100]), 0.0) == 1.0)
+    assert np.all(finger_shadow((200, 200), SPONGE_PX, 20.0, 0.0) == 1.0)
+    assert specular_weight(SPONGE_PX, BOX, 1.0).max() <= 1.0
