@@ -362,7 +362,10 @@ def track_contour(
         Fraction of the way the appearance models move toward each new frame, [0, 1].
     predict_motion : bool
         Whether to move the previous contour by the median Lucas-Kanade flow of the
-        corners inside it before the band is placed.
+        corners inside it before the band is placed. The flow needs the previous frame,
+        which only a ``state`` keeps: without one there is no prediction, and an object
+        that moved farther than ``band`` is cut at the band (pass a :class:`TrackState`
+        from frame to frame).
 
     Returns
     -------
