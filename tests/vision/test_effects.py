@@ -119,3 +119,18 @@ def test_bad_effect_options_are_refused():
     ):
         with pytest.raises(ValueError):
             SceneLayout(**kwargs)
+
+
+@pytest.mark.parametrize("fraction", [0.1, 0.2, 0.3])
+def test_a_thin_scouring_layer_is_kept_with_depth(fraction):
+    """A layer of a tenth to a third of the sponge's width: the paper's single Gaussian
+    leaves it out (IoU 0.69-0.88 here), the mixture with depth keeps it."""
+    frame = render_scene(
+        rounded_rectangle(100.0, 70.0, 5.0),
+        seed=1,
+        layout=SceneLayout(colour="red", scouring=fraction),
+    )
+    contour = detect_contour(
+        frame.rgb, frame.object_seed, region_model="mixture", depth=frame.depth
+    )
+    assert iou(fill_contour(contour, frame.shape), frame.object_mask) >= 0.97
