@@ -72,6 +72,19 @@ class BarrettHand:
     stroke: float = 20.0
 
     def __post_init__(self) -> None:
+        for name in (
+            "pivot_offset",
+            "finger_width",
+            "spread_min",
+            "spread_max",
+            "friction_angle",
+            "stroke",
+        ):
+            value = getattr(self, name)
+            if isinstance(value, (bool, np.bool_)) or not isinstance(
+                value, (int, float, np.integer, np.floating)
+            ):
+                raise ValueError(f"{name} must be a real number, received {value!r}")
         if not (np.isfinite(self.pivot_offset) and self.pivot_offset >= 0.0):
             raise ValueError(f"pivot_offset must be >= 0 mm, received {self.pivot_offset}")
         if not (np.isfinite(self.finger_width) and self.finger_width > 0.0):
@@ -167,7 +180,7 @@ class BarrettHand:
             Rows F1 (at ``theta_c - pi/2`` from the centre) and F2 (``theta_c + pi/2``).
         """
         th = np.asarray(theta_c, dtype=np.float64)[..., None] + np.array([-HALF_PI, HALF_PI])
-        c = np.asarray(centre, dtype=np.float64)
+        c = _centre(centre)
         return c + self.pivot_offset * np.stack([np.cos(th), np.sin(th)], axis=-1)
 
     def solve_spread(
@@ -209,9 +222,16 @@ class BarrettHand:
         * ``phi`` outside ``[spread_min, spread_max]``.
         """
         th = np.asarray(theta_c, dtype=np.float64)
-        p = np.asarray(point, dtype=np.float64) - np.asarray(centre, dtype=np.float64)
+        p = np.asarray(point, dtype=np.float64)
         if p.shape[-1:] != (2,):
             raise ValueError(f"point must have shape (..., 2), received {p.shape}")
+        p = p - _centre(centre)
+        try:
+            np.broadcast_shapes(th.shape, p.shape[:-1])
+        except ValueError:
+            raise ValueError(
+                f"theta_c of shape {th.shape} does not broadcast against points of shape {p.shape}"
+            ) from None
         c, s = np.cos(th), np.sin(th)
         px, py = p[..., 0], p[..., 1]
         v1 = -(px * c + py * s)  # behind the pivot line, eq. (8)
@@ -333,8 +353,19 @@ class BarrettHand:
         """
         th, ph = np.broadcast_arrays(np.asarray(theta_c, dtype=np.float64), self.check_spread(phi))
         y = np.asarray(self.convergence_offset(ph))
-        c = np.asarray(centre, dtype=np.float64)
+        c = _centre(centre)
         conv = c + y[..., None] * np.stack([np.cos(th), np.sin(th)], axis=-1)
         ang = np.stack([th - ph, th + ph, th], axis=-1)
         dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
         return FingerPaths(convergence=conv, directions=dirs)
+
+
+def _centre(centre: object) -> np.ndarray:
+    """The palm centre as a finite (2,) array of mm."""
+    try:
+        c = np.asarray(centre, dtype=np.float64)
+    except (TypeError, ValueError):
+        c = np.full(0, np.nan)
+    if c.shape != (2,) or not np.all(np.isfinite(c)):
+        raise ValueError(f"centre must be a finite (x, y) pair in mm, received {centre!r}")
+    return c

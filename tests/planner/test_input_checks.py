@@ -95,3 +95,20 @@ def test_workcell_refuses_a_grasp_moved_off_its_object():
     moved = Task(task.initial, task.target).transformed(translation=(3.0, 0.0))
     with pytest.raises(ValueError, match="grasp"):
         Workcell(moved, grasp)
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda h: h.solve_spread(0.3, (10.0, 10.0, 1.0)), r"point.*received"),
+        (lambda h: h.solve_spread(np.zeros(3), np.ones((4, 2))), r"theta_c.*broadcast"),
+        (lambda h: h.solve_spread(0.3, (40.0, 10.0), centre=(np.nan, 0.0)), r"centre.*received"),
+        (lambda h: h.pivots(0.3, centre=(1.0, 2.0, 3.0)), r"centre.*received"),
+        (lambda h: h.finger_paths(0.3, 2.0, centre="origin"), r"centre.*received"),
+        (lambda h: BarrettHand(stroke="5"), r"stroke.*received"),
+        (lambda h: BarrettHand(finger_width=True), r"finger_width.*received"),
+    ],
+)
+def test_hand_refuses_malformed_points_centres_and_settings(call, match):
+    with pytest.raises(ValueError, match=match):
+        call(BarrettHand())
