@@ -49,7 +49,8 @@ def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
     ------
     ValueError
         For non-numeric or non-finite values, a wrong shape, fewer than 3 distinct
-        points, points all on one line (no region), or an empty sequence.
+        points, points all on one line (no region), a polygon that crosses itself and is
+        not a pixel chain (a figure of eight drawn by hand), or an empty sequence.
     """
     arr = _as_points(contour, name)
     try:
@@ -57,12 +58,31 @@ def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
     except ValueError as exc:
         if "intersects itself" not in str(exc) and "zero area" not in str(exc):
             raise
+        problem = str(exc)
     if _collinear(arr):
         raise ValueError(
             f"{name} encloses no area: its points lie on one line (a contour must go "
             f"around a region)"
         )
+    if not _is_pixel_chain(arr):
+        raise ValueError(
+            f"{problem}: only a pixel chain (integer points, steps along the 8 pixel "
+            f"directions, as cv2.findContours gives) that touches itself is repaired; "
+            f"give a simple polygon"
+        )
     return simple_polygon(_outline_of_region(arr))
+
+
+def _is_pixel_chain(points: np.ndarray) -> bool:
+    """Whether a closed contour is a chain of pixels: integer points whose steps (the
+    closing one included) run along the 8 pixel directions, as ``cv2.findContours``
+    returns them (``CHAIN_APPROX_NONE`` or ``CHAIN_APPROX_SIMPLE``). Such a chain
+    touches itself at one-pixel necks but never crosses itself."""
+    if not np.array_equal(points, np.rint(points)):
+        return False
+    step = np.diff(np.vstack([points, points[:1]]), axis=0)
+    dx, dy = np.abs(step[:, 0]), np.abs(step[:, 1])
+    return bool(np.all((dx == 0) | (dy == 0) | (dx == dy)))
 
 
 def _collinear(points: np.ndarray) -> bool:

@@ -85,3 +85,30 @@ def test_bad_contours():
         repair_contour([[0, 0], [0, 0], [1, 1]])
     with pytest.raises(ValueError, match="non-empty"):
         outline_of_mask(np.zeros((4, 4), bool))
+
+
+@pytest.mark.parametrize("approx", [cv2.CHAIN_APPROX_NONE, cv2.CHAIN_APPROX_SIMPLE])
+def test_every_findcontours_chain_of_random_regions_is_repaired(approx):
+    """Seeded random regions with necks and corner contacts: whatever chain OpenCV
+    traces, it is accepted and its repair is simple and covers the region."""
+    rng = np.random.default_rng(int(approx))
+    for _ in range(25):
+        m = (rng.random((30, 30)) > 0.55).astype(np.uint8)
+        m = cv2.morphologyEx(m, cv2.MORPH_OPEN, np.ones((1, 1), np.uint8))
+        found, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, approx)
+        big = max(found, key=cv2.contourArea)
+        if cv2.contourArea(big) < 4:
+            continue
+        fixed = repair_contour(big)
+        check_contour(fixed)
+
+
+def test_a_hand_drawn_figure_of_eight_is_refused():
+    for eight in (
+        [[0.0, 0.0], [10.5, 10.0], [10.5, 0.0], [0.0, 10.0]],  # not integer points
+        [[0, 0], [20, 10], [20, 0], [0, 10]],  # integer, but steps off the 8 directions
+    ):
+        with pytest.raises(ValueError, match="pixel chain"):
+            repair_contour(eight)
+    with pytest.raises(ValueError, match="encloses no area"):
+        repair_contour([[0.0, 0.0], [5.0, 5.0], [10.0, 10.0]])
