@@ -286,7 +286,8 @@ def detect_contour(
         mask, box, feats, fine = _detect_mixture(img, initial, box, seed, depth_mm, state, evidence)
     else:
         fine, box, feats = _fine_level_set(img, initial, box)
-        mask = _select_component(fine.inside, (seed[0] - box[0], seed[1] - box[1]))
+        local = (seed[0] - box[0], seed[1] - box[1])
+        mask = _enclosed_part(feats, _select_component(fine.inside, local), fine, local)
         if not mask.any() or fine.separation < min_separation:
             raise ValueError(
                 f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the full-resolution "
@@ -505,6 +506,9 @@ def _check_state(state) -> None:
         )
 
 
+#: 4-neighbour cross (structuring element).
+_CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
+
 #: The mixture model's first stages run on a crop reduced to at most about this many
 #: pixels (an integer factor ``ceil(sqrt(pixels / MIXTURE_REDUCE_PIXELS))``).
 MIXTURE_REDUCE_PIXELS = 40_000
@@ -676,6 +680,42 @@ def _fine_level_set(
         initial = np.zeros(_box_shape(new), dtype=bool)
         initial[y0 - new[1] : y1 - new[1], x0 - new[0] : x1 - new[0]] = ins
         box = new
+
+
+def _enclosed_part(feats, mask, fine: LevelSetResult, seed) -> np.ndarray:
+    """The shape inside a closed outline that the region holds around the seed, or the
+    region itself.
+
+    The fast level set moves only its boundary, so a thin closed outline inside the
+    region it started from (a target printed as an outline on a card, as in the paper's
+    setup, when the coarse stage's samples stepped over the line) is never looked at.
+    Pixels of the region whose colour lies on the background's side of the two models
+    are taken out; when the seed's part of what remains is bounded, on 90 % or more of
+    its border, by those pixels (a closed ring of them) and is under 90 % of the region,
+    the shape is that part with its ring (the outline's outer edge, where a printed
+    outline's shape ends). Otherwise (dark pores, a highlight, a stripe reaching the
+    region's edge) the region is returned as it is.
+    """
+    inside, outside = fine.inside_model, fine.outside_model
+    if inside is None or outside is None or not mask.any():
+        return mask
+    direction, _ = discriminant(inside, outside)
+    dark = mask & (((feats - 0.5 * (inside.mean + outside.mean)) @ direction) < 0)
+    if not dark.any():
+        return mask
+    part = _select_component(mask & ~dark, seed)
+    if not part.any() or part.sum() >= 0.9 * mask.sum():
+        return mask
+    border = cv2.dilate(part.astype(np.uint8), _CROSS).astype(bool) & ~part
+    if (border & dark).sum() < 0.9 * border.sum():
+        return mask
+    n, labels = cv2.connectedComponents(dark.astype(np.uint8), connectivity=8)
+    ring = np.isin(labels, np.unique(labels[border & dark]))
+    shape = part | ring
+    filled = np.zeros((shape.shape[0] + 2, shape.shape[1] + 2), np.uint8)
+    filled[1:-1, 1:-1] = shape
+    cv2.floodFill(filled, None, (0, 0), 2)  # the background from the frame's corner
+    return filled[1:-1, 1:-1] != 2  # the ring with everything it encloses
 
 
 def _select_component(inside: np.ndarray, seed: tuple[float, float]) -> np.ndarray:

@@ -117,3 +117,22 @@ def test_a_region_that_does_not_look_like_the_seed_is_refused():
     )
     with pytest.raises(ValueError, match="does not look like it"):
         detect_contour(frame.rgb, frame.target_seed)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_target_printed_as_an_outline_is_found_inside_it(seed):
+    """The paper's targets are outlines: the coarse stage steps over the thin line and
+    the level set starts from the whole card; the ring of ink around the seed bounds the
+    target (its outer edge, as printed)."""
+    from experiments.scenarios import heart
+    from vision import fill_contour
+
+    frame = render_scene(
+        rounded_rectangle(130.0, 100.0, 5.0),
+        heart(50.0),
+        seed=seed,
+        layout=SceneLayout(target_style="outline"),
+    )
+    found = fill_contour(detect_contour(frame.rgb, frame.target_seed), frame.shape)
+    truth = fill_contour(frame.target_px, frame.shape)
+    assert (found & truth).sum() / (found | truth).sum() >= 0.95
