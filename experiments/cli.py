@@ -445,47 +445,6 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     return 0 if _write_each("sim", [figure]) else EXIT_ERROR
 
 
-def _progress(budget: int) -> tuple[Callable, Callable[[], None]]:
-    """Progress of a control loop on stdout: a callback and its closer.
-
-    One line per move on a terminal (:func:`experiments.control.format_step`), a tqdm bar
-    otherwise. The bar counts every move, as the summary's ``steps`` does: its total is
-    the budget of model steps and grows by the moves of a return to the best travels made
-    beyond the budget (which the lines mark).
-    """
-    from experiments.control import format_step
-
-    if sys.stdout.isatty():
-
-        def line(step, err: float) -> None:
-            note = "  (return to the best travels)" if step.step > budget else ""
-            print(format_step(step, err) + note)
-
-        return line, lambda: None
-    from tqdm import tqdm
-
-    bar = tqdm(total=budget, file=sys.stdout, unit="step", leave=True, ncols=80)
-
-    def advance(step, err: float) -> None:
-        if step.step > bar.total:  # a return move beyond the budget
-            bar.total = step.step
-        if step.step > 0:
-            bar.update(1)
-        bar.set_postfix_str(f"error {err:.2f} mm" + (", returning" if step.step > budget else ""))
-
-    return advance, bar.close
-
-
-def _moves_line(result, budget: int) -> str:
-    """How the loop's moves split into model steps and return moves."""
-    back = int(result.returning.sum())
-    model = result.steps - back
-    return (
-        f"  moves: {model} model step{'' if model == 1 else 's'} (budget {budget}) and {back} "
-        f"return move{'' if back == 1 else 's'} to the travels of the best observation"
-    )
-
-
 def _control(command: str, task: str, *, out: str | Path, steps: int = 40, **kw) -> int:
     """Run the closed loop on the workcell, print its summary, then write its outputs.
 
@@ -514,25 +473,20 @@ def _control(command: str, task: str, *, out: str | Path, steps: int = 40, **kw)
 
     seed = kw.get("seed", 0)
     name, the_task = ctl.resolve_task(task, seed)  # an unknown name fails before any progress
-    callback, close = _progress(steps)
+    callback, close = ctl.reporter(steps)
     try:
         run = ctl.run_control(the_task, steps=steps, progress=callback, **kw)
     finally:
         close()
     run.name = name
-    lines = ctl.summary(run)
-    at = next((i + 1 for i, text in enumerate(lines) if text.startswith("steps ")), len(lines))
-    lines.insert(at, _moves_line(run.result, steps))
-    for text in lines:
+    for text in ctl.summary(run, budget=steps):
         print(text)
     folder = Path(out)
     written = _write_each(
         command,
         [
-            (folder / "control.csv", lambda p: ctl.write_csv(run, p)),
-            (folder / "control_contours.png", lambda p: ctl.plot_contours(run, p)),
-            (folder / "control_errors.png", lambda p: ctl.plot_errors(run, p)),
-            (folder / "control.gif", lambda p: ctl.write_gif(run, p)),
+            (folder / file_name, lambda p, write=write: write(run, p))
+            for _, file_name, write in ctl.OUTPUTS
         ],
     )
     if not written:

@@ -8,7 +8,8 @@ workcell's rendered frames (:class:`vision.observer.ContourObserver`). The simul
 true contour is read by this module alone, to score the loop and the tracking.
 
 :func:`write_outputs` writes ``control.csv``, the Fig. 12-style picture, the error curve
-and the animated GIF; :func:`command` is the ``shapegrasp control`` command.
+and the animated GIF (:data:`OUTPUTS`); :func:`reporter` and :func:`summary` are what the
+``shapegrasp control`` command prints.
 """
 
 from __future__ import annotations
@@ -31,7 +32,6 @@ from experiments.figures import (
 )
 from planner import Grasp, Task, plan
 from planner.control import ControlResult, ControlStep, ShapeController, contour_error
-from planner.control.controller import STOPS
 from planner.geometry import nearest_on_contour
 from vision import ContourObserver
 from vision.camera import PalmView
@@ -429,6 +429,15 @@ def write_gif(run: ControlRun, path: str | Path, *, frame_ms: int = 250, zoom: i
     return out
 
 
+#: The files of a run: key, file name and writer ``writer(run, path) -> Path``.
+OUTPUTS: tuple[tuple[str, str, Callable[[ControlRun, Path], Path]], ...] = (
+    ("csv", "control.csv", write_csv),
+    ("contours", "control_contours.png", plot_contours),
+    ("errors", "control_errors.png", plot_errors),
+    ("gif", "control.gif", write_gif),
+)
+
+
 def write_outputs(run: ControlRun, out: str | Path) -> dict[str, Path]:
     """Write the CSV, the Fig. 12-style picture, the error curve and the GIF into a folder.
 
@@ -441,15 +450,11 @@ def write_outputs(run: ControlRun, out: str | Path) -> dict[str, Path]:
     Returns
     -------
     dict of str to Path
-        ``csv``, ``contours``, ``errors``, ``gif``; also stored in ``run.files``.
+        ``csv``, ``contours``, ``errors``, ``gif`` (:data:`OUTPUTS`); also stored in
+        ``run.files``.
     """
     folder = Path(out)
-    run.files = {
-        "csv": write_csv(run, folder / "control.csv"),
-        "contours": plot_contours(run, folder / "control_contours.png"),
-        "errors": plot_errors(run, folder / "control_errors.png"),
-        "gif": write_gif(run, folder / "control.gif"),
-    }
+    run.files = {key: write(run, folder / name) for key, name, write in OUTPUTS}
     return run.files
 
 
@@ -477,15 +482,18 @@ def format_step(step: ControlStep, true_error: float) -> str:
     )
 
 
-def reporter(total: int, stream: TextIO | None = None) -> tuple[Callable[..., None], Callable]:
+def reporter(budget: int, stream: TextIO | None = None) -> tuple[Callable[..., None], Callable]:
     """A progress callback for :func:`run_control` and its closer.
 
-    One line per step on a terminal, a tqdm progress bar otherwise (a pipe, a log).
+    One line per move on a terminal (:func:`format_step`), a tqdm progress bar otherwise
+    (a pipe, a log). The bar counts every move, as the summary's ``steps`` does: its
+    total is the budget of model steps and grows by the moves of a return to the best
+    travels made beyond the budget (which the lines mark).
 
     Parameters
     ----------
-    total : int
-        Step budget (the bar's length).
+    budget : int
+        Budget of model steps (the bar's first length).
     stream : file, optional
         Where to write (``sys.stdout``).
 
@@ -498,25 +506,35 @@ def reporter(total: int, stream: TextIO | None = None) -> tuple[Callable[..., No
     """
     out = sys.stdout if stream is None else stream
     if out.isatty():
-        return (lambda step, err: print(format_step(step, err), file=out)), (lambda: None)
+
+        def line(step: ControlStep, err: float) -> None:
+            note = "  (return to the best travels)" if step.step > budget else ""
+            print(format_step(step, err) + note, file=out)
+
+        return line, lambda: None
     from tqdm import tqdm
 
-    bar = tqdm(total=total, file=out, unit="step", leave=True, dynamic_ncols=False, ncols=80)
+    bar = tqdm(total=budget, file=out, unit="step", leave=True, dynamic_ncols=False, ncols=80)
 
     def advance(step: ControlStep, err: float) -> None:
+        if step.step > bar.total:  # a return move beyond the budget
+            bar.total = step.step
         if step.step > 0:
             bar.update(1)
-        bar.set_postfix_str(f"error {err:.2f} mm")
+        bar.set_postfix_str(f"error {err:.2f} mm" + (", returning" if step.step > budget else ""))
 
     return advance, bar.close
 
 
-def summary(run: ControlRun) -> list[str]:
+def summary(run: ControlRun, budget: int | None = None) -> list[str]:
     """Summary lines: initial and final error, reduction, steps, stopping reason.
 
     Parameters
     ----------
     run : ControlRun
+    budget : int, optional
+        The run's budget of model steps: adds a line that splits the moves into model
+        steps and return moves to the best travels.
 
     Returns
     -------
@@ -531,6 +549,7 @@ def summary(run: ControlRun) -> list[str]:
         f"(reduction {100 * run.reduction:.1f} %); observed {r.initial_error:.2f} -> "
         f"{r.final_error:.2f} mm",
         f"steps {r.steps}, stop: {r.stop} ({r.reason})",
+        *([] if budget is None else [_moves_line(r, budget)]),
         f"controller step median {own:.1f} ms (simulator excluded); tracking error "
         f"{np.nanmean(run.tracking_px):.2f} px mean away from the fingertips",
     ]
@@ -538,46 +557,11 @@ def summary(run: ControlRun) -> list[str]:
     return lines
 
 
-def command(
-    task: str = "demo",
-    method: str = "heuristic",
-    controller: str = "diminishing-rigidity",
-    steps: int = 40,
-    out: str | Path | None = "shapegrasp-out/control",
-    seed: int = 0,
-    stream: TextIO | None = None,
-    **options: Any,
-) -> int:
-    """``shapegrasp control``: run the loop, print steps and a summary, write the outputs.
-
-    Parameters
-    ----------
-    task : str
-        ``"demo"`` or a canonical scenario's name.
-    method : {"heuristic", "convex", "exhaustive"}
-    controller : {"diminishing-rigidity", "adaptive"}
-    steps : int
-        Step budget.
-    out : str or Path, optional
-        Output folder (None: write nothing).
-    seed : int
-        Seed of the rendering and the workcell's noise.
-    stream : file, optional
-        Where to print (``sys.stdout``).
-    **options
-        :class:`planner.control.ControlOptions` fields (``correspondence``, ``retract``).
-
-    Returns
-    -------
-    int
-        Exit status: 0 when the error went down and the grasp held, 1 otherwise.
-    """
-    outstream = sys.stdout if stream is None else stream
-    callback, close = reporter(steps, outstream)
-    try:
-        run = run_control(task, method, controller, steps, out, callback, seed=seed, **options)
-    finally:
-        close()
-    for line in summary(run):
-        print(line, file=outstream)
-    return 0 if run.reduction > 0 and run.result.stop != STOPS[-1] else 1
+def _moves_line(result: ControlResult, budget: int) -> str:
+    """How the loop's moves split into model steps and return moves."""
+    back = int(result.returning.sum())
+    model = result.steps - back
+    return (
+        f"  moves: {model} model step{'' if model == 1 else 's'} (budget {budget}) and {back} "
+        f"return move{'' if back == 1 else 's'} to the travels of the best observation"
+    )

@@ -247,12 +247,15 @@ def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None
 
 
 def save_figure(fig, path: str | Path) -> Path:
-    """Write ``fig`` as a PNG at ``path`` (folders created), close it, return the path."""
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
+    """Write ``fig`` as a PNG at ``path`` (folders created), close it (also when the
+    write fails), return the path."""
     import matplotlib.pyplot as plt
 
-    plt.close(fig)
+    out = Path(path)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fig.tight_layout()
+        fig.savefig(out, dpi=110)
+    finally:  # a failed write (a folder in the way, a full disk) leaves no figure open
+        plt.close(fig)
     return out

@@ -9,7 +9,7 @@ from vision import save_frame
 
 
 def test_help_lists_the_subcommands(capsys):
-    assert main([]) == 0
+    assert main([]) == 2  # no command: the help, and the error status
     out = capsys.readouterr().out
     for name in ("demo", "plan", "bench", "hand"):
         assert name in out

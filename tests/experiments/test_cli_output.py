@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 import pytest
 
-from experiments import cli
+from experiments import cli, control
 from experiments.bench_vision_real import run_real
 from experiments.cli import EXIT_ERROR, EXIT_NO_GRASP, main
 
@@ -130,7 +130,7 @@ def fake_step(i: int):
 
 
 def test_the_bar_grows_by_the_return_moves_beyond_the_budget(capsys):
-    callback, close = cli._progress(3)
+    callback, close = control.reporter(3)
     for i in range(6):  # step 0, three model steps, two return moves
         callback(fake_step(i), 1.0)
     close()
@@ -141,7 +141,7 @@ def test_the_bar_grows_by_the_return_moves_beyond_the_budget(capsys):
 
 def test_the_lines_mark_the_return_moves_beyond_the_budget(capsys, monkeypatch):
     monkeypatch.setattr(sys.stdout, "isatty", lambda: True)
-    callback, close = cli._progress(2)
+    callback, close = control.reporter(2)
     for i in range(4):
         callback(fake_step(i), 1.0)
     close()

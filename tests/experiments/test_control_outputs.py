@@ -86,15 +86,16 @@ def test_bad_names():
 
 
 def test_the_command_line_passes_the_loop_options(monkeypatch, tmp_path):
+    from experiments import cli
     from experiments.cli import main
 
     seen = {}
 
-    def fake_command(task, **kwargs):
+    def fake_control(command, task, **kwargs):
         seen.update(kwargs, task=task)
         return 0
 
-    monkeypatch.setattr(control, "command", fake_command)
+    monkeypatch.setattr(cli, "_control", fake_control)
     assert main(["control", "--task", "round-heart", "--out", str(tmp_path)]) == 0
     assert seen["task"] == "round-heart"
     assert seen["correspondence"] == "closest" and seen["retract"] is True
