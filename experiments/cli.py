@@ -148,6 +148,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="X,Y pixel of the palm centre (default: the object's centroid)",
     )
     plan.add_argument("--method", default="heuristic", choices=METHODS)
+    plan.add_argument(
+        "--region-model",
+        default="gaussian",
+        choices=("gaussian", "mixture"),
+        help="contour detection: the paper's single Gaussian per region (default), or "
+        "colour-and-texture mixtures with the depth map for the object (a sponge of the "
+        "palm's colour, a two-coloured sponge)",
+    )
     plan.add_argument("--out", default=None, help="folder for the figures (none if omitted)")
     bench = sub.add_parser("bench", help="benchmarks: ratios against baselines in one process")
     bench.add_argument("which", nargs="?", default="planner", choices=(*BENCHES, "all"))
@@ -341,9 +349,12 @@ def _figure_writers(result, task, details, frame, out: Path) -> list[Writer]:
 
 
 def _report_task(task, details) -> None:
+    ow, oh = np.ptp(task.initial, axis=0)
+    tw, th = np.ptp(task.target, axis=0)
     print(
-        f"task from vision: object {len(task.initial)} points at {details.object_depth:.0f} mm, "
-        f"target {len(task.target)} points at {details.target_depth:.0f} mm; target turned by "
+        f"task from vision: object {ow:.1f} x {oh:.1f} mm ({len(task.initial)} points) at "
+        f"{details.object_depth:.0f} mm, target {tw:.1f} x {th:.1f} mm ({len(task.target)} "
+        f"points) at {details.target_depth:.0f} mm; target turned by "
         f"{np.degrees(details.rotation):.1f} deg and scaled by {details.scale:.3f}"
     )
 
@@ -384,6 +395,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         args.object_seed,
         args.target_seed,
         palm_centre_px=args.palm_centre,
+        region_model=args.region_model,
         return_details=True,
     )
     _report_task(task, details)

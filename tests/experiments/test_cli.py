@@ -1,5 +1,7 @@
 """The shapegrasp command line: demo, plan from files, hand, help, bad input."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -88,3 +90,38 @@ def test_hand_table(capsys):
     assert main(["hand", "--step", "45"]) == 0
     out = capsys.readouterr().out
     assert "135.0" in out and "25.000" in out
+
+
+def test_plan_with_the_mixture_model_finds_a_sponge_of_the_palms_colour(tmp_path, capsys):
+    """--region-model mixture passes to define_task, which then uses the depth map."""
+    from experiments.scenarios import heart
+    from vision import SceneLayout, render_scene, rounded_rectangle
+
+    frame = render_scene(
+        rounded_rectangle(100.0, 70.0, 5.0),
+        heart(60.0),
+        seed=0,
+        layout=SceneLayout(colour=(128, 126, 124)),
+    )
+    rgb, depth = tmp_path / "rgb.png", tmp_path / "depth.png"
+    save_frame(frame, rgb, depth)
+    seeds = [",".join(f"{v:.0f}" for v in s) for s in (frame.object_seed, frame.target_seed)]
+    files = ["--rgb", str(rgb), "--depth", str(depth)]
+    widths = {}
+    for model in ("gaussian", "mixture"):
+        main(
+            [
+                "plan",
+                *files,
+                "--object-seed",
+                seeds[0],
+                "--target-seed",
+                seeds[1],
+                "--region-model",
+                model,
+            ]
+        )
+        out = capsys.readouterr().out
+        widths[model] = float(re.search(r"object ([\d.]+) x [\d.]+ mm", out).group(1))
+    assert abs(widths["mixture"] - 100.0) < 10.0  # the palm taken with it: 135 mm
+    assert abs(widths["gaussian"] - 100.0) > 30.0
