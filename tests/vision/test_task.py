@@ -1,5 +1,6 @@
 """Task definition: detect, scale by depth, align by centroid and main axis (paper III-C)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -137,27 +138,13 @@ def test_a_shape_cut_by_the_image_border_is_refused():
 
 def test_a_depth_map_in_metres_is_refused():
     frame = render_scene(OBJECT, TARGET, seed=0)
-    metres = Frame(
-        rgb=frame.rgb,
-        depth=frame.depth / 1000.0,
-        camera=frame.camera,
-        palm_centre_px=frame.palm_centre_px,
-        object_seed=frame.object_seed,
-        target_seed=frame.target_seed,
-    )
     with pytest.raises(ValueError, match="in metres"):
-        define_task(metres)
+        define_task(dataclasses.replace(frame, depth=frame.depth / 1000.0))
 
 
 def test_a_failed_detection_names_its_seed():
     frame = render_scene(OBJECT, TARGET, seed=0)
-    grey = Frame(
-        rgb=np.full_like(frame.rgb, 120),
-        depth=frame.depth,
-        camera=frame.camera,
-        object_seed=frame.object_seed,
-        target_seed=frame.target_seed,
-    )
+    grey = dataclasses.replace(frame, rgb=np.full_like(frame.rgb, 120), palm_centre_px=None)
     x, y = frame.object_seed
     with pytest.raises(ValueError, match=rf"^object seed \({x:g}, {y:g}\): no object found"):
         define_task(grey)
