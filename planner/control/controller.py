@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from hand import BarrettHand, HandDriver
+from planner.contacts import check_grasp_on_object
 from planner.control.correspondence import (
     CORRESPONDENCES,
     closest_point_residuals,
@@ -350,8 +351,9 @@ class ShapeController:
     ------
     ValueError
         For an unknown controller or option, a driver without the
-        :class:`hand.HandDriver` calls, an observer that is not callable, or a task or
-        grasp of the wrong type.
+        :class:`hand.HandDriver` calls, an observer that is not callable, a task or
+        grasp of the wrong type, or a grasp whose contacts are not on the task's object
+        (:func:`planner.contacts.check_grasp_on_object`).
     """
 
     def __init__(
@@ -382,6 +384,7 @@ class ShapeController:
                 f"task and grasp must be planner.Task and planner.Grasp, received "
                 f"{type(task).__name__} and {type(grasp).__name__}"
             )
+        check_grasp_on_object(task, grasp)  # not the grasp of another task
         self.options = ControlOptions(**options)
         self.driver = hand_driver
         self.observer = observer

@@ -23,6 +23,13 @@ def _heart():
     return task, plan(task).best
 
 
+@cache
+def _ellipse_grasp():
+    """A grasp on ellipse(40, 30), planned toward a squeezed ellipse (the tasks that use
+    it have targets no grasp is planned for: the object itself, a larger ellipse)."""
+    return plan(Task(ellipse(40, 30), ellipse(40, 22))).best
+
+
 def _run(hand, controller="diminishing-rigidity", **options):
     task, grasp = _heart()
     return ShapeController(hand, hand.observer, task, grasp, controller=controller, **options).run()
@@ -85,7 +92,7 @@ def test_adaptive_model_predicts_the_observed_motion_better_than_its_prior():
 
 def test_stops_at_once_when_the_target_is_reached():
     task = Task(ellipse(40, 30), ellipse(40, 30))
-    grasp = plan(canonical_tasks()["cross-ellipse"]).best
+    grasp = _ellipse_grasp()
     hand = LinearHand(task, grasp, K)
     result = ShapeController(hand, hand.observer, task, grasp).run()
     assert result.stop == "tolerance" and result.steps == 0 and hand.moves == []
@@ -110,7 +117,7 @@ def test_stops_when_nothing_moves():
 def test_stops_when_no_push_helps():
     # a target larger all round: every feature would have to be pulled out
     task = Task(ellipse(40, 30), ellipse(48, 38))
-    grasp = plan(canonical_tasks()["cross-ellipse"]).best
+    grasp = _ellipse_grasp()
     hand = LinearHand(task, grasp, K)
     result = ShapeController(hand, hand.observer, task, grasp).run()
     assert result.stop == "no-step" and result.steps == 0
@@ -380,3 +387,12 @@ def test_the_step_follows_the_chosen_correspondence():
         assert np.allclose(command, solve_step_fast(hessian, rhs, lo, hi), atol=1e-12)
         commands[kind] = command
     assert not np.allclose(commands["closest"], commands["polar"], atol=1e-3)
+
+
+def test_the_grasp_of_another_object_is_refused():
+    """A grasp planned for another sponge would push at points the object does not have."""
+    task, grasp = _heart()
+    other = canonical_tasks()["round-heart"]
+    hand = LinearHand(task, grasp, K)
+    with pytest.raises(ValueError, match="initial contour"):
+        ShapeController(hand, hand.observer, other, grasp)
