@@ -522,10 +522,10 @@ def _cmd_control(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from experiments.compare import run_compare
+    from experiments.compare import output_writers, run_compare, summary_table
 
     _writable_folder(args.out)
-    run_compare(
+    result = run_compare(
         suite=args.suite,
         methods=[m.strip() for m in args.methods.split(",") if m.strip()],
         controller=args.controller,
@@ -536,9 +536,11 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         seed=args.seed,
         samples=args.samples,
         scenarios=args.scenarios.split(",") if args.scenarios else None,
+        write=False,
     )
-    print(f"wrote {Path(args.out) / 'results.csv'} and {Path(args.out) / 'report.md'}")
-    return 0
+    for line in summary_table(result):
+        print(line)
+    return 0 if _write_each("compare", output_writers(result, args.out)) else EXIT_ERROR
 
 
 def _cmd_hand(args: argparse.Namespace) -> int:

@@ -51,7 +51,7 @@ import csv
 import math
 import time
 import zlib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
@@ -71,6 +71,7 @@ __all__ = [
     "METHODS",
     "CompareResult",
     "Fidelity",
+    "output_writers",
     "read_csv",
     "rescore",
     "run_compare",
@@ -614,6 +615,7 @@ def run_compare(
     scenarios: Sequence[str] | None = None,
     fidelity: Fidelity | None = None,
     figures: bool = True,
+    write: bool = True,
 ) -> CompareResult:
     """Run the planner comparison on a suite and write its outputs.
 
@@ -649,6 +651,10 @@ def run_compare(
     figures : bool
         Write the figures (with ``out``).
 
+    write : bool
+        Whether to write the outputs into ``out`` at the end (``units.pkl`` is written
+        during the sweep either way); False for a caller that prints the results first
+        and writes each file on its own (:func:`output_writers`).
     Returns
     -------
     CompareResult
@@ -697,7 +703,7 @@ def run_compare(
         "workers": ex.workers,
         "fidelity": fid,
     }
-    if out is not None:
+    if out is not None and write:
         write_outputs(result, out, figures=figures)
     return result
 
@@ -1313,6 +1319,26 @@ def write_report(result: CompareResult, path: str | Path) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
     return out
+
+
+def output_writers(
+    result: CompareResult, out: str | Path, *, figures: bool = True
+) -> list[tuple[Path, Callable[[Path], object]]]:
+    """The outputs of :func:`write_outputs`, each as ``(path, write(path))``, to write one
+    by one (``figures``: the figures as one entry, the folder's ``selection_time.png``
+    first of them)."""
+    folder = Path(out)
+
+    def all_figures(_path: Path) -> dict:
+        from experiments.compare_figures import write_figures
+
+        return write_figures(result, folder)
+
+    writers = [
+        (folder / "results.csv", lambda p: write_csv(result, p)),
+        (folder / "report.md", lambda p: write_report(result, p)),
+    ]
+    return writers + ([(folder / "selection_time.png", all_figures)] if figures else [])
 
 
 def write_outputs(result: CompareResult, out: str | Path, *, figures: bool = True) -> dict:

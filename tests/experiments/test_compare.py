@@ -243,3 +243,19 @@ def test_bad_executor_settings_are_value_errors():
         LocalExecutor(0)
     with pytest.raises(ValueError):
         make_executor("local", 1, scheduler="tcp://localhost:8786")
+
+
+def test_shapegrasp_compare_prints_its_summary_and_writes_what_it_can(tmp_path, capsys):
+    """A file that cannot be written (a folder named report.md) is one stderr line; the
+    summary is printed first and the other files are still written (exit 2)."""
+    from experiments.cli import EXIT_ERROR, main
+
+    (tmp_path / "report.md").mkdir()
+    argv = ["compare", "--suite", "default", "--scenarios", "sponge-grow", "--methods"]
+    argv += ["heuristic,random", "--out", str(tmp_path), "--workers", "1", "--seed", "3"]
+    assert main(argv) == EXIT_ERROR
+    captured = capsys.readouterr()
+    assert "| heuristic" in captured.out  # the summary table
+    assert f"wrote {tmp_path / 'results.csv'}" in captured.out
+    assert "cannot write" in captured.err and "report.md" in captured.err
+    assert [r["method"] for r in read_csv(tmp_path / "results.csv")] == ["heuristic", "random"]
