@@ -700,7 +700,11 @@ def _enclosed_part(feats, mask, fine: LevelSetResult, seed) -> np.ndarray:
     if inside is None or outside is None or not mask.any():
         return mask
     direction, _ = discriminant(inside, outside)
-    dark = mask & (((feats - 0.5 * (inside.mean + outside.mean)) @ direction) < 0)
+    level = float(0.5 * (inside.mean + outside.mean) @ direction)
+    side = cv2.transform(
+        np.ascontiguousarray(feats, np.float32), direction[None, :].astype(np.float32)
+    )
+    dark = mask & (side.reshape(mask.shape) < level)
     if not dark.any():
         return mask
     part = _select_component(mask & ~dark, seed)
