@@ -130,7 +130,11 @@ class ContourObserver:
                 f"fingertips must be finite (x, y) centres in mm, shape (K, 2), received "
                 f"shape {tips.shape}"
             )
-        if not (np.isfinite(radius) and radius > 0):
+        try:
+            r = float(radius) if not isinstance(radius, (bool, np.bool_, str)) else np.nan
+        except (TypeError, ValueError):
+            r = np.nan
+        if not (np.isfinite(r) and r > 0):
             raise ValueError(f"radius must be a fingertip radius > 0 mm, received {radius!r}")
         start = time.perf_counter()
         frame = self.source()
@@ -148,7 +152,7 @@ class ContourObserver:
             self.centre,
             self.angles,
             tips,
-            float(radius),
+            r,
             self.margin,
         )
         self._estimate = estimate

@@ -66,9 +66,9 @@ def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
         )
     if not _is_pixel_chain(arr):
         raise ValueError(
-            f"{problem}: only a pixel chain (integer points, steps along the 8 pixel "
-            f"directions, as cv2.findContours gives) that touches itself is repaired; "
-            f"give a simple polygon"
+            f"{problem}: only a pixel chain (points on the integer pixel grid, steps "
+            f"along the 8 pixel directions, as cv2.findContours gives them, not shifted "
+            f"or scaled) that touches itself is repaired; give a simple polygon"
         )
     return simple_polygon(_outline_of_region(arr))
 
@@ -76,8 +76,10 @@ def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
 def _is_pixel_chain(points: np.ndarray) -> bool:
     """Whether a closed contour is a chain of pixels: integer points whose steps (the
     closing one included) run along the 8 pixel directions, as ``cv2.findContours``
-    returns them (``CHAIN_APPROX_NONE`` or ``CHAIN_APPROX_SIMPLE``). Such a chain
-    touches itself at one-pixel necks but never crosses itself."""
+    returns them (``CHAIN_APPROX_NONE`` or ``CHAIN_APPROX_SIMPLE``). A chain traced by
+    OpenCV touches itself at one-pixel necks and never crosses itself; a polygon drawn
+    on the pixel grid with only straight and 45-degree edges passes this test too, and a
+    figure of eight drawn so is repaired into the region its two lobes cover."""
     if not np.array_equal(points, np.rint(points)):
         return False
     step = np.diff(np.vstack([points, points[:1]]), axis=0)

@@ -186,6 +186,7 @@ def detect_contour(
     region_model: str = "gaussian",
     depth: np.ndarray | None = None,
     state: TrackState | None = None,
+    outline: bool = False,
 ) -> np.ndarray | tuple[np.ndarray, DetectionDetails]:
     """Find the contour of the object under a seed point (paper III-C, Fig. 5a).
 
@@ -225,6 +226,12 @@ def detect_contour(
     state : vision.mixture.TrackState, optional
         Filled with the mixture model's appearance (and depth) models, for
         :func:`track_contour` to start from. Mixture model only.
+    outline : bool
+        Single-Gaussian model: the shape is drawn as a closed line (a target printed as
+        an outline, the paper's setup) and the seed lies inside it. A closed ring of
+        background-coloured pixels around the seed inside the region found then bounds
+        the shape (see :func:`_enclosed_part`); without it, a logo drawn on a sponge
+        does not cut the sponge. A filled shape is found as without it.
 
     Returns
     -------
@@ -247,6 +254,10 @@ def detect_contour(
     coarse_size = _check_coarse_size(coarse_size)
     _check_state(state)
     _check_mixture_only(mixture, depth=depth, state=state)
+    if not isinstance(outline, (bool, np.bool_)):
+        raise ValueError(f"outline must be True or False, received {outline!r}")
+    if outline and mixture:
+        raise ValueError("outline=True is for region_model='gaussian' (a target printed as a line)")
     depth_mm = None if depth is None else check_depth(depth, img.shape)
     h, w = img.shape[:2]
     lp = LogPolar.covering(img.shape, seed, coarse_size)
@@ -287,13 +298,16 @@ def detect_contour(
     else:
         fine, box, feats = _fine_level_set(img, initial, box)
         local = (seed[0] - box[0], seed[1] - box[1])
-        mask = _enclosed_part(feats, _select_component(fine.inside, local), fine, local)
+        dark = _background_side(feats, fine)
+        mask = _select_component(fine.inside, local)
+        if outline:
+            mask = _enclosed_part(dark, mask, local)
         if not mask.any() or fine.separation < min_separation:
             raise ValueError(
                 f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the full-resolution "
                 f"level set lost it (colour separation {fine.separation:.2f})"
             )
-        _check_seed_colour(feats, box, seed, fine)
+        _check_seed_colour(dark, mask, box, seed)
     contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel, img.shape)
     if not return_details:
         return contour
@@ -437,24 +451,57 @@ def track_contour(
     return contour, DetectionDetails(None, None, None, None, box, fine, pixel)
 
 
-def _check_seed_colour(feats, box, seed, fine: LevelSetResult) -> None:
-    """Raise when the colour at the seed (its 3 x 3 pixels' mean) lies on the
-    background's side of the midpoint between the two final colour models: the region
-    found holds the seed but does not look like it (a thin shape the coarse stage cannot
-    resolve, on a card or a palm that then becomes the region)."""
+#: A background-coloured structure under the seed that spans at least this share of the
+#: found region's extent is a shape of its own, not a spot on the region (see
+#: :func:`_check_seed_colour`).
+SEED_STRUCTURE_SHARE = 0.2
+
+
+def _background_side(feats, fine: LevelSetResult) -> np.ndarray | None:
+    """Pixels of the crop whose colour lies on the background's side of the midpoint
+    between the two final colour models (None without models)."""
     inside, outside = fine.inside_model, fine.outside_model
     if inside is None or outside is None:
-        return
-    x = min(max(int(round(seed[0])) - box[0], 0), feats.shape[1] - 1)
-    y = min(max(int(round(seed[1])) - box[1], 0), feats.shape[0] - 1)
-    patch = feats[max(y - 1, 0) : y + 2, max(x - 1, 0) : x + 2].reshape(-1, feats.shape[2])
+        return None
     direction, _ = discriminant(inside, outside)
-    side = float((patch.mean(axis=0) - 0.5 * (inside.mean + outside.mean)) @ direction)
-    if side < 0:
+    level = float(0.5 * (inside.mean + outside.mean) @ direction)
+    side = cv2.transform(
+        np.ascontiguousarray(feats, np.float32), direction[None, :].astype(np.float32)
+    )
+    return side.reshape(feats.shape[:2]) < level
+
+
+def _check_seed_colour(dark, mask, box, seed) -> None:
+    """Raise when the seed lies on a structure of the background's colour that is a shape
+    of its own: the region found holds the seed but is what surrounds the object the
+    seed is on (a thin shape the coarse stage cannot resolve, on a card or a palm).
+
+    ``dark`` marks the crop's pixels on the background's side (:func:`_background_side`)
+    and ``mask`` the region. The seed's structure is the 8-connected part of ``dark``
+    within the region that holds the seed (or the largest one in its 3 x 3 pixels); a
+    spot (a pore, a stain, a printed dot: under :data:`SEED_STRUCTURE_SHARE` of the
+    region's extent) is part of the region and passes.
+    """
+    if dark is None:
+        return
+    x = min(max(int(round(seed[0])) - box[0], 0), mask.shape[1] - 1)
+    y = min(max(int(round(seed[1])) - box[1], 0), mask.shape[0] - 1)
+    near = dark & mask
+    patch = near[max(y - 1, 0) : y + 2, max(x - 1, 0) : x + 2]
+    if patch.mean() <= 0.5:  # the seed's own pixels mostly look like the region
+        return
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(near.astype(np.uint8), 8)
+    under = labels[max(y - 1, 0) : y + 2, max(x - 1, 0) : x + 2]
+    label = np.bincount(under[under > 0]).argmax()
+    extent = max(stats[label, cv2.CC_STAT_WIDTH], stats[label, cv2.CC_STAT_HEIGHT])
+    ys, xs = np.nonzero(mask)
+    region = max(np.ptp(xs), np.ptp(ys)) + 1
+    if extent >= SEED_STRUCTURE_SHARE * region:
         raise ValueError(
-            f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the region found "
-            f"around it does not look like it (the seed's colour lies on the background's "
-            f"side of the two colour models); is the object too thin for the coarse stage?"
+            f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the seed lies on a "
+            f"structure of the background's colour, {extent} px across, inside the "
+            f"region found ({region} px across), which does not look like it; is the "
+            f"object too thin for the coarse stage?"
         )
 
 
@@ -682,29 +729,24 @@ def _fine_level_set(
         box = new
 
 
-def _enclosed_part(feats, mask, fine: LevelSetResult, seed) -> np.ndarray:
+def _enclosed_part(dark, mask, seed) -> np.ndarray:
     """The shape inside a closed outline that the region holds around the seed, or the
-    region itself.
+    region itself (``detect_contour(..., outline=True)``: a target printed as a line).
 
     The fast level set moves only its boundary, so a thin closed outline inside the
     region it started from (a target printed as an outline on a card, as in the paper's
     setup, when the coarse stage's samples stepped over the line) is never looked at.
-    Pixels of the region whose colour lies on the background's side of the two models
-    are taken out; when the seed's part of what remains is bounded, on 90 % or more of
-    its border, by those pixels (a closed ring of them) and is under 90 % of the region,
-    the shape is that part with its ring (the outline's outer edge, where a printed
-    outline's shape ends). Otherwise (dark pores, a highlight, a stripe reaching the
-    region's edge) the region is returned as it is.
+    ``dark`` marks the pixels on the background's side (:func:`_background_side`); when
+    the seed's part of the region without them is bounded, on 90 % or more of its
+    border, by such pixels (a closed ring of them) and is under 90 % of the region, the
+    shape is that part with its ring (the outline's outer edge, where a printed outline's
+    shape ends). Otherwise the region is returned as it is. A closed line drawn on an
+    object (a logo on a sponge) looks the same, which is why only the caller, who knows
+    the shape is an outline, asks for this.
     """
-    inside, outside = fine.inside_model, fine.outside_model
-    if inside is None or outside is None or not mask.any():
+    if dark is None or not mask.any():
         return mask
-    direction, _ = discriminant(inside, outside)
-    level = float(0.5 * (inside.mean + outside.mean) @ direction)
-    side = cv2.transform(
-        np.ascontiguousarray(feats, np.float32), direction[None, :].astype(np.float32)
-    )
-    dark = mask & (side.reshape(mask.shape) < level)
+    dark = mask & dark
     if not dark.any():
         return mask
     part = _select_component(mask & ~dark, seed)

@@ -291,20 +291,31 @@ def _find(frame: Frame, seed, what: str, region_model: str) -> np.ndarray:
     not found or runs along the image's border (the frame cuts the shape: its contour
     there is the border's, not the shape's)."""
     depth = frame.depth if region_model == "mixture" and what == "object" else None
+    # the paper's targets are outlines: a closed line around the target seed bounds it
+    outline = what == "target" and region_model == "gaussian"
     try:
-        contour = detect_contour(frame.rgb, seed, region_model=region_model, depth=depth)
+        contour = detect_contour(
+            frame.rgb, seed, region_model=region_model, depth=depth, outline=outline
+        )
     except ValueError as exc:
         raise ValueError(f"{what} seed ({seed[0]:g}, {seed[1]:g}): {exc}") from None
-    h, w = frame.rgb.shape[:2]
+    _check_in_view(contour, frame.rgb.shape, what, seed)
+    return contour
+
+
+def _check_in_view(contour: np.ndarray, shape, what: str, seed) -> None:
+    """Refuse a contour whose shape reaches the image's border: a shape whose pixels
+    reach column 0 (or row 0, or the last ones) has its sub-pixel edge there at 0 or
+    less, while one column of background between them puts it near 0.5."""
+    h, w = shape[:2]
     lo, hi = contour.min(axis=0), contour.max(axis=0)
-    if lo[0] < 1.0 or lo[1] < 1.0 or hi[0] > w - 2.0 or hi[1] > h - 2.0:
+    if lo[0] < 0.25 or lo[1] < 0.25 or hi[0] > w - 1.25 or hi[1] > h - 1.25:
         raise ValueError(
             f"the {what} found at the seed ({seed[0]:g}, {seed[1]:g}) reaches the image's "
-            f"border (its box spans x {lo[0]:.0f}..{hi[0]:.0f}, y {lo[1]:.0f}..{hi[1]:.0f} "
-            f"of {w} x {h}): the frame cuts it, so its contour is not the {what}'s; move "
-            f"the camera or the {what} so that it lies wholly in view"
+            f"border (its box spans x {lo[0]:.1f}..{hi[0]:.1f}, y {lo[1]:.1f}..{hi[1]:.1f} "
+            f"of {w} x {h} px): the frame cuts it, so its contour is not the {what}'s; "
+            f"move the camera or the {what} so that it lies wholly in view"
         )
-    return contour
 
 
 def _plane_depth(depth: np.ndarray, contour_px: np.ndarray, what: str) -> float:

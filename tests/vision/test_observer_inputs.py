@@ -38,6 +38,8 @@ def test_unknown_tracking_keywords_are_refused_at_construction():
         (np.zeros(3), 11.5, "fingertips"),
         (np.zeros((3, 2)), -1.0, "radius"),
         (np.zeros((3, 2)), np.inf, "radius"),
+        (np.zeros((3, 2)), "2", "radius"),
+        (np.zeros((3, 2)), True, "radius"),
     ],
 )
 def test_bad_fingertips_are_refused_before_the_frame_is_read(tips, radius, match):

@@ -94,7 +94,6 @@ def test_every_findcontours_chain_of_random_regions_is_repaired(approx):
     rng = np.random.default_rng(int(approx))
     for _ in range(25):
         m = (rng.random((30, 30)) > 0.55).astype(np.uint8)
-        m = cv2.morphologyEx(m, cv2.MORPH_OPEN, np.ones((1, 1), np.uint8))
         found, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, approx)
         big = max(found, key=cv2.contourArea)
         if cv2.contourArea(big) < 4:

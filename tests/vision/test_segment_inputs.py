@@ -133,6 +133,54 @@ def test_a_target_printed_as_an_outline_is_found_inside_it(seed):
         seed=seed,
         layout=SceneLayout(target_style="outline"),
     )
-    found = fill_contour(detect_contour(frame.rgb, frame.target_seed), frame.shape)
+    found = fill_contour(detect_contour(frame.rgb, frame.target_seed, outline=True), frame.shape)
     truth = fill_contour(frame.target_px, frame.shape)
     assert (found & truth).sum() / (found | truth).sum() >= 0.95
+    card = fill_contour(detect_contour(frame.rgb, frame.target_seed), frame.shape)
+    assert card.sum() > 3 * truth.sum()  # without outline=True, the card around it
+
+
+def _yellow_ellipse(draw, seed=0):
+    """A yellow ellipse sponge (90 x 60 px semi-axes) on a grey palm, something drawn on it."""
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    img = np.full((240, 320, 3), (90, 90, 90), np.uint8)
+    cv2.ellipse(img, (160, 120), (90, 60), 0, 0, 360, (40, 200, 230), -1)
+    draw(img)
+    return np.clip(img + rng.normal(0, 4, img.shape), 0, 255).astype(np.uint8)
+
+
+def _area(contour):
+    x, y = contour[:, 0], contour[:, 1]
+    return 0.5 * abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))
+
+
+def test_a_closed_line_drawn_on_the_object_does_not_cut_it():
+    """A printed frame or logo on a sponge: only outline=True reads a closed line as the
+    shape's edge."""
+    import cv2
+
+    plain = _area(detect_contour(_yellow_ellipse(lambda i: None), (160.0, 120.0)))
+    for draw in (
+        lambda i: cv2.rectangle(i, (130, 100), (190, 140), (70, 70, 70), 2),
+        lambda i: cv2.circle(i, (160, 120), 20, (70, 70, 70), 3),
+    ):
+        area = _area(detect_contour(_yellow_ellipse(draw), (160.0, 120.0)))
+        assert area == pytest.approx(plain, rel=0.01)
+
+
+@pytest.mark.parametrize("radius", [1, 2, 3, 5])
+def test_a_seed_on_a_dark_spot_of_the_object_still_finds_it(radius):
+    import cv2
+
+    plain = _area(detect_contour(_yellow_ellipse(lambda i: None), (160.0, 120.0)))
+    img = _yellow_ellipse(lambda i: cv2.circle(i, (160, 120), radius, (30, 60, 70), -1))
+    assert _area(detect_contour(img, (160.0, 120.0))) == pytest.approx(plain, rel=0.01)
+
+
+def test_outline_is_for_the_single_gaussian_model(frame):
+    with pytest.raises(ValueError, match="outline=True is for"):
+        detect_contour(frame.rgb, frame.object_seed, region_model="mixture", outline=True)
+    with pytest.raises(ValueError, match="outline must be"):
+        detect_contour(frame.rgb, frame.object_seed, outline="yes")

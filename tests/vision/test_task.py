@@ -179,3 +179,23 @@ def test_turn_margin_is_how_much_better_the_kept_turn_fits():
     kept = mean_distance(task.target, task.initial)
     assert det.turn_margin > 0.5  # the blobs are far from symmetric under a half turn
     assert mean_distance(other, task.initial) - kept == pytest.approx(det.turn_margin, abs=1e-9)
+
+
+@pytest.mark.parametrize("gap, cut", [(0, True), (1, False), (2, False)])
+def test_only_a_shape_that_reaches_the_border_counts_as_cut(gap, cut):
+    """One column of palm between the sponge and the image's edge is in view."""
+    from vision import detect_contour
+    from vision.task import _check_in_view
+
+    rng = np.random.default_rng(gap)
+    img = np.full((240, 320, 3), (90, 90, 90), np.uint8)
+    img[60:180, gap : gap + 150] = (40, 200, 230)
+    img = np.clip(img + rng.normal(0, 4, img.shape), 0, 255).astype(np.uint8)
+    for image in (img, np.ascontiguousarray(img[:, ::-1])):  # the left edge, the right
+        seed = (gap + 75.0, 120.0) if image is img else (320.0 - gap - 76.0, 120.0)
+        contour = detect_contour(image, seed)
+        if cut:
+            with pytest.raises(ValueError, match="reaches the image's border"):
+                _check_in_view(contour, image.shape, "object", seed)
+        else:
+            _check_in_view(contour, image.shape, "object", seed)
