@@ -540,7 +540,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     )
     for line in summary_table(result):
         print(line)
-    return 0 if _write_each("compare", output_writers(result, args.out)) else EXIT_ERROR
+    writers = [(path, write) for _, path, write in output_writers(result, args.out)]
+    return 0 if _write_each("compare", writers) else EXIT_ERROR
 
 
 def _cmd_hand(args: argparse.Namespace) -> int:

@@ -1323,22 +1323,20 @@ def write_report(result: CompareResult, path: str | Path) -> Path:
 
 def output_writers(
     result: CompareResult, out: str | Path, *, figures: bool = True
-) -> list[tuple[Path, Callable[[Path], object]]]:
-    """The outputs of :func:`write_outputs`, each as ``(path, write(path))``, to write one
-    by one (``figures``: the figures as one entry, the folder's ``selection_time.png``
-    first of them)."""
+) -> list[tuple[str, Path, Callable[[Path], object]]]:
+    """The outputs of :func:`write_outputs`, each as ``(key, path, write(path))``, to
+    write one by one: ``csv``, ``report`` and (with ``figures``) every figure
+    (:func:`experiments.compare_figures.figure_writers`)."""
     folder = Path(out)
-
-    def all_figures(_path: Path) -> dict:
-        from experiments.compare_figures import write_figures
-
-        return write_figures(result, folder)
-
-    writers = [
-        (folder / "results.csv", lambda p: write_csv(result, p)),
-        (folder / "report.md", lambda p: write_report(result, p)),
+    writers: list[tuple[str, Path, Callable[[Path], object]]] = [
+        ("csv", folder / "results.csv", lambda p: write_csv(result, p)),
+        ("report", folder / "report.md", lambda p: write_report(result, p)),
     ]
-    return writers + ([(folder / "selection_time.png", all_figures)] if figures else [])
+    if figures:
+        from experiments.compare_figures import figure_writers
+
+        writers += figure_writers(result, folder)
+    return writers
 
 
 def write_outputs(result: CompareResult, out: str | Path, *, figures: bool = True) -> dict:
@@ -1355,11 +1353,6 @@ def write_outputs(result: CompareResult, out: str | Path, *, figures: bool = Tru
     dict of str to Path
         Also stored in ``result.files``.
     """
-    folder = Path(out)
-    result.files["csv"] = write_csv(result, folder / "results.csv")
-    result.files["report"] = write_report(result, folder / "report.md")
-    if figures:
-        from experiments.compare_figures import write_figures
-
-        result.files.update(write_figures(result, folder))
+    for key, path, write in output_writers(result, out, figures=figures):
+        result.files[key] = write(path)
     return result.files

@@ -14,6 +14,7 @@ Matplotlib is imported only here (Agg backend, PNG files).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,7 @@ __all__ = [
     "plot_reduction",
     "plot_score_vs_outcome",
     "plot_selection_time",
+    "figure_writers",
     "write_figures",
 ]
 
@@ -180,6 +182,41 @@ def plot_score_vs_outcome(result, path: str | Path) -> Path:
     return save_figure(fig, path)
 
 
+def figure_writers(result, folder: str | Path) -> list[tuple[str, Path, Callable[[Path], Path]]]:
+    """Every figure of the comparison as ``(key, path, write(path))``, to write one by one.
+
+    Parameters
+    ----------
+    result : experiments.compare.CompareResult
+    folder : str or Path
+
+    Returns
+    -------
+    list of (str, Path, callable)
+        ``selection_time``, ``reduction``, ``score_vs_outcome`` in ``folder`` and one
+        ``case:<scenario>:<method>`` per row under ``figures/``.
+    """
+    out = Path(folder)
+    writers = [
+        ("selection_time", out / "selection_time.png", lambda p: plot_selection_time(result, p)),
+        ("reduction", out / "reduction.png", lambda p: plot_reduction(result, p)),
+        (
+            "score_vs_outcome",
+            out / "score_vs_outcome.png",
+            lambda p: plot_score_vs_outcome(result, p),
+        ),
+    ]
+    suite_name = result.settings["suite"]
+    for row in result.rows:
+        name = f"{row['scenario']}__{row['method']}.png"
+
+        def case(p: Path, row=row) -> Path:
+            return plot_case(scenario(suite_name, row["scenario"]).task(), row, p)
+
+        writers.append((f"case:{row['scenario']}:{row['method']}", out / "figures" / name, case))
+    return writers
+
+
 def write_figures(result, folder: str | Path) -> dict[str, Path]:
     """Every figure of the comparison into ``folder`` (cases under ``figures/``).
 
@@ -192,19 +229,6 @@ def write_figures(result, folder: str | Path) -> dict[str, Path]:
     -------
     dict of str to Path
         ``selection_time``, ``reduction``, ``score_vs_outcome`` and one
-        ``case:<scenario>:<method>`` per row.
+        ``case:<scenario>:<method>`` per row (:func:`figure_writers`).
     """
-    out = Path(folder)
-    files = {
-        "selection_time": plot_selection_time(result, out / "selection_time.png"),
-        "reduction": plot_reduction(result, out / "reduction.png"),
-        "score_vs_outcome": plot_score_vs_outcome(result, out / "score_vs_outcome.png"),
-    }
-    suite_name = result.settings["suite"]
-    for row in result.rows:
-        task = scenario(suite_name, row["scenario"]).task()
-        name = f"{row['scenario']}__{row['method']}.png"
-        files[f"case:{row['scenario']}:{row['method']}"] = plot_case(
-            task, row, out / "figures" / name
-        )
-    return files
+    return {key: write(path) for key, path, write in figure_writers(result, folder)}

@@ -259,3 +259,6 @@ def test_shapegrasp_compare_prints_its_summary_and_writes_what_it_can(tmp_path, 
     assert f"wrote {tmp_path / 'results.csv'}" in captured.out
     assert "cannot write" in captured.err and "report.md" in captured.err
     assert [r["method"] for r in read_csv(tmp_path / "results.csv")] == ["heuristic", "random"]
+    # every figure on its own: the summary figures and one per scenario and method
+    for name in ("selection_time.png", "reduction.png", "figures/sponge-grow__random.png"):
+        assert f"wrote {tmp_path / name}" in captured.out
