@@ -244,8 +244,11 @@ def detect_contour(
     Raises
     ------
     ValueError
-        For a malformed image or a seed outside it, and when no object separates from
-        its surroundings at the seed.
+        For a malformed image, a seed outside it or an option out of range; when no
+        object separates from its surroundings at the seed; and (single-Gaussian model)
+        when the seed lies on a structure of the background's colour spanning
+        :data:`SEED_STRUCTURE_SHARE` or more of the region found (a shape too thin for
+        the coarse stage, whose surroundings were found instead).
     """
     img = check_image(image)
     seed = _check_seed(seed_xy, img.shape)
