@@ -477,11 +477,11 @@ def _control(command: str, task: str, *, out: str | Path, steps: int = 40, **kw)
     Returns
     -------
     int
-        0 when the error went down and the observation held to the end,
+        0 when the true error went down and the grasp held to the end
+        (:attr:`experiments.control.ControlRun.succeeded`),
         :data:`EXIT_NO_GRASP` when not, :data:`EXIT_ERROR` when an output was not written.
     """
     from experiments import control as ctl
-    from planner.control import STOPS
 
     seed = kw.get("seed", 0)
     name, the_task = ctl.resolve_task(task, seed)  # an unknown name fails before any progress
@@ -503,7 +503,7 @@ def _control(command: str, task: str, *, out: str | Path, steps: int = 40, **kw)
     )
     if not written:
         return EXIT_ERROR
-    return 0 if run.reduction > 0 and run.result.stop != STOPS[-1] else EXIT_NO_GRASP
+    return 0 if run.succeeded else EXIT_NO_GRASP
 
 
 def _cmd_control(args: argparse.Namespace) -> int:

@@ -92,6 +92,23 @@ class ControlRun:
         """True error reduction ``1 - e_final / e_initial`` on the simulator."""
         return float(1.0 - self.true_errors[-1] / self.true_errors[0])
 
+    @property
+    def held(self) -> bool:
+        """Whether the grasp and the observation held to the end: the loop did not stop
+        on a lost grasp, a hand (simulator) error or a lost observation, and the
+        simulator does not report the grasp lost."""
+        return not self.lost and self.result.stop not in FAILED_STOPS
+
+    @property
+    def succeeded(self) -> bool:
+        """The run's verdict (``shapegrasp control``'s exit status 0): the true error went
+        down and the grasp held (:attr:`held`)."""
+        return self.reduction > 0 and self.held
+
+
+#: Stops of the loop that end it with the grasp or the observation gone.
+FAILED_STOPS = ("grasp-lost", "hand-error", "observation-lost")
+
 
 def resolve_task(task: str | Task, seed: int = 0) -> tuple[str, Task]:
     """The task of a name: ``"demo"`` (defined by vision on the demo frame) or a scenario.
@@ -549,6 +566,7 @@ def summary(run: ControlRun, budget: int | None = None) -> list[str]:
         f"(reduction {100 * run.reduction:.1f} %); observed {r.initial_error:.2f} -> "
         f"{r.final_error:.2f} mm",
         f"steps {r.steps}, stop: {r.stop} ({r.reason})",
+        *([] if run.held else ["the grasp did not hold to the end: the run counts as failed"]),
         *([] if budget is None else [_moves_line(r, budget)]),
         f"controller step median {own:.1f} ms (simulator excluded); tracking error "
         f"{np.nanmean(run.tracking_px):.2f} px mean away from the fingertips",

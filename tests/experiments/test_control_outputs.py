@@ -133,3 +133,17 @@ def test_the_parser_names_agree_with_the_controller():
 
     assert set(cli.CONTROLLERS) == set(CONTROLLERS)
     assert set(cli.CORRESPONDENCES) == set(CORRESPONDENCES)
+
+
+def test_a_run_that_lost_its_grasp_counts_as_failed(run):
+    """The exit status follows ControlRun.succeeded: a lower error is not enough when the
+    grasp, the hand or the observation gave out (the CLI exited 0 on a hand error)."""
+    import dataclasses
+
+    assert run.reduction > 0 and run.held and run.succeeded
+    assert not dataclasses.replace(run, lost=True).succeeded
+    for stop in control.FAILED_STOPS:
+        failed = dataclasses.replace(run, result=dataclasses.replace(run.result, stop=stop))
+        assert failed.reduction > 0 and not failed.succeeded
+        assert any("did not hold" in line for line in control.summary(failed))
+    assert not any("did not hold" in line for line in control.summary(run))
