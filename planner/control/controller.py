@@ -49,6 +49,7 @@ from planner.control.models import CONTROLLERS
 from planner.control.occlusion import hidden_by_fingertips
 from planner.control.step import QP_SOLVERS, StepQP, normal_equations, solve_step_fast, step_bounds
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness
+from planner.geometry import nearest_on_contour
 from planner.types import Grasp, Task
 from planner.validation import check_choice, check_count
 
@@ -57,6 +58,10 @@ PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand", "frame")
 ``frame`` the observer's wait for its frame source (a renderer or camera, when the
 observer reports it as ``frame_seconds``); both are reported apart from the
 controller's own time."""
+
+#: A feature gap (mm) above which the stopping reason warns that the object is not
+#: star-shaped about the palm centre (about a pixel at the Kinect's working depths).
+FEATURE_GAP_WARN = 1.0
 
 STOPS = (
     "tolerance",
@@ -228,6 +233,12 @@ class ControlResult:
         One of :data:`STOPS`.
     reason : str
         The stopping reason in words.
+    feature_gap : float
+        Farthest the task's object contour lies from the outline of its polar features
+        (the outermost crossing of each ray from the palm centre), mm. Above
+        :data:`FEATURE_GAP_WARN` the object is not star-shaped about the centre: the
+        controller observes and reduces the error of that outline, which cuts across the
+        object's concavities, and the reason says so.
     """
 
     controller: str
@@ -244,6 +255,7 @@ class ControlResult:
     returning: np.ndarray
     stop: str
     reason: str
+    feature_gap: float = 0.0
 
     @property
     def steps(self) -> int:
@@ -397,6 +409,15 @@ class ShapeController:
             else CONTROLLERS[controller](opt.stiffness)
         )
         self.angles = feature_angles(opt.features)
+        try:  # the object as the controller sees it: the outermost crossing of each ray
+            seen = polar_features(task.initial, task.centre, self.angles)
+        except ValueError as exc:
+            raise ValueError(
+                f"the task's object: {exc}; the controller's polar features need every ray "
+                f"from the palm centre to cross it (centre the object on the palm)"
+            ) from None
+        #: Farthest the object's contour lies from what its polar features show, mm.
+        self.feature_gap = float(nearest_on_contour(task.initial, seen)[0].max())
         # the target's ray crossings, for the polar correspondence only
         self.goal = (
             polar_features(task.target, task.centre, self.angles)
@@ -408,6 +429,17 @@ class ShapeController:
         self.radius = float(getattr(hand_driver, "fingertip_radius", 0.5 * opt.hand.finger_width))
         self._qp = StepQP() if opt.qp == "cvxpy" else None
         self.step_limit = opt.max_step
+
+    def feature_note(self) -> str:
+        """A sentence for the stopping reason when the object is not star-shaped about
+        the palm centre (:attr:`ControlResult.feature_gap` above :data:`FEATURE_GAP_WARN`)."""
+        if self.feature_gap <= FEATURE_GAP_WARN:
+            return ""
+        return (
+            f"; note: the object is not star-shaped about the palm centre, its polar "
+            f"features cut its concavities by up to {self.feature_gap:.1f} mm, so the "
+            f"observed error is that of their outline, not of the object"
+        )
 
     def _verdict(self, lost: bool, why: str, error: float) -> tuple[str, str] | None:
         """Stop code and reason for a lost grasp or an error within tolerance, else None."""
@@ -693,5 +725,6 @@ class _Trace:
             step_limits=np.asarray(self.limits),
             returning=np.asarray(self.returning, dtype=bool),
             stop=stop,
-            reason=reason,
+            reason=reason + self.ctrl.feature_note(),
+            feature_gap=self.ctrl.feature_gap,
         )

@@ -396,3 +396,28 @@ def test_the_grasp_of_another_object_is_refused():
     hand = LinearHand(task, grasp, K)
     with pytest.raises(ValueError, match="initial contour"):
         ShapeController(hand, hand.observer, other, grasp)
+
+
+def test_an_object_not_star_shaped_about_the_centre_is_said_to_be():
+    """The polar features are each ray's outermost crossing: across a concavity they show
+    an outline the object does not have, and the result says how far it lies."""
+    from experiments.suites import scenario
+    from planner.control.controller import FEATURE_GAP_WARN
+
+    task, grasp = _heart()
+    star = ShapeController(LinearHand(task, grasp, K), lambda *a: None, task, grasp)
+    assert star.feature_gap < 0.2 and star.feature_note() == ""
+    kimia = scenario("default", "kimia2-heart-offset").task()
+    kgrasp = plan(kimia).best
+    hand = LinearHand(kimia, kgrasp, K)
+    result = ShapeController(hand, hand.observer, kimia, kgrasp, max_steps=1).run()
+    assert result.feature_gap > FEATURE_GAP_WARN
+    assert "not star-shaped" in result.reason and f"{result.feature_gap:.1f} mm" in result.reason
+
+
+def test_a_palm_centre_outside_the_object_is_refused_when_the_controller_is_built():
+    task, grasp = _heart()
+    off = Task(task.initial, task.target, centre=(200.0, 0.0))
+    hand = LinearHand(task, grasp, K)
+    with pytest.raises(ValueError, match="centre the object on the palm"):
+        ShapeController(hand, hand.observer, off, grasp)
