@@ -137,6 +137,20 @@ def start_centres(
     return out
 
 
+def _check_in_view(initial: np.ndarray, view) -> None:
+    """Refuse an object that does not fit in the workcell camera's frames (the observer
+    would track a contour the image's border cuts)."""
+    cam = view.camera
+    px = view.pixels_from_palm(np.asarray(initial, dtype=np.float64))
+    lo, hi = px.min(axis=0), px.max(axis=0)
+    if lo[0] < 0.25 or lo[1] < 0.25 or hi[0] > cam.width - 1.25 or hi[1] > cam.height - 1.25:
+        raise ValueError(
+            f"the task's object spans x {lo[0]:.1f}..{hi[0]:.1f}, y {lo[1]:.1f}..{hi[1]:.1f} px "
+            f"in the workcell camera's {cam.width} x {cam.height} image: it does not fit in "
+            f"view, so the frames would cut its contour"
+        )
+
+
 class SimulatedHand:
     """The Barrett hand acting on the simulated sponge; implements :class:`hand.HandDriver`.
 
@@ -254,6 +268,8 @@ class Workcell:
         if not isinstance(grasp, Grasp):
             raise ValueError(f"grasp must be a planner.Grasp, received {type(grasp).__name__}")
         check_grasp_on_object(task, grasp)
+        self.camera = WorkcellCamera(task.target, int(seed))
+        _check_in_view(task.initial, self.camera.view)
         self.task, self.grasp, self.seed = task, grasp, int(seed)
         self.hand_model = BarrettHand() if hand is None else hand
         self.material = Foam() if material is None else material
@@ -275,7 +291,6 @@ class Workcell:
         self._lost, self._reason = False, ""
         self._was_closed = np.zeros(3, dtype=bool)
         self._state = self._make_state(np.zeros(3))
-        self.camera = WorkcellCamera(task.target, self.seed)
 
     # ------------------------------------------------------------------ camera
 
