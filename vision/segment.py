@@ -672,9 +672,13 @@ def _check_found(
     its own result then)."""
     weak = result.separation < min_separation
     if weak and not weak_ok:
+        n_rho, n_theta = lp.size
         raise ValueError(
             f"no object found {where}: inside and outside colours differ by "
-            f"{result.separation:.2f} pooled standard deviations (< {min_separation})"
+            f"{result.separation:.2f} pooled standard deviations (< {min_separation}) in "
+            f"the coarse log-polar image ({n_rho} x {n_theta} samples about the seed): a "
+            f"low-contrast object, or one too thin or too far from star-shaped about the "
+            f"seed for those samples"
         )
     # the samples at the focal point itself (radius below 1.5 px) must stay inside
     n_centre = max(1, int(math.floor(lp.rho_scale * math.log1p(1.5))))
