@@ -42,7 +42,9 @@ MAX_SAMPLES = 200_000
 _EMPTY = {
     Stage.SAMPLED_GRASPS: "no sampled finger path meets the initial contour",
     Stage.PUSH_ONLY: "every sampled grasp has a contact where the target lies outside the "
-    "object (pulling needed)",
+    "object (pulling needed), or where the ray from the palm centre misses the target (a "
+    "target that does not surround the palm centre: the planners compare the contours "
+    "along rays from it)",
     Stage.VECTOR_CLOSURE: "every sampled grasp has phi < 90 deg",
     Stage.CURVATURE: "every sampled grasp has a contact on a stretch more curved than the "
     "threshold",
