@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from hand import BarrettHand
+
 __all__ = [
     "BENCHES",
     "EXIT_ERROR",
@@ -34,8 +36,8 @@ EXIT_NO_GRASP = 1
 EXIT_ERROR = 2
 _EPILOG = (
     f"exit status: 0 success, {EXIT_NO_GRASP} no grasp found (control: or the loop did not "
-    f"reduce the error), {EXIT_ERROR} error (bad option or input, no command, unreadable or "
-    "unwritable file); errors are one line on stderr. Results are printed before any file "
+    f"reduce the error, or lost the grasp), {EXIT_ERROR} error (bad option or input, no "
+    "command, unreadable or unwritable file); errors are one line on stderr. Results are printed before any file "
     f"is written; a file that cannot be written is named on stderr, the others are still "
     f"written, and the exit status is then {EXIT_ERROR}. A value that starts with '-' is "
     "written with '=': --object-seed=-5,240"
@@ -172,7 +174,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sim.add_argument("--out", default="shapegrasp-out", help="folder for the figure")
     sim.add_argument(
-        "--travel", type=_bounded(float, 0.1, 100.0), default=12.0, help="finger travel, mm"
+        "--travel",
+        type=_bounded(float, 0.1, BarrettHand.stroke),
+        default=12.0,
+        help=f"finger travel, mm (up to the fingers' stroke, {BarrettHand.stroke:g} mm)",
     )
     control = sub.add_parser(
         "control",
