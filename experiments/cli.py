@@ -37,10 +37,10 @@ EXIT_ERROR = 2
 _EPILOG = (
     f"exit status: 0 success, {EXIT_NO_GRASP} no grasp found (control: or the loop did not "
     f"reduce the error, or lost the grasp), {EXIT_ERROR} error (bad option or input, no "
-    "command, unreadable or unwritable file); errors are one line on stderr. Results are printed before any file "
-    f"is written; a file that cannot be written is named on stderr, the others are still "
-    f"written, and the exit status is then {EXIT_ERROR}. A value that starts with '-' is "
-    "written with '=': --object-seed=-5,240"
+    "command, unreadable or unwritable file); errors are one line on stderr. Results are "
+    "printed before any file is written; a file that cannot be written is named on "
+    f"stderr, the others are still written, and the exit status is then {EXIT_ERROR}. A "
+    "value that starts with '-' is written with '=': --object-seed=-5,240"
 )
 # planner.control's names, spelled out so that the parser does not import the planner
 # (start-up time; tests/experiments/test_control_outputs.py checks they agree)
