@@ -125,3 +125,10 @@ def test_plan_with_the_mixture_model_finds_a_sponge_of_the_palms_colour(tmp_path
         widths[model] = float(re.search(r"object ([\d.]+) x [\d.]+ mm", out).group(1))
     assert abs(widths["mixture"] - 100.0) < 10.0  # the palm taken with it: 135 mm
     assert abs(widths["gaussian"] - 100.0) > 30.0
+
+
+def test_sim_travel_is_bounded_by_the_stroke(capsys):
+    with pytest.raises(SystemExit) as bad:
+        main(["sim", "--travel", "25"])
+    assert bad.value.code == 2
+    assert "[0.1, 20.0]" in capsys.readouterr().err
