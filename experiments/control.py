@@ -33,6 +33,7 @@ from experiments.figures import (
 from planner import Grasp, Task, plan
 from planner.control import ControlResult, ControlStep, ShapeController, contour_error
 from planner.geometry import nearest_on_contour
+from planner.validation import check_count, check_positive
 from vision import ContourObserver
 from vision.camera import PalmView
 
@@ -231,12 +232,16 @@ def run_control(
     Raises
     ------
     ValueError
-        For an unknown task, method or controller, or when no grasp is found.
+        For an unknown task, method or controller, a step budget or seed that is not an
+        integer (>= 1, >= 0), a mesh size not > 0, or when no grasp is found.
     """
     if method not in METHOD_NAMES:
         raise ValueError(f"method must be one of {METHOD_NAMES}, received {method!r}")
     if "max_steps" in options:
         raise ValueError("give the step budget as steps=, not max_steps=")
+    steps = check_count("steps", steps, 1)
+    seed = check_count("seed", seed, 0)  # 1.5 was truncated, -1 failed inside numpy
+    mesh_size = check_positive("mesh_size", mesh_size)
     name, the_task = resolve_task(task, seed)
     if grasp is None:
         planned = plan(the_task, method=method)

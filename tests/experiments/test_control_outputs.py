@@ -147,3 +147,17 @@ def test_a_run_that_lost_its_grasp_counts_as_failed(run):
         assert failed.reduction > 0 and not failed.succeeded
         assert any("did not hold" in line for line in control.summary(failed))
     assert not any("did not hold" in line for line in control.summary(run))
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"steps": 0}, "steps must be"),
+        ({"seed": -1}, "seed must be"),
+        ({"seed": 1.5}, "seed must be"),
+        ({"mesh_size": -4.0}, "mesh_size must be"),
+    ],
+)
+def test_run_control_names_the_option_out_of_range(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        control.run_control("sponge-heart", **kwargs)
