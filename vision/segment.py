@@ -57,9 +57,16 @@ import numpy as np
 from scipy.special import ndtr
 
 from planner.geometry import signed_area
+from planner.validation import check_positive
 from vision.appearance import appearance_features, check_region_model, colour_features
 from vision.depthcue import behind_seed, check_depth
-from vision.levelset import LevelSetResult, RegionModel, discriminant, fast_level_set
+from vision.levelset import (
+    _CROSS,
+    LevelSetResult,
+    RegionModel,
+    discriminant,
+    fast_level_set,
+)
 from vision.logpolar import LogPolar
 from vision.mixture import (
     TrackingOptions,
@@ -466,12 +473,8 @@ def _background_side(feats, fine: LevelSetResult) -> np.ndarray | None:
     inside, outside = fine.inside_model, fine.outside_model
     if inside is None or outside is None:
         return None
-    direction, _ = discriminant(inside, outside)
-    level = float(0.5 * (inside.mean + outside.mean) @ direction)
-    side = cv2.transform(
-        np.ascontiguousarray(feats, np.float32), direction[None, :].astype(np.float32)
-    )
-    return side.reshape(feats.shape[:2]) < level
+    projection, direction = _fisher_projection(feats, inside, outside)
+    return projection < direction @ (0.5 * (inside.mean + outside.mean)).astype(np.float32)
 
 
 def _check_seed_colour(dark, mask, box, seed) -> None:
@@ -522,17 +525,8 @@ def _check_mixture_only(mixture: bool, **options) -> None:
 def _check_options(*, margin: float, min_separation: float) -> None:
     """``margin`` finite and >= 0 (px or a fraction), ``min_separation`` finite and > 0
     (0 would take any region, a uniform image's included, as an object)."""
-    for name, value, ok in (
-        ("margin", margin, lambda v: v >= 0),
-        ("min_separation", min_separation, lambda v: v > 0),
-    ):
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a number, received {value!r}") from None
-        if not (math.isfinite(v) and ok(v)):
-            least = ">= 0" if name == "margin" else "> 0"
-            raise ValueError(f"{name} must be finite and {least}, received {value!r}")
+    check_positive("margin", margin, allow_zero=True)
+    check_positive("min_separation", min_separation)
 
 
 def _check_coarse_size(size) -> tuple[int, int]:
@@ -555,9 +549,6 @@ def _check_state(state) -> None:
             f"state must be a vision.mixture.TrackState, received {type(state).__name__}"
         )
 
-
-#: 4-neighbour cross (structuring element).
-_CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
 
 #: The mixture model's first stages run on a crop reduced to at most about this many
 #: pixels (an integer factor ``ceil(sqrt(pixels / MIXTURE_REDUCE_PIXELS))``).
@@ -829,6 +820,16 @@ def _contour_from_mask(
     return simple_polygon(inside), pixel
 
 
+def _fisher_projection(
+    feats: np.ndarray, inside: RegionModel, outside: RegionModel
+) -> tuple[np.ndarray, np.ndarray]:
+    """The crop's colour projected on the Fisher direction of the two models, shape
+    (H, W), float32, and that direction (float32): one matrix product over the whole
+    crop (its rounding may depend on the product's length, so callers take it whole)."""
+    direction = discriminant(inside, outside)[0].astype(np.float32)
+    return (feats.reshape(-1, feats.shape[2]) @ direction).reshape(feats.shape[:2]), direction
+
+
 def _edge_field(
     feats: np.ndarray,
     mask: np.ndarray,
@@ -847,8 +848,7 @@ def _edge_field(
     y1)``, only that part of the crop is returned (the projection is taken on the whole
     crop all the same: one matrix product, whose rounding may depend on its length).
     """
-    direction = discriminant(inside, outside)[0].astype(np.float32)
-    f = (feats.reshape(-1, 3) @ direction).reshape(mask.shape)
+    f, direction = _fisher_projection(feats, inside, outside)
     if window is not None:
         x0, y0, x1, y1 = window
         f, mask = f[y0:y1, x0:x1], mask[y0:y1, x0:x1]
