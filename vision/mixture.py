@@ -38,6 +38,7 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
+from planner.validation import check_positive
 from vision.appearance import (
     MixtureAppearance,
     appearance_features,
@@ -120,14 +121,9 @@ class TrackingOptions:
     def __post_init__(self) -> None:
         if self.band is not None and not (math.isfinite(self.band) and self.band > 0):
             raise ValueError(f"band must be > 0 px, received {self.band!r}")
-        for name, value, least in (
-            ("band_fraction", self.band_fraction, 0.0),
-            ("min_band", self.min_band, 0.0),
-        ):
-            if not (math.isfinite(value) and value > least):
-                raise ValueError(f"{name} must be > 0, received {value!r}")
-        if not (math.isfinite(self.shape_weight) and self.shape_weight >= 0):
-            raise ValueError(f"shape_weight must be >= 0 nats, received {self.shape_weight!r}")
+        check_positive("band_fraction", self.band_fraction)
+        check_positive("min_band", self.min_band)
+        check_positive("shape_weight", self.shape_weight, allow_zero=True)
         if not 0.0 <= self.update_rate <= 1.0:
             raise ValueError(f"update_rate must be in [0, 1], received {self.update_rate!r}")
 

@@ -27,6 +27,7 @@ import numpy as np
 from planner.control.correspondence import feature_angles, polar_features
 from planner.control.occlusion import mask_fingertips
 from planner.geometry import check_contour
+from planner.validation import check_array, check_positive
 from vision.camera import PalmView
 from vision.frame import Frame
 from vision.segment import track_contour
@@ -124,18 +125,8 @@ class ContourObserver:
             For fingertips not finite (K, 2) or a radius not > 0, when the source gives
             no frame, or when tracking loses the object.
         """
-        tips = np.asarray(fingertips, dtype=np.float64)
-        if tips.ndim != 2 or tips.shape[1] != 2 or not np.all(np.isfinite(tips)):
-            raise ValueError(
-                f"fingertips must be finite (x, y) centres in mm, shape (K, 2), received "
-                f"shape {tips.shape}"
-            )
-        try:
-            r = float(radius) if not isinstance(radius, (bool, np.bool_, str)) else np.nan
-        except (TypeError, ValueError):
-            r = np.nan
-        if not (np.isfinite(r) and r > 0):
-            raise ValueError(f"radius must be a fingertip radius > 0 mm, received {radius!r}")
+        tips = check_array("fingertips", fingertips, ("K", 2))
+        r = check_positive("radius", radius)
         start = time.perf_counter()
         frame = self.source()
         self.frame_seconds = time.perf_counter() - start
