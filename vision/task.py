@@ -26,7 +26,7 @@ from vision.frame import Frame
 from vision.moments import ShapeMoments, contour_moments, fill_contour
 from vision.segment import detect_contour
 
-__all__ = ["TaskDetails", "align_target", "contour_depth", "define_task"]
+__all__ = ["TaskDetails", "align_target", "check_in_view", "contour_depth", "define_task"]
 
 
 @dataclass(frozen=True)
@@ -299,22 +299,39 @@ def _find(frame: Frame, seed, what: str, region_model: str) -> np.ndarray:
         )
     except ValueError as exc:
         raise ValueError(f"{what} seed ({seed[0]:g}, {seed[1]:g}): {exc}") from None
-    _check_in_view(contour, frame.rgb.shape, what, seed)
+    check_in_view(contour, frame.rgb.shape, f"{what} found at the seed ({seed[0]:g}, {seed[1]:g})")
     return contour
 
 
-def _check_in_view(contour: np.ndarray, shape, what: str, seed) -> None:
-    """Refuse a contour whose shape reaches the image's border: a shape whose pixels
-    reach column 0 (or row 0, or the last ones) has its sub-pixel edge there at 0 or
-    less, while one column of background between them puts it near 0.5."""
+def check_in_view(contour_px: np.ndarray, shape: tuple[int, ...], what: str) -> None:
+    """Refuse a shape that reaches the image's border (the frame cuts it).
+
+    A shape whose pixels reach column 0 (or row 0, or the last ones) has its sub-pixel
+    edge there at 0 or less, while one column of background between them puts it near
+    0.5: the contour must keep 0.25 px inside the image.
+
+    Parameters
+    ----------
+    contour_px : ndarray, shape (N, 2)
+        The shape's contour, pixels.
+    shape : tuple of int
+        ``(H, W, ...)`` of the image.
+    what : str
+        The shape, for the message (e.g. "object found at the seed (x, y)").
+
+    Raises
+    ------
+    ValueError
+        When the contour comes within 0.25 px of the border or beyond it.
+    """
     h, w = shape[:2]
-    lo, hi = contour.min(axis=0), contour.max(axis=0)
+    lo, hi = contour_px.min(axis=0), contour_px.max(axis=0)
     if lo[0] < 0.25 or lo[1] < 0.25 or hi[0] > w - 1.25 or hi[1] > h - 1.25:
         raise ValueError(
-            f"the {what} found at the seed ({seed[0]:g}, {seed[1]:g}) reaches the image's "
-            f"border (its box spans x {lo[0]:.1f}..{hi[0]:.1f}, y {lo[1]:.1f}..{hi[1]:.1f} "
-            f"of {w} x {h} px): the frame cuts it, so its contour is not the {what}'s; "
-            f"move the camera or the {what} so that it lies wholly in view"
+            f"the {what} reaches the image's border (its box spans x {lo[0]:.1f}..{hi[0]:.1f}, "
+            f"y {lo[1]:.1f}..{hi[1]:.1f} of {w} x {h} px): it does not fit in view, so the "
+            f"frame cuts its contour; move the camera or the shape so that it lies wholly "
+            f"in view"
         )
 
 

@@ -25,6 +25,7 @@ from hand import BarrettHand
 from planner import Grasp, Task
 from planner.contacts import check_grasp_on_object
 from planner.geometry import first_self_intersection, nearest_on_contour
+from vision.task import check_in_view
 
 __all__ = ["SimState", "SimulatedHand", "Workcell", "check_grasp_on_object", "start_centres"]
 
@@ -135,20 +136,6 @@ def start_centres(
                 lo, hi = (lo, mid) if clear(mid) else (mid, hi)
         out[k] = p - (radius + hi) * d
     return out
-
-
-def _check_in_view(initial: np.ndarray, view) -> None:
-    """Refuse an object that does not fit in the workcell camera's frames (the observer
-    would track a contour the image's border cuts)."""
-    cam = view.camera
-    px = view.pixels_from_palm(np.asarray(initial, dtype=np.float64))
-    lo, hi = px.min(axis=0), px.max(axis=0)
-    if lo[0] < 0.25 or lo[1] < 0.25 or hi[0] > cam.width - 1.25 or hi[1] > cam.height - 1.25:
-        raise ValueError(
-            f"the task's object spans x {lo[0]:.1f}..{hi[0]:.1f}, y {lo[1]:.1f}..{hi[1]:.1f} px "
-            f"in the workcell camera's {cam.width} x {cam.height} image: it does not fit in "
-            f"view, so the frames would cut its contour"
-        )
 
 
 class SimulatedHand:
@@ -269,7 +256,12 @@ class Workcell:
             raise ValueError(f"grasp must be a planner.Grasp, received {type(grasp).__name__}")
         check_grasp_on_object(task, grasp)
         self.camera = WorkcellCamera(task.target, int(seed))
-        _check_in_view(task.initial, self.camera.view)
+        view = self.camera.view  # the observer would track a contour the border cuts
+        check_in_view(
+            view.pixels_from_palm(task.initial),
+            (view.camera.height, view.camera.width),
+            "task's object in the workcell camera's image",
+        )
         self.task, self.grasp, self.seed = task, grasp, int(seed)
         self.hand_model = BarrettHand() if hand is None else hand
         self.material = Foam() if material is None else material

@@ -185,7 +185,7 @@ def test_turn_margin_is_how_much_better_the_kept_turn_fits():
 def test_only_a_shape_that_reaches_the_border_counts_as_cut(gap, cut):
     """One column of palm between the sponge and the image's edge is in view."""
     from vision import detect_contour
-    from vision.task import _check_in_view
+    from vision.task import check_in_view
 
     rng = np.random.default_rng(gap)
     img = np.full((240, 320, 3), (90, 90, 90), np.uint8)
@@ -196,6 +196,6 @@ def test_only_a_shape_that_reaches_the_border_counts_as_cut(gap, cut):
         contour = detect_contour(image, seed)
         if cut:
             with pytest.raises(ValueError, match="reaches the image's border"):
-                _check_in_view(contour, image.shape, "object", seed)
+                check_in_view(contour, image.shape, "object")
         else:
-            _check_in_view(contour, image.shape, "object", seed)
+            check_in_view(contour, image.shape, "object")
