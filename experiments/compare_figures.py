@@ -34,7 +34,6 @@ __all__ = [
     "plot_score_vs_outcome",
     "plot_selection_time",
     "figure_writers",
-    "write_figures",
 ]
 
 
@@ -215,20 +214,3 @@ def figure_writers(result, folder: str | Path) -> list[tuple[str, Path, Callable
 
         writers.append((f"case:{row['scenario']}:{row['method']}", out / "figures" / name, case))
     return writers
-
-
-def write_figures(result, folder: str | Path) -> dict[str, Path]:
-    """Every figure of the comparison into ``folder`` (cases under ``figures/``).
-
-    Parameters
-    ----------
-    result : experiments.compare.CompareResult
-    folder : str or Path
-
-    Returns
-    -------
-    dict of str to Path
-        ``selection_time``, ``reduction``, ``score_vs_outcome`` and one
-        ``case:<scenario>:<method>`` per row (:func:`figure_writers`).
-    """
-    return {key: write(path) for key, path, write in figure_writers(result, folder)}
