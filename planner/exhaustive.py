@@ -24,6 +24,7 @@ from planner.geometry import cast_finger_paths
 from planner.heuristic.options import check_turn, window_curvature_limit
 from planner.heuristic.ranking import (
     friction_angles,
+    held_by_hand,
     interpolate_on_contour,
     rank_and_build,
     separated,
@@ -238,9 +239,7 @@ def _sample_and_rank(
     arrays = arrays.subset(np.all(arrays.beta < hand.friction_angle, axis=1))
     log.count(Stage.FRICTION_CONES, len(arrays))
     log.lap(Stage.FRICTION_CONES)
-    from planner.convex.evaluate import hand_holds
-
-    arrays = arrays.subset(hand_holds(arrays.contacts, arrays.normals, arrays.convergence, hand.mu))
+    arrays = arrays.subset(held_by_hand(arrays, hand))
     log.count(Stage.FORCE_CLOSURE_HAND, len(arrays))
     log.lap(Stage.FORCE_CLOSURE_HAND)
     if len(arrays) == 0:

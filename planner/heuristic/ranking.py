@@ -26,9 +26,11 @@ from planner.types import Grasp, GraspArrays
 
 __all__ = [
     "DUPLICATE_MM",
+    "NOT_HELD",
     "PATHS_BLOCKED",
     "build_in_order",
     "friction_angles",
+    "held_by_hand",
     "interpolate_on_contour",
     "lexicographic_order",
     "on_input_contour",
@@ -42,6 +44,11 @@ __all__ = [
 DUPLICATE_MM = 0.01  # contacts closer than this make the same grasp
 #: The ranking's reason when every grasp is dropped because a finger meets the contour early.
 PATHS_BLOCKED = "every finger path meets the contour before its contact"
+#: The reason when no candidate passes :func:`held_by_hand`.
+NOT_HELD = (
+    "no grasp is held by the hand's own pushes (at phi = 90 deg F1 and F2 push head-on "
+    "and nothing opposes F3)"
+)
 
 
 def separated(contacts: np.ndarray, gap: float) -> np.ndarray:
@@ -83,6 +90,31 @@ def friction_angles(
     norm = np.linalg.norm(force, axis=-1)
     cos = np.einsum("kfd,kfd->kf", force, normals) / np.where(norm > 0, norm, 1.0)
     return np.where(norm > 0, np.arccos(np.clip(cos, -1.0, 1.0)), np.pi)
+
+
+def held_by_hand(arrays: GraspArrays, hand: BarrettHand) -> np.ndarray:
+    """Which candidates the hand's own pushes hold: the force-closure rule of every planner.
+
+    The one hand-holds test of the heuristic cascade, the exhaustive baseline and the
+    convex planner (:func:`planner.convex.evaluate.hand_holds`): each finger pushes
+    along its path toward the convergence point, and the pushes with friction
+    ``hand.mu`` must reach force closure. ``phi >= 90 deg`` (vector closure) is only
+    necessary: at ``phi = 90 deg`` F1 and F2 push head-on and nothing opposes F3.
+
+    Parameters
+    ----------
+    arrays : GraspArrays
+        K candidates (contacts, normals and convergence points are read).
+    hand : BarrettHand
+        Supplies the friction coefficient ``mu``.
+
+    Returns
+    -------
+    ndarray of bool, shape (K,)
+    """
+    from planner.convex.evaluate import hand_holds  # planner.convex imports the cascade
+
+    return hand_holds(arrays.contacts, arrays.normals, arrays.convergence, hand.mu)
 
 
 def interpolate_on_contour(values: np.ndarray, edge: np.ndarray, t: np.ndarray) -> np.ndarray:

@@ -9,7 +9,10 @@ Stages, from the cheapest to the dearest, each removing candidates:
    region, ``phi`` and ``y(phi)`` from eq. (4)-(8); F2's path, seen from the convergence
    point, must fall inside F2's region, where it gives F2's contact;
 5. friction cones: ``beta < alpha`` at the three contacts, with the normal of the
-   region's best-fit line and the force toward the convergence point (Fig. 10);
+   region's best-fit line and the force toward the convergence point (Fig. 10); then
+   force closure by the hand's own pushes
+   (:func:`planner.heuristic.ranking.held_by_hand`, the exhaustive baseline's and the
+   convex planner's rule: vector closure ``phi >= 90 deg`` is only necessary);
 6. ranking (III-F, :mod:`planner.heuristic.ranking`).
 
 Stages 4 and 5 run by branch and bound (:class:`BranchAndBound`): triples are evaluated
@@ -32,7 +35,7 @@ from planner.heuristic.accurate import NO_ACCURATE, RegionSamples
 from planner.heuristic.algorithm1 import Triples
 from planner.heuristic.front import CascadeCandidates, CascadeFront
 from planner.heuristic.options import HeuristicOptions
-from planner.heuristic.ranking import PATHS_BLOCKED, rank_and_build
+from planner.heuristic.ranking import NOT_HELD, PATHS_BLOCKED, held_by_hand, rank_and_build
 from planner.heuristic.variants import variant_named
 from planner.pipeline import Pipeline, Stage, StageFailure, StageLog
 from planner.prepared import PreparedTask
@@ -65,12 +68,19 @@ class _Search:
     pos: int = 0
 
     def evaluate(self, chosen: Triples, samples: RegionSamples, stage: Stage) -> None:
-        """Stages 4-5 on ``chosen``; the friction survivors join ``stable``."""
+        """Stages 4-5 on ``chosen``, then the hand-holds test (:func:`held_by_hand`); the
+        survivors join ``stable``."""
         arrays = self.front.accurate(self.prep, self.candidates, chosen, self.hand, samples)
-        if stage is Stage.FRICTION_CONES:
+        main = stage is Stage.FRICTION_CONES
+        if main:
             self.log.count(Stage.ACCURATE_GRASPS, len(arrays), add=True)
             self.log.lap(Stage.ACCURATE_GRASPS)
         arrays = arrays.subset(np.all(arrays.beta < self.hand.friction_angle, axis=1))
+        if main:
+            self.log.count(Stage.FRICTION_CONES, len(arrays), add=True)
+            self.log.lap(Stage.FRICTION_CONES)
+            stage = Stage.FORCE_CLOSURE_HAND
+        arrays = arrays.subset(held_by_hand(arrays, self.hand))
         self.log.count(stage, len(arrays), add=True)
         self.log.lap(stage)
         if len(arrays):
@@ -140,7 +150,8 @@ class BranchAndBound:
         Raises
         ------
         StageFailure
-            At accurate grasps, friction cones or ranking when none survives.
+            At accurate grasps, friction cones, force closure (hand) or ranking when none
+            survives.
         """
         search = self._search(prep, hand, candidates, log)
         self._branch_and_bound(search)
@@ -157,6 +168,8 @@ class BranchAndBound:
             raise StageFailure(Stage.ACCURATE_GRASPS, NO_ACCURATE)
         if log.funnel[Stage.FRICTION_CONES] == 0:
             raise StageFailure(Stage.FRICTION_CONES, "every grasp has a contact with beta >= alpha")
+        if log.funnel[Stage.FORCE_CLOSURE_HAND] == 0:
+            raise StageFailure(Stage.FORCE_CLOSURE_HAND, NOT_HELD)
         log.count(Stage.RANKING, len(grasps))
         if not grasps:
             raise StageFailure(Stage.RANKING, PATHS_BLOCKED)
@@ -171,6 +184,7 @@ class BranchAndBound:
         bound = peak[triples.f1] + peak[triples.f2] + peak[triples.f3]
         log.count(Stage.ACCURATE_GRASPS, 0)
         log.count(Stage.FRICTION_CONES, 0)
+        log.count(Stage.FORCE_CLOSURE_HAND, 0)
         return _Search(
             front=self.front,
             prep=prep,

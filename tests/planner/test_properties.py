@@ -31,7 +31,7 @@ COARSE = {"exhaustive": {"theta_step_deg": 3.0, "phi_step_deg": 3.0}}
 CHAINS = {
     "heuristic": [
         (Stage.TRIPLES, Stage.ALGORITHM_1, Stage.VECTOR_CLOSURE, Stage.CURVATURE),
-        (Stage.ACCURATE_GRASPS, Stage.FRICTION_CONES),
+        (Stage.ACCURATE_GRASPS, Stage.FRICTION_CONES, Stage.FORCE_CLOSURE_HAND),
     ],
     "convex": [
         (Stage.TRIPLES, Stage.ALGORITHM_1, Stage.VECTOR_CLOSURE, Stage.CURVATURE),

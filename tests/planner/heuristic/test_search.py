@@ -151,11 +151,13 @@ def test_funnel_and_timings_follow_the_stages():
         "curvature",
         "accurate grasps",
         "friction cones",
+        "force closure (hand)",
         "refinement",
         "ranking",
     ]
     assert result.funnel["vector closure"] <= result.funnel["algorithm 1"]
     assert result.funnel["friction cones"] <= result.funnel["accurate grasps"]
+    assert result.funnel["force closure (hand)"] <= result.funnel["friction cones"]
     assert set(result.timings) >= {"prepare", "regions", "accurate grasps", "ranking"}
     assert all(t >= 0 for t in result.timings.values())
 

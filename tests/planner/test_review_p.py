@@ -1,0 +1,52 @@
+"""Regression tests of the planner defects found by the second fuzzing review (review_p)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from experiments.scenarios import heart
+from planner import Stage, Task, force_closure, plan
+
+
+def _circle(radius: float, n: int = 200, scale=(1.0, 1.0)) -> np.ndarray:
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    return np.column_stack([radius * scale[0] * np.cos(t), radius * scale[1] * np.sin(t)])
+
+
+def _held(grasp, mu: float = 1.0) -> bool:
+    """The independent HiGHS LP with the hand's own push directions."""
+    return force_closure(
+        grasp.contacts, grasp.normals, mu, directions=grasp.push_directions, method="lp"
+    ).feasible
+
+
+def _with_midpoints(contour: np.ndarray) -> np.ndarray:
+    out = np.empty((2 * len(contour), 2))
+    out[0::2] = contour
+    out[1::2] = 0.5 * (contour + np.roll(contour, -1, axis=0))
+    return out
+
+
+# --------------------------------------------------------------------------- defect 1
+
+
+def test_p1_heuristic_never_returns_a_grasp_at_phi_90_the_hand_cannot_hold():
+    # 100 mm disc flattened to a 160 x 30 ellipse: the old best grasp had phi = 90 deg
+    # exactly (F1 and F2 head-on, F3 unopposed; the LP said not held).
+    task = Task(_circle(50.0), _circle(1.0, scale=(80.0, 15.0)))
+    result = plan(task)
+    assert result.grasps
+    assert all(_held(g) for g in result.grasps)
+    assert all(g.phi > np.radians(90.0) + 1e-9 for g in result.grasps)
+    funnel = result.funnel
+    assert funnel[Stage.FORCE_CLOSURE_HAND] < funnel[Stage.FRICTION_CONES]
+
+
+def test_p1_edge_midpoints_do_not_change_the_heuristic_grasp():
+    a = np.pi / 4 + 2 * np.pi * np.arange(4) / 4
+    square = np.column_stack([55 * np.cos(a), 55 * np.sin(a)])
+    plain = plan(Task(square, heart(88.0))).best
+    dense = plan(Task(_with_midpoints(square), _with_midpoints(heart(88.0)))).best
+    assert plain is not None and dense is not None and _held(plain) and _held(dense)
+    assert np.allclose(dense.contacts, plain.contacts, atol=1e-6)
+    assert abs(dense.distance - plain.distance) < 1e-6
