@@ -265,7 +265,8 @@ def check_work_to_do(prep: PreparedTask) -> None:
     """End the run before any stage when the target already matches the object.
 
     The one "nothing to do" test of every planner (:meth:`PreparedTask.already_matches`:
-    no target point farther than one sampling step from the initial contour). It is run
+    no target point farther than one sampling step from the initial contour, and no
+    initial point farther than that from the target contour). It is run
     on the resampled contours, so a target that is the object with its start index
     shifted, or moved by far less than a sampling step, is recognised.
 
@@ -282,7 +283,8 @@ def check_work_to_do(prep: PreparedTask) -> None:
         raise StageFailure(
             Stage.PREPARE,
             f"the target already matches the object (largest gap {prep.largest_gap:.2f} mm, "
-            f"within one sampling step of {prep.spacing_target:.2f} mm): nothing to reshape",
+            f"both ways, within one sampling step of {prep.match_tolerance:.2f} mm): "
+            "nothing to reshape",
         )
 
 

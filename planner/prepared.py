@@ -157,13 +157,32 @@ class PreparedTask:
 
     @property
     def largest_gap(self) -> float:
-        """Largest distance from a target point to the initial contour, mm."""
-        return float(self.distance_target.max())
+        """Largest distance between the two contours, both ways, mm.
+
+        The larger of the farthest target point from the initial contour and the
+        farthest initial point from the target contour (the Hausdorff distance of the
+        resampled contours): a target that lies along only part of the object (a strip
+        to be shortened) has a small gap one way and a large one the other.
+        """
+        return float(max(self.distance_target.max(), self.distance_initial.max()))
+
+    @property
+    def match_tolerance(self) -> float:
+        """One sampling step, the larger of the two contours', mm: gaps below it are not
+        resolved by the resampled contours."""
+        return float(max(self.spacing_initial, self.spacing_target))
 
     def already_matches(self) -> bool:
-        """Whether the target already matches the object: no target point is farther
-        from the initial contour than one sampling step (nothing to reshape)."""
-        return self.largest_gap <= self.spacing_target
+        """Whether the target already matches the object (nothing to reshape).
+
+        True when no target point is farther from the initial contour, and no initial
+        point farther from the target contour, than :attr:`match_tolerance`.
+
+        Returns
+        -------
+        bool
+        """
+        return self.largest_gap <= self.match_tolerance
 
 
 def window_line_fits(

@@ -6,6 +6,9 @@ import numpy as np
 
 from experiments.scenarios import heart
 from planner import Stage, Task, force_closure, plan
+from planner.prepared import prepare_task
+
+COARSE = {"exhaustive": {"theta_step_deg": 2.0, "phi_step_deg": 2.0}}
 
 
 def _circle(radius: float, n: int = 200, scale=(1.0, 1.0)) -> np.ndarray:
@@ -50,3 +53,30 @@ def test_p1_edge_midpoints_do_not_change_the_heuristic_grasp():
     assert plain is not None and dense is not None and _held(plain) and _held(dense)
     assert np.allclose(dense.contacts, plain.contacts, atol=1e-6)
     assert abs(dense.distance - plain.distance) < 1e-6
+
+
+# --------------------------------------------------------------------------- defect 2
+
+
+def _strip(length: float, width: float) -> np.ndarray:
+    x, y = 0.5 * length, 0.5 * width
+    return np.array([[-x, -y], [x, -y], [x, y], [-x, y]])
+
+
+def test_p2_a_strip_to_shorten_is_not_taken_for_a_matching_target():
+    task = Task(_strip(300.0, 2.0), _strip(200.0, 2.0))
+    prep = prepare_task(task)
+    assert prep.distance_target.max() < prep.spacing_target  # the old, one-way test passed
+    assert abs(prep.largest_gap - 50.0) < 0.5  # the ends are 50 mm beyond the target
+    assert not prep.already_matches()
+    for method in ("heuristic", "exhaustive", "convex"):
+        result = plan(task, method=method, **COARSE.get(method, {}))
+        assert result.failed_stage is not Stage.PREPARE, (method, result.reason)
+        assert result.best is not None or "already matches" not in result.reason
+
+
+def test_p2_the_same_contour_still_matches_both_ways():
+    contour = _strip(300.0, 40.0)
+    prep = prepare_task(Task(contour, np.roll(contour, 1, axis=0)))
+    assert prep.already_matches() and prep.largest_gap < 1e-9
+    assert "already matches" in plan(Task(contour, contour[::-1])).reason
