@@ -23,7 +23,83 @@ import numpy as np
 
 from vision.appearance import GaussianMixture
 
-__all__ = ["DepthCue", "behind_seed", "check_depth", "known_depth"]
+__all__ = [
+    "MAX_DEPTH_MM",
+    "MIN_DEPTH_MM",
+    "DepthCue",
+    "behind_seed",
+    "check_depth",
+    "check_depth_values",
+    "known_depth",
+]
+
+#: Largest depth accepted, mm: the Kinect v1 reads to about 8 m (a 16-bit PNG could
+#: hold 65.5 m, a ``.npy`` anything).
+MAX_DEPTH_MM = 10_000.0
+
+#: A depth map whose readings have a median nearer than this, mm, is refused as one in
+#: metres: a Kinect reads from about 500 mm, and a depth map in metres reads about 1.
+MIN_DEPTH_MM = 100.0
+
+
+def check_depth_values(
+    depth: np.ndarray, name: str = "depth", *, negative_is_hole: bool = True
+) -> None:
+    """Refuse depth values no sensor gives: infinite, beyond :data:`MAX_DEPTH_MM`, negative.
+
+    The one range rule of every depth input: :func:`check_depth` (detection, tracking,
+    task definition), :func:`vision.io.read_depth` and :func:`vision.io.save_frame`.
+
+    Parameters
+    ----------
+    depth : ndarray
+        Depth values, mm (NaN and 0 = no reading).
+    name : str
+        Name used in error messages.
+    negative_is_hole : bool
+        Whether a negative depth is taken as no reading (an in-memory map, as
+        :func:`check_depth` documents) or refused (a file: read back, it would have
+        been a reading; a negative depth became 65531 mm in a 16-bit PNG).
+
+    Raises
+    ------
+    ValueError
+        For infinite values (a NaN, or 0, marks a missing reading), finite depths above
+        :data:`MAX_DEPTH_MM`, or negative ones unless ``negative_is_hole``.
+    """
+    arr = np.asarray(depth)
+    if arr.dtype.kind == "f":
+        if np.isinf(arr).any():
+            raise ValueError(f"{name} holds infinite values (mark a missing reading with NaN or 0)")
+        finite = arr[np.isfinite(arr)]
+    else:
+        finite = arr.ravel()
+    if finite.size == 0:
+        return
+    top, bottom = float(finite.max()), float(finite.min())
+    if top > MAX_DEPTH_MM:
+        raise ValueError(
+            f"{name} holds depths up to {top:.6g} mm, beyond the sensor's range (at most "
+            f"{MAX_DEPTH_MM:.0f} mm)"
+        )
+    if bottom < 0 and not negative_is_hole:
+        raise ValueError(
+            f"{name} must not be negative (mm, NaN or 0 = no reading), received values "
+            f"down to {bottom:.4g} mm"
+        )
+
+
+def _check_not_metres(depth_mm: np.ndarray, name: str) -> None:
+    """Refuse readings (finite, > 0) whose median is nearer than :data:`MIN_DEPTH_MM`."""
+    readings = depth_mm[np.isfinite(depth_mm) & (depth_mm > 0)]
+    if readings.size == 0:
+        return
+    z = float(np.median(readings))
+    if z < MIN_DEPTH_MM:
+        raise ValueError(
+            f"{name} reads {z:.3g} (median), nearer than {MIN_DEPTH_MM:g} mm (a Kinect reads "
+            f"from about 500 mm): depth maps are in mm; is this one in metres?"
+        )
 
 
 def check_depth(depth: np.ndarray, shape: tuple[int, ...], *, name: str = "depth") -> np.ndarray:
@@ -33,7 +109,9 @@ def check_depth(depth: np.ndarray, shape: tuple[int, ...], *, name: str = "depth
     ----------
     depth : array_like, shape (H, W)
         Depth in mm, registered to the colour image; 0, negative or NaN = no reading.
-        Integer (a Kinect's uint16) or float.
+        Integer (a Kinect's uint16) or float, at most :data:`MAX_DEPTH_MM`; the median
+        of the readings must be at least :data:`MIN_DEPTH_MM` (a map in metres is
+        refused, not taken for one with no object above the palm).
     shape : tuple of int
         ``(H, W, ...)`` of the colour image.
     name : str
@@ -47,7 +125,9 @@ def check_depth(depth: np.ndarray, shape: tuple[int, ...], *, name: str = "depth
     Raises
     ------
     ValueError
-        For another shape, a non-numeric array, or infinite values.
+        For another shape, a non-numeric array, infinite values, depths above
+        :data:`MAX_DEPTH_MM`, or readings whose median is nearer than
+        :data:`MIN_DEPTH_MM` (a depth map in metres).
     """
     arr = np.asarray(depth)
     if not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
@@ -58,10 +138,10 @@ def check_depth(depth: np.ndarray, shape: tuple[int, ...], *, name: str = "depth
         raise ValueError(
             f"{name} must have the colour image's shape {tuple(shape[:2])}, received {arr.shape}"
         )
+    check_depth_values(arr, name)
     out = arr.astype(np.float32)
-    if np.isinf(out).any():
-        raise ValueError(f"{name} holds infinite values")
     out[~(out > 0)] = np.nan
+    _check_not_metres(out, name)
     return out
 
 

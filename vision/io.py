@@ -3,8 +3,10 @@
 Colour images are PNG or JPEG (read with OpenCV, BGR). Depth maps are 16-bit PNG in
 millimetres (0 = no reading, the Kinect convention) or ``.npy`` arrays of depth in mm
 (NaN or 0 = no reading). Depths above :data:`MAX_DEPTH_MM` (beyond any Kinect's
-range) are refused. A truncated or corrupt PNG is refused with a one-line message
-before OpenCV sees it (libpng would print its own line to stderr).
+range), negative and infinite depths are refused, by the rule every depth input
+follows (:func:`vision.depthcue.check_depth_values`). A truncated or corrupt PNG is
+refused with a one-line message before OpenCV sees it (libpng would print its own line
+to stderr).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import cv2
 import numpy as np
 
 from vision.camera import KinectCamera
+from vision.depthcue import MAX_DEPTH_MM, check_depth_values
 from vision.frame import Frame
 
 __all__ = ["MAX_DEPTH_MM", "load_frame", "read_depth", "read_rgb", "save_frame"]
@@ -25,10 +28,6 @@ _RGB_SUFFIXES = {".png", ".jpg", ".jpeg"}  # written by save_frame
 #: Colour images read by :func:`read_rgb`: those, and the BMP and TIFF files of image
 #: data sets (the GrabCut set's originals are partly BMP).
 READ_RGB_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
-
-#: Largest depth accepted, mm: the Kinect v1 reads to about 8 m (a 16-bit PNG could
-#: hold 65.5 m, a ``.npy`` anything).
-MAX_DEPTH_MM = 10_000.0
 
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _NPY_MAGIC = b"\x93NUMPY"  # numpy.lib.format.MAGIC_PREFIX
@@ -107,8 +106,9 @@ def read_depth(path: str | Path) -> np.ndarray:
     Parameters
     ----------
     path : str or Path
-        16-bit single-channel PNG in mm (0 = no reading), or ``.npy`` of a 2-D real
-        array in mm (NaN or 0 = no reading).
+        16-bit single-channel PNG in mm (0 = no reading), or ``.npy`` of a non-empty
+        2-D real array in mm (NaN or 0 = no reading; an infinite value is refused, as
+        :func:`vision.depthcue.check_depth` refuses it, not read as a hole).
 
     Returns
     -------
@@ -122,8 +122,9 @@ def read_depth(path: str | Path) -> np.ndarray:
     IsADirectoryError
         When the path is a directory.
     ValueError
-        For another format, a truncated, 8-bit or multi-channel PNG, a non-2-D or
-        non-numeric array, negative depths, or depths above :data:`MAX_DEPTH_MM`.
+        For another format, a truncated, 8-bit or multi-channel PNG, a non-2-D, empty
+        or non-numeric array, negative or infinite depths, or depths above
+        :data:`MAX_DEPTH_MM`.
     """
     p = _existing(path, "depth")
     suffix = p.suffix.lower()
@@ -137,7 +138,6 @@ def read_depth(path: str | Path) -> np.ndarray:
                 f"depth PNG {p.name} must be 16-bit single-channel (mm), received "
                 f"{raw.dtype} with shape {raw.shape}"
             )
-        depth = raw.astype(np.float32)
     elif suffix == ".npy":
         with p.open("rb") as handle:
             magic = handle.read(len(_NPY_MAGIC))
@@ -150,25 +150,21 @@ def read_depth(path: str | Path) -> np.ndarray:
             raw = np.load(p, allow_pickle=False)
         except (ValueError, EOFError, OSError) as exc:
             raise ValueError(f"cannot load the depth array {p}: {exc}") from None
-        if raw.ndim != 2 or not (
-            np.issubdtype(raw.dtype, np.floating) or np.issubdtype(raw.dtype, np.integer)
+        if (
+            raw.ndim != 2
+            or raw.size == 0
+            or not (np.issubdtype(raw.dtype, np.floating) or np.issubdtype(raw.dtype, np.integer))
         ):
             raise ValueError(
-                f"depth array {p.name} must be 2-D and real (mm), received {raw.dtype} "
-                f"with shape {raw.shape}"
+                f"depth array {p.name} must be 2-D, non-empty and real (mm), received "
+                f"{raw.dtype} with shape {raw.shape}"
             )
-        depth = raw.astype(np.float32)
-        if np.any(depth[np.isfinite(depth)] < 0):
-            raise ValueError(f"depth array {p.name} holds negative depths")
     else:
         raise ValueError(f"depth must be a 16-bit .png or a .npy file, received {p.name}")
-    finite = depth[np.isfinite(depth)]
-    if finite.size and float(finite.max()) > MAX_DEPTH_MM:
-        raise ValueError(
-            f"depth map {p.name} holds depths up to {float(finite.max()):.4g} mm, beyond the "
-            f"sensor's range (at most {MAX_DEPTH_MM:.0f} mm)"
-        )
-    depth[~np.isfinite(depth) | (depth <= 0)] = np.nan
+    # on the values as stored: a float64 beyond float32's range would become inf
+    check_depth_values(raw, f"depth map {p.name}", negative_is_hole=False)
+    depth = raw.astype(np.float32)
+    depth[~(depth > 0)] = np.nan
     return depth
 
 
@@ -227,16 +223,17 @@ def save_frame(frame: Frame, rgb_path: str | Path, depth_path: str | Path) -> No
         Output colour image (.png, .jpg or .jpeg).
     depth_path : str or Path
         Output depth map: ``.png`` (16-bit, mm rounded, 0 = no reading) or ``.npy``
-        (float32 mm, NaN = no reading).
+        (float32 mm, NaN = no reading); the suffix in any case, the file written at
+        exactly this path.
 
     Raises
     ------
     ValueError
-        For an unknown suffix, negative depths or depths above :data:`MAX_DEPTH_MM`
-        (those :func:`read_depth` refuses; a negative depth became 65531 mm in a 16-bit
-        PNG), or two paths naming the same file (after resolving ``..`` and links; the
-        depth would overwrite the colour image). Every check runs before anything is
-        written.
+        For an unknown suffix, negative or infinite depths or depths above
+        :data:`MAX_DEPTH_MM` (those :func:`read_depth` refuses; a negative depth became
+        65531 mm in a 16-bit PNG), or two paths naming the same file (after resolving
+        ``..`` and links; the depth would overwrite the colour image). Every check runs
+        before anything is written.
     """
     rp, dp = Path(rgb_path), Path(depth_path)
     if rp.suffix.lower() not in _RGB_SUFFIXES:
@@ -249,22 +246,13 @@ def save_frame(frame: Frame, rgb_path: str | Path, depth_path: str | Path) -> No
             f"the RGB and depth outputs are the same file ({rp}): the depth would overwrite "
             "the colour image"
         )
-    finite = np.isfinite(frame.depth)
-    d = np.where(finite, frame.depth, 0.0)  # no reading (NaN, inf): 0 in a PNG
-    if d.min(initial=0.0) < 0:
-        raise ValueError(
-            f"depth must not be negative (mm, NaN or 0 = no reading), received values down "
-            f"to {d.min():.4g} mm"
-        )
-    if d.max(initial=0.0) > MAX_DEPTH_MM:
-        raise ValueError(
-            f"depth up to {d.max():.4g} mm is beyond the sensor's range (at most "
-            f"{MAX_DEPTH_MM:.0f} mm): read_depth would refuse the file"
-        )
+    check_depth_values(frame.depth, "depth", negative_is_hole=False)
+    d = np.nan_to_num(frame.depth, nan=0.0)  # no reading (NaN): 0 in a PNG
     if not cv2.imwrite(str(rp), frame.rgb):
         raise ValueError(f"cannot write {rp}")
     if depth_suffix == ".npy":
-        np.save(dp, frame.depth.astype(np.float32))
+        with dp.open("wb") as handle:  # np.save given a name appends ".npy" to "d.NPY"
+            np.save(handle, frame.depth.astype(np.float32))
     elif not cv2.imwrite(str(dp), np.rint(d).astype(np.uint16)):
         raise ValueError(f"cannot write {dp}")
 

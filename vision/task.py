@@ -23,9 +23,10 @@ from planner.types import Task
 from planner.validation import check_positive
 from vision.appearance import check_region_model
 from vision.camera import KinectCamera, PalmView, check_frame_camera, check_points
+from vision.depthcue import MIN_DEPTH_MM, check_depth
 from vision.frame import Frame
 from vision.moments import ShapeMoments, contour_moments, fill_contour
-from vision.segment import detect_contour, reaches_border
+from vision.segment import _check_flags, detect_contour, reaches_border
 
 __all__ = ["TaskDetails", "align_target", "check_in_view", "contour_depth", "define_task"]
 
@@ -226,7 +227,8 @@ def define_task(
         (``outline=True``): the mixture has no outline rule and took the whole card
         around a printed outline.
     return_details : bool
-        Whether to return :class:`TaskDetails` as well.
+        Whether to return :class:`TaskDetails` as well (True or False: a string such
+        as "no" is refused, as :func:`vision.detect_contour` refuses it).
 
     Returns
     -------
@@ -242,9 +244,12 @@ def define_task(
     ValueError
         When ``camera`` is not the frame's camera (see above), a seed is missing or
         off the image, a contour is not found (the message
-        names the seed) or reaches the image's border (the frame cuts the shape), or
-        the depth at a contour is missing or nearer than :data:`MIN_TASK_DEPTH_MM`
-        (a depth map in metres).
+        names the seed) or reaches the image's border (the frame cuts the shape), the
+        depth at a contour is missing, or the frame's depth is refused by
+        :func:`vision.depthcue.check_depth`: infinite values, depths beyond
+        :data:`vision.io.MAX_DEPTH_MM` (10 m), or readings whose median is nearer than
+        :data:`MIN_TASK_DEPTH_MM` (a depth map in metres). The depth is checked first,
+        with either region model.
     """
     if not isinstance(frame, Frame):
         raise ValueError(f"frame must be a vision.Frame, received {type(frame).__name__}")
@@ -256,6 +261,9 @@ def define_task(
     if o_seed is None or t_seed is None:
         raise ValueError("define_task needs an object seed and a target seed (pixels x, y)")
     region_model = check_region_model(region_model)
+    _check_flags(return_details=return_details)
+    # the depth measures both contours, whichever model detects them
+    check_depth(frame.depth, frame.rgb.shape, name="the frame's depth")
     object_px = _find(frame, o_seed, "object", region_model)
     if palm_centre_px is not None:
         palm = _check_palm(palm_centre_px, frame.rgb.shape)
@@ -274,8 +282,8 @@ def define_task(
             f"the object seed {tuple(o_seed)} and the target seed {tuple(t_seed)} find the same "
             "shape: put the target seed inside the target outline, away from the object"
         )
-    z_object = _plane_depth(frame.depth, object_px, "object")
-    z_target = _plane_depth(frame.depth, target_px, "target")
+    z_object = contour_depth(frame.depth, object_px)
+    z_target = contour_depth(frame.depth, target_px)
     initial = PalmView(cam, palm, z_object).palm_from_pixels(object_px)
     target_mm = PalmView(cam, palm, z_target).palm_from_pixels(target_px)
     aligned, rotation, margin = _align(initial, target_mm)
@@ -298,9 +306,10 @@ def define_task(
     return task, details
 
 
-#: Depths nearer than this (mm) are refused as a task's: a Kinect reads from about 500 mm,
-#: and a depth map in metres reads about 1.
-MIN_TASK_DEPTH_MM = 100.0
+#: A frame whose depth readings have a median nearer than this (mm) is refused as a
+#: task's: a Kinect reads from about 500 mm, and a depth map in metres reads about 1
+#: (:data:`vision.depthcue.MIN_DEPTH_MM`, the rule of every depth input).
+MIN_TASK_DEPTH_MM = MIN_DEPTH_MM
 
 
 def _find(frame: Frame, seed, what: str, region_model: str) -> np.ndarray:
@@ -358,15 +367,3 @@ def check_in_view(contour_px: np.ndarray, shape: tuple[int, ...], what: str) -> 
             f"frame cuts its contour; move the camera or the shape so that it lies wholly "
             f"in view"
         )
-
-
-def _plane_depth(depth: np.ndarray, contour_px: np.ndarray, what: str) -> float:
-    """:func:`contour_depth`, refused below :data:`MIN_TASK_DEPTH_MM` (a depth map in
-    metres, or a reading no Kinect gives)."""
-    z = contour_depth(depth, contour_px)
-    if z < MIN_TASK_DEPTH_MM:
-        raise ValueError(
-            f"the {what}'s depth reads {z:.3g}, nearer than {MIN_TASK_DEPTH_MM:g} mm (a "
-            f"Kinect reads from about 500 mm): depth maps are in mm; is this one in metres?"
-        )
-    return z
