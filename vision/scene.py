@@ -256,10 +256,12 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     Parameters
     ----------
     source : str, Path or ndarray
-        Path of a binary image (white object on black), or the image itself: 8-bit
-        grey or colour (the object is the pixels above 127 in the first channel), or a
-        mask, boolean or of 0 and 1 only (the object is the true / 1 pixels; an image
-        file holding only 0 and 1 counts as such a mask too).
+        Path of a binary image, or the image itself: 8-bit grey or colour (split at
+        127 in the first channel), or a mask, boolean or of 0 and 1 only (split into
+        true / 1 and false / 0 pixels; an image file holding only 0 and 1 counts as
+        such a mask too). The object is the side that does not take the image's
+        border: a white object on black, or a black object on white (shape sets come
+        in both polarities) when more than half of the border pixels are white.
     size : float
         Length of the longer side of the shape's bounding box, in output units (mm),
         finite and > 0.
@@ -274,8 +276,11 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     Raises
     ------
     ValueError
-        For an image that cannot be read, is not a 2-D or (H, W, C) array of numbers,
-        or holds no object of at least 8 boundary pixels, a size that is not a finite
+        For a path that is not a file or an image that cannot be read, an image that
+        is not a 2-D or (H, W, C) array of numbers, holds no object of at least 8
+        boundary pixels (one value throughout, a mask that fills the frame included) or
+        an object that spans the image from border to border (no background around it
+        tells its side: the image's outline would be returned), a size that is not a finite
         number > 0 (0 gave all zeros, a negative size a mirrored shape), or an angle
         that is not finite.
     """
@@ -283,6 +288,8 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     angle = _check_real("angle", angle, least=None)
     if isinstance(source, (str, Path)):
         path = Path(source)
+        if not path.is_file():  # before OpenCV, which prints its own warning first
+            raise ValueError(f"cannot read a silhouette image from {path}: no such file")
         image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
         if image is None:
             raise ValueError(f"cannot read a silhouette image from {path}")
@@ -298,11 +305,28 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     # a mask (bool, or 0 and 1 only) marks the object with 1: "> 127" would find none
     binary = image.dtype == bool or bool(np.isin(image, (0, 1)).all())
     mask = (image > 0 if binary else image > 127).astype(np.uint8)
+    border = np.concatenate([mask[0], mask[-1], mask[:, 0], mask[:, -1]])
+    inverted = bool(border.mean() > 0.5)  # a black object on white: white takes the border
+    if inverted:
+        mask = 1 - mask
     found, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not found:
+        if inverted:
+            raise ValueError(
+                "the silhouette image holds no object: it is white (true / 1) throughout, "
+                "and the object is the side that does not take the image's border"
+            )
         rule = "no true / 1 pixel" if binary else "no pixel above 127"
         raise ValueError(f"the silhouette image holds no white object ({rule})")
     chain = max(found, key=cv2.contourArea)[:, 0, :].astype(np.float64)
+    x, y, w, h = cv2.boundingRect(chain.astype(np.int32))
+    if (w, h) == mask.shape[::-1]:
+        colour = "black" if inverted else "white"
+        raise ValueError(
+            f"the silhouette's {colour} object spans the image from border to border "
+            f"({w} x {h} px): with no background around it, its side (white on black or "
+            f"black on white) is unknown; give the image a margin of background"
+        )
     if chain.shape[0] < 8:
         raise ValueError(f"the silhouette is too small ({chain.shape[0]} boundary pixels)")
     # circular smoothing of the pixel chain (sigma 1 pixel) removes the staircase

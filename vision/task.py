@@ -103,8 +103,8 @@ def contour_depth(
     Raises
     ------
     ValueError
-        When too few pixels inside the contour hold a finite, positive depth, or for an
-        ``erode`` or ``min_valid`` out of range.
+        When too few pixels inside the contour hold a finite, positive depth (none at
+        all, whatever ``min_valid``), or for an ``erode`` or ``min_valid`` out of range.
     """
     erode = check_positive("erode (px)", erode, allow_zero=True)
     if check_positive("min_valid", min_valid, allow_zero=True) > 1:
@@ -113,20 +113,25 @@ def contour_depth(
     if d.ndim != 2:
         raise ValueError(f"depth must have shape (H, W), received {d.shape}")
     inside = fill_contour(contour_px, d.shape)
-    if erode > 0:
-        size = 2 * int(math.ceil(erode)) + 1
-        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
-        core = cv2.erode(inside.astype(np.uint8), kernel).astype(bool)
-        if core.any():
-            inside = core
+    if erode > 0 and inside.any() and not inside.all():
+        # the distance of the region's deepest pixel to the outside: a disc reaching 2 px
+        # beyond it leaves nothing (and 1e6 px asked OpenCV for terabytes)
+        u8 = inside.astype(np.uint8)
+        deepest = float(cv2.distanceTransform(u8, cv2.DIST_L2, cv2.DIST_MASK_PRECISE).max())
+        if erode < deepest + 2.0:
+            size = 2 * int(math.ceil(erode)) + 1
+            kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+            core = cv2.erode(u8, kernel).astype(bool)
+            if core.any():
+                inside = core
     values = d[inside].astype(np.float64)
     if values.size == 0:
         raise ValueError("the contour holds no pixel of the depth map")
     ok = np.isfinite(values) & (values > 0)
-    if ok.mean() < min_valid:
+    if not ok.any() or ok.mean() < min_valid:
         raise ValueError(
             f"no valid depth at the contour: {ok.sum()} of {values.size} pixels hold a "
-            f"finite, positive reading (need at least {min_valid:.0%})"
+            f"finite, positive reading (need at least {min_valid:.0%}, and one)"
         )
     return float(np.median(values[ok]))
 
