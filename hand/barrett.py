@@ -117,7 +117,8 @@ class BarrettHand:
         ``pivot_offset + finger_length``: F3's finger starts at the palm centre, F1's and
         F2's at their pivots, ``pivot_offset`` from it, and none is longer than
         ``finger_length``. No contact farther than this from the palm centre can be
-        touched, whatever the spread and the finger joints.
+        touched, whatever the spread and the finger joints; whether a finger reaches a
+        contact in a given grasp is :meth:`finger_reaches` (from its own base).
         """
         return float(self.pivot_offset + self.finger_length)
 
@@ -208,6 +209,72 @@ class BarrettHand:
         th = _real_array("theta_c", theta_c)[..., None] + np.array([-HALF_PI, HALF_PI])
         c = _centre(centre)
         return c + self.pivot_offset * np.stack([np.cos(th), np.sin(th)], axis=-1)
+
+    def finger_bases(self, theta_c: float | np.ndarray, centre=(0.0, 0.0)) -> np.ndarray:
+        """Where each finger starts: F1's and F2's pivots, and the palm centre for F3.
+
+        Parameters
+        ----------
+        theta_c : float or ndarray, shape (...)
+            Direction of F3 in radians.
+        centre : array_like, shape (2,)
+            Palm centre, mm.
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 2)
+            Rows F1, F2 (:meth:`pivots`) and F3 (the palm centre), mm.
+
+        Raises
+        ------
+        ValueError
+            When ``theta_c`` is not finite real numbers, or ``centre`` not a finite pair.
+        """
+        piv = self.pivots(theta_c, centre)
+        f3 = np.broadcast_to(_centre(centre), piv.shape[:-2] + (1, 2))
+        return np.concatenate([piv, f3], axis=-2)
+
+    def finger_reaches(
+        self, theta_c: float | np.ndarray, contacts: np.ndarray, centre=(0.0, 0.0)
+    ) -> np.ndarray:
+        """Whether each finger reaches its contact from its own base (:meth:`finger_bases`).
+
+        A fingertip gets at most ``finger_length`` from where its finger starts: F3 from
+        the palm centre, F1 and F2 from their pivots (which turn with ``theta_c``).
+        :attr:`reach` is the bound of this over every ``theta_c``.
+
+        Parameters
+        ----------
+        theta_c : float or ndarray, shape (...)
+            F3 direction of each grasp, rad.
+        contacts : ndarray, shape (..., 3, 2)
+            Contacts of F1, F2, F3, mm (broadcast against ``theta_c``).
+        centre : array_like, shape (2,)
+            Palm centre, mm.
+
+        Returns
+        -------
+        ndarray of bool, shape (..., 3)
+            True where ``|contact - base| <= finger_length``.
+
+        Raises
+        ------
+        ValueError
+            When ``theta_c`` or ``contacts`` is not finite real numbers, ``contacts`` has
+            no trailing (3, 2) axes, or the two do not broadcast.
+        """
+        c = _real_array("contacts", contacts)
+        if c.shape[-2:] != (3, 2):
+            raise ValueError(f"contacts must have shape (..., 3, 2), received {c.shape}")
+        bases = self.finger_bases(theta_c, centre)
+        try:
+            gap = c - bases
+        except ValueError:
+            raise ValueError(
+                f"theta_c of shape {np.shape(theta_c)} does not broadcast against contacts of "
+                f"shape {c.shape}"
+            ) from None
+        return np.hypot(gap[..., 0], gap[..., 1]) <= self.finger_length
 
     def solve_spread(
         self, theta_c: float | np.ndarray, point: np.ndarray, centre=(0.0, 0.0)

@@ -121,7 +121,7 @@ def sample_grasps(
 
     Spreads outside the hand's range are not sampled; grasps whose paths miss the
     contour, whose fingertips would be closer than a finger width, or with a contact
-    beyond the hand's reach (:func:`planner.pipeline.within_reach`), are dropped.
+    beyond its finger's reach (:func:`planner.pipeline.within_reach`), are dropped.
 
     Parameters
     ----------
@@ -152,7 +152,7 @@ def sample_grasps(
     pts, edge = cast_finger_paths(paths.convergence, paths.directions, prep.initial)
     hit = np.all(edge >= 0, axis=1)
     hit[hit] = separated(pts[hit], hand.finger_width)
-    hit[hit] = within_reach(pts[hit], prep.centre, hand)
+    hit[hit] = within_reach(pts[hit], prep.centre, hand, th[hit])
     th, ph, pts, edge = th[hit], ph[hit], pts[hit], edge[hit]
     conv = paths.convergence[hit]
     n = prep.initial.shape[0]

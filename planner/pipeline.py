@@ -292,23 +292,38 @@ def _distances(points: np.ndarray, centre: np.ndarray) -> np.ndarray:
     return np.linalg.norm(points - centre, axis=-1)
 
 
-def within_reach(contacts: np.ndarray, centre: np.ndarray, hand: BarrettHand) -> np.ndarray:
-    """Which grasps have every contact within the hand's reach of the palm centre.
+def within_reach(
+    contacts: np.ndarray,
+    centre: np.ndarray,
+    hand: BarrettHand,
+    theta_c: np.ndarray | None = None,
+) -> np.ndarray:
+    """Which grasps have every contact within reach of its own finger.
+
+    With ``theta_c``, each finger is checked from its own base
+    (:meth:`hand.BarrettHand.finger_reaches`: F3 from the palm centre, F1 and F2 from
+    their pivots, at most ``finger_length``); without it, only against the bound
+    :attr:`hand.BarrettHand.reach` from the palm centre, which is necessary but not
+    enough. The planners pass ``theta_c``.
 
     Parameters
     ----------
     contacts : ndarray, shape (K, 3, 2)
-        Contacts of K grasps, mm.
+        Contacts of K grasps (F1, F2, F3), mm.
     centre : ndarray, shape (2,)
         Palm centre, mm.
     hand : BarrettHand
-        Its :attr:`hand.BarrettHand.reach`.
+    theta_c : ndarray, shape (K,), optional
+        F3 direction of each grasp, rad.
 
     Returns
     -------
     ndarray of bool, shape (K,)
     """
-    return np.all(_distances(contacts, centre) <= hand.reach, axis=-1)
+    near = np.all(_distances(contacts, centre) <= hand.reach, axis=-1)
+    if theta_c is None or near.size == 0:
+        return near
+    return near & np.all(hand.finger_reaches(theta_c, contacts, centre), axis=-1)
 
 
 def _reach_words(hand: BarrettHand) -> str:
@@ -323,7 +338,9 @@ def check_reach(prep: PreparedTask, hand: BarrettHand) -> None:
 
     A contact farther from the palm centre than :attr:`hand.BarrettHand.reach` cannot be
     touched, so an object whose nearest point is beyond it (too large, e.g. a contour in
-    the wrong unit, or too far away) has no grasp whatever the target.
+    the wrong unit, or too far away) has no grasp whatever the target. F3's finger
+    starts at the palm centre, so an object whose nearest point is farther than
+    ``finger_length`` from it has no grasp either (said second, naming F3).
 
     Parameters
     ----------
@@ -333,7 +350,8 @@ def check_reach(prep: PreparedTask, hand: BarrettHand) -> None:
     Raises
     ------
     StageFailure
-        At :attr:`Stage.PREPARE` when every point of the initial contour is out of reach.
+        At :attr:`Stage.PREPARE` when every point of the initial contour is out of reach
+        (of every finger, or of F3).
     """
     nearest = float(_distances(prep.initial, prep.centre).min())
     if nearest > hand.reach:
@@ -343,13 +361,23 @@ def check_reach(prep: PreparedTask, hand: BarrettHand) -> None:
             f"from the palm centre, farther than {_reach_words(hand)}; are the contours "
             "in mm?",
         )
+    if nearest > hand.finger_length:
+        raise StageFailure(
+            Stage.PREPARE,
+            f"F3 cannot reach the object: its nearest point is {nearest:.1f} mm from the "
+            f"palm centre, where F3's finger starts, farther than the {hand.finger_length:.1f}"
+            " mm finger length",
+        )
 
 
 def reach_note(prep: PreparedTask, hand: BarrettHand) -> str | None:
     """A note when part of the object lies beyond the hand's reach, else None.
 
-    The planners drop every grasp with a contact farther than
-    :attr:`hand.BarrettHand.reach` from the palm centre (:func:`within_reach`).
+    The planners drop every grasp with a contact its finger does not reach from its own
+    base (:func:`within_reach`): F3 reaches ``finger_length`` from the palm centre, F1
+    and F2 ``finger_length`` from their pivots, none beyond
+    :attr:`hand.BarrettHand.reach`. The note names the fingers that cannot touch part of
+    the object.
 
     Parameters
     ----------
@@ -361,11 +389,26 @@ def reach_note(prep: PreparedTask, hand: BarrettHand) -> str | None:
     str or None
     """
     farthest = float(_distances(prep.initial, prep.centre).max())
-    if farthest <= hand.reach:
+    length, offset = hand.finger_length, hand.pivot_offset
+    beyond = []
+    if farthest > length:
+        beyond.append(f"F3 can touch nothing farther than {length:.1f} mm from the palm centre (its base)")
+    if farthest > length - offset:
+        beyond.append(
+            f"F1 and F2 can touch nothing farther than {length:.1f} mm from their pivots ({offset:.1f} mm "
+            "either side of the palm centre)"
+        )
+    if not beyond:
         return None
+    where = (
+        f"beyond the hand's reach (up to {farthest:.1f} mm from the palm centre, beyond "
+        f"{_reach_words(hand)})"
+        if farthest > hand.reach
+        else f"beyond a finger's reach (up to {farthest:.1f} mm from the palm centre)"
+    )
     return (
-        f"part of the object lies beyond the hand's reach (up to {farthest:.1f} mm from the "
-        f"palm centre, beyond {_reach_words(hand)}): grasps touching it were dropped"
+        f"part of the object lies {where}: {'; '.join(beyond)}; grasps with a contact "
+        "beyond its finger's reach were dropped"
     )
 
 

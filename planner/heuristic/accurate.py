@@ -103,7 +103,7 @@ def accurate_grasps(
     convergence point must lie inside the polar interval, about the convergence point,
     of F2's region; F2's contact is the outermost intersection of its path with that
     region. Grasps with ``phi < 90 deg`` fail vector closure and are dropped, and so are
-    grasps with a contact beyond the hand's reach (:func:`planner.pipeline.within_reach`).
+    grasps with a contact beyond its finger's reach (:func:`planner.pipeline.within_reach`).
 
     Parameters
     ----------
@@ -145,7 +145,7 @@ def accurate_grasps(
         a[sel] for a in (tri, i3, i1, theta_c, phi, conv, p3, p1)
     )
     contacts = np.stack([p1, p2, p3], axis=1)
-    reach = within_reach(contacts, prep.centre, hand)
+    reach = within_reach(contacts, prep.centre, hand, theta_c)
     tri, i3, i1, theta_c, phi, conv, contacts, p2, edge2, t2 = (
         a[reach] for a in (tri, i3, i1, theta_c, phi, conv, contacts, p2, edge2, t2)
     )

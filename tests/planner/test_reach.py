@@ -30,7 +30,7 @@ def test_an_object_in_metres_read_as_mm_is_out_of_reach(method):
 
 
 @pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("finger_length", [170.0, 30.0])
+@pytest.mark.parametrize("finger_length", [170.0, 40.0])
 def test_every_contact_is_within_reach(method, finger_length):
     hand = BarrettHand(finger_length=finger_length)
     result = plan(_task(1.0), hand=hand, method=method)
@@ -38,19 +38,21 @@ def test_every_contact_is_within_reach(method, finger_length):
     for grasp in result.grasps:
         reach = np.linalg.norm(grasp.contacts - result.details.prepared.centre, axis=1)
         assert np.all(reach <= hand.reach)
+        bases = np.vstack([hand.pivots(grasp.theta_c), [[0.0, 0.0]]])  # F1, F2, F3's base
+        assert np.all(np.linalg.norm(grasp.contacts - bases, axis=1) <= finger_length)
 
 
 @pytest.mark.parametrize("method", METHODS)
 def test_the_short_hand_loses_the_grasps_the_long_one_has(method):
     # with the BH8-262 the best grasp of this task touches 58 mm from the palm centre; a
-    # hand reaching 55 mm must choose another grasp, one reaching 45 mm finds none and
-    # says why
+    # hand with 20 mm fingers (45 mm reach) finds none and says why: F3, whose finger
+    # starts at the palm centre, reaches no point of the object (35 mm away at least)
     long = plan(_task(1.0), method=method).best
     assert np.linalg.norm(long.contacts, axis=1).max() > 55.0
     short = plan(_task(1.0), hand=BarrettHand(finger_length=20.0), method=method)
-    assert short.best is None
-    assert "part of the object lies beyond the hand's reach" in short.reason
-    assert "45.0 mm a fingertip reaches" in short.reason
+    assert short.best is None and short.failed_stage is Stage.PREPARE
+    assert "F3 cannot reach the object" in short.reason
+    assert "35.0 mm from the palm centre" in short.reason and "20.0 mm finger" in short.reason
 
 
 def test_an_object_far_from_the_palm_is_out_of_reach():

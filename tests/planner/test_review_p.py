@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from experiments.scenarios import heart
+from hand import BarrettHand
 from planner import Stage, Task, force_closure, plan
+from planner.pipeline import reach_note, within_reach
 from planner.prepared import prepare_task
 
 COARSE = {"exhaustive": {"theta_step_deg": 2.0, "phi_step_deg": 2.0}}
@@ -80,3 +82,51 @@ def test_p2_the_same_contour_still_matches_both_ways():
     prep = prepare_task(Task(contour, np.roll(contour, 1, axis=0)))
     assert prep.already_matches() and prep.largest_gap < 1e-9
     assert "already matches" in plan(Task(contour, contour[::-1])).reason
+
+
+# --------------------------------------------------------------------------- defect 3
+
+
+def test_p3_no_finger_reaches_a_380_mm_disc_and_the_reason_names_f3():
+    # every point 190 mm from the palm centre: under the 195 mm bound, but F3 (170 mm
+    # from the palm centre) reaches none, and the old planners returned grasps
+    task = Task(_circle(190.0, 400), _circle(1.0, 400, scale=(150.0, 190.0)))
+    for method in ("heuristic", "exhaustive", "convex"):
+        result = plan(task, method=method, **COARSE.get(method, {}))
+        assert result.best is None and result.failed_stage is Stage.PREPARE
+        assert result.reason.startswith("prepare: F3 cannot reach the object"), result.reason
+        assert "190.0 mm" in result.reason and "170.0 mm finger length" in result.reason
+
+
+def test_p3_the_195_mm_message_comes_first_when_it_applies():
+    result = plan(Task(_circle(300.0), _circle(250.0)))
+    assert result.reason.startswith("prepare: the object is beyond the hand's reach")
+    assert "195.0 mm" in result.reason
+
+
+def test_p3_within_reach_checks_each_finger_from_its_own_base():
+    hand = BarrettHand()
+    theta = np.array([0.0])  # F1's pivot at (0, -25), F2's at (0, 25)
+    # contacts within 195 mm of the palm centre; F1 on the side away from its pivot
+    reaching = np.array([[[0.0, -100.0], [0.0, 100.0], [100.0, 0.0]]])
+    far_f1 = np.array([[[30.0, 187.6], [0.0, -60.0], [100.0, 0.0]]])  # F1 214.7 mm from (0, -25)
+    far_f3 = np.array([[[0.0, -100.0], [0.0, 100.0], [180.0, 0.0]]])
+    for contacts, ok in ((reaching, True), (far_f1, False), (far_f3, False)):
+        assert np.all(np.linalg.norm(contacts, axis=-1) <= hand.reach)  # the old test passed
+        assert within_reach(contacts, np.zeros(2), hand, theta)[0] == ok
+        assert within_reach(contacts, np.zeros(2), hand)[0]
+    assert hand.finger_reaches(theta, far_f1).tolist() == [[False, True, True]]
+    assert hand.finger_reaches(theta, far_f3).tolist() == [[True, True, False]]
+    bases = hand.finger_bases(np.array([0.0, np.pi / 2]), (5.0, 0.0))
+    assert np.allclose(bases[0], [[5.0, -25.0], [5.0, 25.0], [5.0, 0.0]])
+    assert np.allclose(bases[1], [[30.0, 0.0], [-20.0, 0.0], [5.0, 0.0]])
+
+
+def test_p3_the_reach_note_names_the_fingers_that_cannot_touch_part_of_the_object():
+    prep = prepare_task(Task(_circle(60.0), _circle(50.0)))
+    assert reach_note(prep, BarrettHand()) is None
+    note = reach_note(prep, BarrettHand(finger_length=50.0))
+    assert "F3 can touch nothing farther than 50.0 mm from the palm centre" in note
+    assert "F1 and F2 can touch nothing farther than 50.0 mm from their pivots" in note
+    note = reach_note(prep, BarrettHand(finger_length=80.0))  # 80 - 25 < 60 <= 80
+    assert "F3" not in note and "F1 and F2 can touch nothing farther than 80.0 mm" in note
