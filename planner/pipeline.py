@@ -392,11 +392,13 @@ def reach_note(prep: PreparedTask, hand: BarrettHand) -> str | None:
     length, offset = hand.finger_length, hand.pivot_offset
     beyond = []
     if farthest > length:
-        beyond.append(f"F3 can touch nothing farther than {length:.1f} mm from the palm centre (its base)")
+        beyond.append(
+            f"F3 can touch nothing farther than {length:.1f} mm from the palm centre (its base)"
+        )
     if farthest > length - offset:
         beyond.append(
-            f"F1 and F2 can touch nothing farther than {length:.1f} mm from their pivots ({offset:.1f} mm "
-            "either side of the palm centre)"
+            f"F1 and F2 can touch nothing farther than {length:.1f} mm from their pivots "
+            f"({offset:.1f} mm either side of the palm centre)"
         )
     if not beyond:
         return None
