@@ -31,7 +31,8 @@ both boundaries of each boundary pixel's distance to the other boundary (px).
 
 A bad image / mask pair (an unreadable file, a mask whose size differs from its image's,
 a mask without any object pixel) is reported on one line naming the file and skipped,
-and so is a sequence holding such a frame; the summary says how many were skipped.
+and so is a sequence holding such a frame, or only one frame (nothing to track); the
+summary says how many were skipped.
 """
 
 from __future__ import annotations
@@ -415,7 +416,15 @@ def _contour_of(mask: np.ndarray) -> np.ndarray:
 
 
 def _track_sequence(frames: list[tuple[Path, Path]]) -> dict[str, list[float]]:
-    """Track one sequence; ValueError naming the file of a bad frame (see _load_pair)."""
+    """Track one sequence; ValueError naming the file of a bad frame (see _load_pair),
+    or for a sequence of one frame (nothing to track: its scores were empty lists, and
+    their minimum aborted the whole benchmark)."""
+    if len(frames) < 2:
+        raise ValueError(
+            f"needs at least 2 frames to track, holds {len(frames)} ({frames[0][0].name})"
+            if frames
+            else "needs at least 2 frames to track, holds none"
+        )
     image0, truth0, _ = _load_pair(*frames[0], unknown_band=False)
     first = _contour_of(truth0)
     gc_prev = truth0

@@ -89,3 +89,30 @@ def test_a_jpeg_mask_is_thresholded_not_read_as_an_unknown_band(tmp_path):
     truth, known = _read_mask(tmp_path / "m.jpg")
     assert known.all()
     assert abs(int(truth.sum()) - int((mask > 0).sum())) <= 0.05 * (mask > 0).sum()
+
+
+def _one_frame_sequence(folder):
+    davis_sequence(folder)
+    for stem in ("00001", "00002"):
+        for suffix in (".jpg", ".png"):
+            (folder / f"{stem}{suffix}").unlink()
+
+
+def test_a_one_frame_sequence_is_skipped_and_the_rest_reported(tmp_path, capsys):
+    """A DAVIS-style folder with a one-frame sequence aborted the whole benchmark with
+    numpy's "zero-size array to reduction operation minimum" (review T1)."""
+    _one_frame_sequence(tmp_path / "one")
+    davis_sequence(tmp_path / "two")
+    results = run_real(tmp_path)
+    assert list(results) == ["two"]
+    assert len(results["two"]["ours"]) == 2 and min(results["two"]["ours"]) > 0.9
+    lines = capsys.readouterr().out.splitlines()
+    assert "skipped sequence one: needs at least 2 frames to track, holds 1 (00000.jpg)" in lines
+    assert "skipped 1 of 2 sequences (named above)" in lines
+    assert any(line.startswith("two") for line in lines)
+
+
+def test_only_one_frame_sequences_are_refused(tmp_path):
+    _one_frame_sequence(tmp_path / "one")
+    with pytest.raises(ValueError, match="every one of the 1 sequences .* was skipped"):
+        run_real(tmp_path)
