@@ -936,13 +936,15 @@ def _outline_shape(img, feats, fine, dark, mask, box, local):
     Returns ``(mask, box, feats, dark)``, the crop possibly grown to hold the line.
     """
     shape = _enclosed_part(dark, mask, local)
+    if shape is mask:  # no closed line on the background's side: one in coloured ink?
+        shape = _enclosed_part(_line_side(feats, dark, mask), mask, local)
     if shape is not mask:
         return shape, box, feats, dark
     ringed = _ringed_region(img, fine, mask, box, feats, dark)
     if ringed is not None:
         return ringed
     crop = img[box[1] : box[3], box[0] : box[2]]
-    _check_beside_print(dark, mask, cv2.cvtColor(crop, cv2.COLOR_BGR2GRAY))
+    _check_beside_print(_line_side(feats, dark, mask), mask, cv2.cvtColor(crop, cv2.COLOR_BGR2GRAY))
     return mask, box, feats, dark
 
 
@@ -964,8 +966,10 @@ def _check_beside_print(dark, mask, grey) -> None:
     region = _extent(mask)
     if extent >= SEED_STRUCTURE_SHARE * region:
         raise ValueError(
-            f"no target found at the seed: it lies beside a printed shape ({extent} px "
-            f"across) on the region found ({region} px across), not inside it"
+            f"no target found at the seed: the region found ({region} px across) is the "
+            f"card holding a printed shape ({extent} px across) that does not close around "
+            f"the seed: the seed lies beside a printed shape, or inside a line too faint or "
+            f"broken to close"
         )
 
 
@@ -1023,14 +1027,74 @@ def _ringed_region(img, fine, mask, box, feats, dark, *, max_grow: int = 4):
         # (a light print on a dark card has the table beyond the card, unlike it)
         grown = shape.astype(np.uint8)
         past = cv2.dilate(grown, _DISC13).astype(bool) & ~cv2.dilate(grown, _DISC7).astype(bool)
-        core = cv2.erode(region.astype(np.uint8), _DISC5).astype(bool)  # off its edge
-        core = core if np.count_nonzero(core) >= 10 else region
         if past.any():
-            own = region_models(feats, core, np.ones_like(core))[0]  # the region's colour
-            if _unlike(feats[past][:, None, :], own).mean() > 0.5:
+            if _unlike(feats[past][:, None, :], _own_model(feats, region)).mean() > 0.5:
                 return None
         return shape, box, feats, dark
     return None
+
+
+def _own_model(feats: np.ndarray, region: np.ndarray) -> RegionModel:
+    """The Gaussian of the region's own colour, robust to what the region holds.
+
+    Fitted 2 px in from the region's edge (its edge pixels are mixed with what lies
+    beyond), or on all of it when that leaves under 10 pixels, by the reweighted
+    minimum covariance determinant (Rousseeuw and Van Driessen 1999): three C-steps
+    (refit on the half of the pixels nearest the fit), the covariance scaled to be
+    consistent at the normal (median squared distance over chi-square's median, 3
+    degrees of freedom), and a last fit on the pixels within :data:`UNLIKE_CHI2`
+    of that. What the region holds (a blurred line printed on a card, a quarter of its
+    pixels) then does not widen the Gaussian of the card's colour, as it widens the
+    plain fit.
+    """
+    core = cv2.erode(region.astype(np.uint8), _DISC5).astype(bool)
+    core = core if np.count_nonzero(core) >= 10 else region
+    x = feats[core].astype(np.float64)
+    if len(x) < 20:
+        return region_models(feats, core, np.ones_like(core))[0]
+    floor = np.eye(x.shape[1])  # the level set's variance floor, 1 grey level squared
+    mean, cov = x.mean(axis=0), np.cov(x, rowvar=False) + floor
+    for step in range(4):
+        d = x - mean
+        d2 = np.einsum("ij,jk,ik->i", d, np.linalg.inv(cov), d)
+        if step == 3:
+            cov = cov * (np.median(d2) / _CHI2_MEDIAN_3)
+            d2 = np.einsum("ij,jk,ik->i", d, np.linalg.inv(cov), d)
+            kept = x[d2 <= UNLIKE_CHI2]
+        else:
+            kept = x[d2 <= np.median(d2)]
+        if len(kept) < 10:
+            break
+        mean, cov = kept.mean(axis=0), np.cov(kept, rowvar=False) + floor
+    return RegionModel(mean=mean, cov=cov, count=len(kept))
+
+
+#: Median of chi-square with 3 degrees of freedom: the squared Mahalanobis distance
+#: half of a 3-D normal's samples lie within.
+_CHI2_MEDIAN_3 = 2.365974
+
+
+def _line_side(feats: np.ndarray, dark: np.ndarray | None, mask: np.ndarray):
+    """The pixels that can be a printed line inside the region ``mask``: those on the
+    background's side (``dark``, :func:`_background_side`) and those more than 2 px in
+    from its edge (whose pixels are mixed with what lies beyond) unlike the region's
+    own colour (:func:`_own_model`, :func:`_unlike`). A line in coloured ink, or one so
+    thin or blurred that its pixels are a mixture of ink and paper, is unlike the paper
+    without being nearer the background."""
+    if not mask.any():
+        return dark
+    inner = cv2.erode(mask.astype(np.uint8), _DISC5).astype(bool)
+    paper = _own_model(feats, mask)
+    unlike = _unlike(feats, paper) & inner
+    if np.count_nonzero(unlike) >= 10:
+        # the ink: the half of those pixels farthest from the paper's colour (the line's
+        # core; its blurred skirt is nearer the paper); the line ends half-way between
+        x = feats[unlike].astype(np.float64)
+        far = np.linalg.norm(x - paper.mean, axis=1)
+        ink = x[far >= np.median(far)].mean(axis=0)
+        nearer = np.linalg.norm(feats - ink, axis=2) < np.linalg.norm(feats - paper.mean, axis=2)
+        unlike &= nearer
+    return unlike if dark is None else dark | unlike
 
 
 _DISC5 = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
