@@ -20,9 +20,20 @@ import numpy as np
 
 from planner.geometry import check_contour, first_self_intersection, signed_area
 
-__all__ = ["join_components", "outline_of_mask", "repair_contour", "simple_polygon"]
+__all__ = [
+    "MAX_REPAIR_PIXELS",
+    "join_components",
+    "outline_of_mask",
+    "repair_contour",
+    "simple_polygon",
+]
 
 _UP = 2  # upsampling of the region before its outline is traced again
+
+#: Largest box, in pixels, of a self-touching chain that :func:`repair_contour` redraws
+#: (an 8192 x 8192 region, beyond any camera's image): its mask is allocated, and a
+#: chain with corners at 0 and 1e7 px asked for 91 TiB.
+MAX_REPAIR_PIXELS = 1 << 26
 
 
 def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
@@ -50,7 +61,9 @@ def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
     ValueError
         For non-numeric or non-finite values, a wrong shape, fewer than 3 distinct
         points, points all on one line (no region), a polygon that crosses itself and is
-        not a pixel chain (a figure of eight drawn by hand), or an empty sequence.
+        not a pixel chain (a figure of eight drawn by hand), a self-touching chain
+        whose box exceeds :data:`MAX_REPAIR_PIXELS` (checked before any allocation), or
+        an empty sequence.
     """
     arr = _as_points(contour, name)
     try:
@@ -70,7 +83,7 @@ def repair_contour(contour, *, name: str = "contour") -> np.ndarray:
             f"along the 8 pixel directions, as cv2.findContours gives them, not shifted "
             f"or scaled) that touches itself is repaired; give a simple polygon"
         )
-    return simple_polygon(_outline_of_region(arr))
+    return simple_polygon(_outline_of_region(arr, name))
 
 
 def _is_pixel_chain(points: np.ndarray) -> bool:
@@ -101,7 +114,10 @@ def _as_points(contour, name: str) -> np.ndarray:
             chains = [_as_points(c, name) for c in contour]
             return max(chains, key=lambda c: abs(signed_area(c)) + 1e-9 * len(c))
     try:
-        arr = np.array(contour, dtype=np.float64)
+        raw = np.asarray(contour)
+        if raw.dtype.kind not in "iufO":  # booleans (a mask) or strings: not coordinates
+            raise TypeError(f"received dtype {raw.dtype}")
+        arr = np.array(raw, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be a numeric (N, 2) array: {exc}") from None
     if arr.ndim == 3 and arr.shape[1] == 1 and arr.shape[2] == 2:
@@ -115,11 +131,17 @@ def _as_points(contour, name: str) -> np.ndarray:
     return arr
 
 
-def _outline_of_region(points: np.ndarray) -> np.ndarray:
+def _outline_of_region(points: np.ndarray, name: str) -> np.ndarray:
     """Outline of the pixels the chain encloses, its boundary pixels included."""
-    lo = np.floor(points.min(axis=0)).astype(int) - 2
-    hi = np.ceil(points.max(axis=0)).astype(int) + 3
+    lo = np.floor(points.min(axis=0)) - 2
+    hi = np.ceil(points.max(axis=0)) + 3
     w, h = (hi - lo).tolist()
+    if w * h > MAX_REPAIR_PIXELS:
+        raise ValueError(
+            f"{name} touches itself over a {w:.0f} x {h:.0f} px box, larger than "
+            f"{MAX_REPAIR_PIXELS} px (an 8192 x 8192 image): is it in pixels of the image?"
+        )
+    lo, w, h = lo.astype(int), int(w), int(h)
     mask = np.zeros((h, w), np.uint8)
     chain = np.rint(points - lo).astype(np.int32).reshape(-1, 1, 2)
     cv2.drawContours(mask, [chain], 0, 1, thickness=-1)
