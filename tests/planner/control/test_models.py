@@ -234,6 +234,33 @@ def test_masking_keeps_the_last_estimate_and_moves_it_out_of_the_finger():
     assert np.array_equal(first, new)
 
 
+def test_masking_follows_the_object_out_after_a_finger_moves_back():
+    # one ray along +x; the estimate was made with the finger pushed in (tip at 36.1 mm)
+    angles = np.array([0.0])
+    previous = np.array([[24.6, 0.0]])
+    # the finger retracted to 42.5 mm (its disc starts at 31 mm) and the camera sees the
+    # object up to the disc's edge: the pixels from 24.6 to 29 mm are visible object
+    tip = np.array([[42.5, 0.0]])
+    out, hidden = mask_fingertips(np.array([[31.0, 0.0]]), previous, (0, 0), angles, tip, 11.5, 2.0)
+    assert hidden[0] and np.allclose(out[0], [31.0, 0.0])
+    # a crossing farther out than the disc's entry (the tracker ran into the finger) is
+    # cut back to the entry: the object cannot lie under the fingertip
+    out, _ = mask_fingertips(np.array([[33.0, 0.0]]), previous, (0, 0), angles, tip, 11.5, 2.0)
+    assert np.allclose(out[0], [31.0, 0.0])
+    # a crossing short of the last estimate (the finger's blurred edge) keeps the estimate
+    tip = np.array([[37.0, 0.0]])  # disc from 25.5 mm, hidden from 23.5 mm
+    out, hidden = mask_fingertips(np.array([[24.0, 0.0]]), previous, (0, 0), angles, tip, 11.5, 2.0)
+    assert hidden[0] and np.allclose(out[0], [24.6, 0.0])
+    # the object shrank beside a finger whose disc the ray misses: the old estimate at
+    # 44 mm lies where the camera sees background, beyond the hidden zone about the
+    # crossing (it leaves the 13.5 mm zone at 35 + sqrt(13.5^2 - 12^2) mm)
+    tip = np.array([[35.0, 12.0]])
+    out, hidden = mask_fingertips(
+        np.array([[33.0, 0.0]]), np.array([[44.0, 0.0]]), (0, 0), angles, tip, 11.5, 2.0
+    )
+    assert hidden[0] and np.allclose(out[0], [35.0 + np.sqrt(13.5**2 - 12.0**2), 0.0])
+
+
 # --------------------------------------------------------------------------- error
 
 
