@@ -73,7 +73,8 @@ STOPS = (
     "observation-lost",
 )
 """Why a loop stops. ``observation-lost``: after a move the observer could not give a
-contour (the camera or the tracking failed) and the hand does not report the grasp lost;
+contour (the camera or the tracking failed, or it returned NaN or infinite coordinates
+or a contour that :func:`contour_error` refuses) and the hand does not report the grasp lost;
 a failed observation after a move the hand reports lost stops as ``grasp-lost``. Such a
 last move is not recorded as a step (nothing was observed after it)."""
 
@@ -458,6 +459,12 @@ class ShapeController:
             raise ValueError(
                 f"the observer must return an (N, 2) contour, returned {contour.shape}"
             )
+        bad = int(np.count_nonzero(~np.isfinite(contour).all(axis=1)))
+        if bad:
+            raise ValueError(
+                f"the observer returned NaN or infinite coordinates at {bad} of "
+                f"{contour.shape[0]} contour points"
+            )
         return contour
 
     def step_command(
@@ -658,8 +665,10 @@ class _Trace:
         t1 = time.perf_counter()
         travel = np.asarray(driver.positions(), dtype=np.float64)
         new_tips = np.asarray(driver.fingertips(), dtype=np.float64)
-        try:
+        try:  # the observation and its error: a contour the error refuses is none
             contour = ctrl._observe(new_tips)
+            t2 = time.perf_counter()
+            error = contour_error(contour, ctrl.task.target)
         except (ValueError, RuntimeError) as exc:  # no frame, or the tracking failed
             self.lost, self.why = _contact_report(driver)[3:]
             if self.lost:
@@ -669,7 +678,6 @@ class _Trace:
                 "observation-lost",
                 f"no observation after the move {np.round(command, 3)}: {exc}",
             )
-        t2 = time.perf_counter()
         waited = float(getattr(ctrl.observer, "frame_seconds", 0.0))
         new_features = polar_features(contour, ctrl.task.centre, ctrl.angles, self.features)
         seen = ~(
@@ -679,7 +687,6 @@ class _Trace:
         moved = travel - self.travels[-1]  # what the hand did, not what was asked
         if np.abs(moved).max() > 0.0:
             ctrl.model.observe(new_features - self.features, moved, seen)
-        error = contour_error(contour, ctrl.task.target)
         t3 = time.perf_counter()
         self.features, self.tips, self.contour = new_features, new_tips, contour
         status, normal, tangential, self.lost, self.why = _contact_report(driver)

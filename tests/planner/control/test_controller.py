@@ -264,6 +264,39 @@ def test_a_failed_observation_with_the_grasp_held_stops_as_observation_lost():
     assert result.steps == 2 and result.errors.shape == (3,)
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_a_non_finite_observation_after_a_move_stops_as_observation_lost(bad):
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+    calls = {"n": 0}
+
+    def observe(tips, radius):
+        calls["n"] += 1
+        contour = hand.observer(tips, radius)
+        if calls["n"] >= 3:
+            contour[7] = bad
+        return contour
+
+    result = ShapeController(hand, observe, task, grasp, tolerance=1e-6).run()
+    assert result.stop == "observation-lost"
+    assert "NaN or infinite coordinates at 1 of" in result.reason
+    assert result.steps == 1 and result.errors.shape == (2,) and np.isfinite(result.errors).all()
+
+
+def test_a_non_finite_first_observation_is_refused_with_its_cause():
+    task, grasp = _heart()
+    hand = LinearHand(task, grasp, K)
+
+    def observe(tips, radius):
+        contour = hand.observer(tips, radius)
+        contour[0] = np.nan
+        return contour
+
+    ctrl = ShapeController(hand, observe, task, grasp)
+    with pytest.raises(ValueError, match="NaN or infinite coordinates at 1 of 400"):
+        ctrl.run()
+
+
 def test_the_adaptive_model_learns_a_finger_that_drags_the_object():
     # F3 slides the whole contour along its push (a loose support there): the
     # diminishing-rigidity prior expects a local dent
