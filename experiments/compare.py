@@ -360,7 +360,7 @@ def loop_unit(args: tuple[_Config, str, Grasp]) -> dict[str, Any]:
         "reduction": float(run.reduction),
         "steps": int(run.result.steps),
         "stop": stop,
-        "held": bool(not run.lost and stop not in ("grasp-lost", "hand-error")),
+        "held": bool(run.held),  # the one rule: a lost observation is not a held grasp
         "final_contour": np.asarray(run.true_contours[-1]),
         "fingertips": np.asarray(run.result.fingertips[-1]),
         "radius": float(run.radius),

@@ -262,3 +262,28 @@ def test_shapegrasp_compare_prints_its_summary_and_writes_what_it_can(tmp_path, 
     # every figure on its own: the summary figures and one per scenario and method
     for name in ("selection_time.png", "reduction.png", "figures/sponge-grow__random.png"):
         assert f"wrote {tmp_path / name}" in captured.out
+
+
+def test_a_loop_that_lost_the_object_from_view_is_not_held(monkeypatch):
+    # the camera gives no frame after two moves: the loop stops on observation-lost,
+    # which ControlRun.held (the README's exit table) counts as a failure
+    from experiments.compare import FIDELITY, _Config, loop_unit
+    from experiments.sim import Workcell
+    from planner import plan
+
+    render = Workcell.render
+    frames = {"n": 0}
+
+    def camera_fails(self):
+        frames["n"] += 1
+        if frames["n"] > 3:
+            raise ValueError("camera: no frame")
+        return render(self)
+
+    monkeypatch.setattr(Workcell, "render", camera_fails)
+    sc = suite("quick")[0]
+    grasp = plan(sc.task()).best
+    cfg = _Config(suite="quick", controller="adaptive", seed=0, fidelity=FIDELITY["quick"])
+    unit = loop_unit((cfg, sc.name, grasp))
+    assert unit["stop"] == "observation-lost"
+    assert unit["held"] is False
