@@ -1164,6 +1164,12 @@ def _pixel_contour(mask: np.ndarray) -> np.ndarray:
     return chain
 
 
+#: Fewest pixels of an object found: the fast level set's smoothing window (3 x 3 px,
+#: ``smooth_radius`` 1), below which a region is not one its smoothing cycle keeps but
+#: a speck (a few pixels inside a thin printed outline).
+MIN_OBJECT_PIXELS = 9
+
+
 def _contour_from_mask(
     feats: np.ndarray,
     mask: np.ndarray,
@@ -1175,8 +1181,12 @@ def _contour_from_mask(
     """Pixel chain and (sub-pixel) contour of ``mask``, kept inside an image of ``shape``."""
     offset = np.array(box[:2], dtype=np.float64)
     chain = _pixel_contour(mask)
-    if chain.shape[0] < 3 or abs(signed_area(chain)) < 1.0:
-        raise ValueError(f"the object found is too small for a contour ({int(mask.sum())} pixels)")
+    n = int(np.count_nonzero(mask))
+    if n < MIN_OBJECT_PIXELS or chain.shape[0] < 3 or abs(signed_area(chain)) < 1.0:
+        raise ValueError(
+            f"the object found is too small for a contour ({n} pixels; the level set "
+            f"resolves {MIN_OBJECT_PIXELS} or more, its smoothing window)"
+        )
     pixel = chain + offset
     if not subpixel:
         return simple_polygon(pixel), pixel

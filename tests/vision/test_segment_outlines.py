@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 import pytest
 
-from experiments.scenarios import DEMO_LAYOUT, demo_frame, heart
+from experiments.scenarios import DEMO_LAYOUT, demo_frame, heart, kimia_contour
 from vision import (
     SensorModel,
     define_task,
@@ -70,3 +70,18 @@ def test_a_blurred_outline_target_is_measured_at_its_size(blur):
     sharp = np.ptp(define_task(demo_frame()).target, axis=0)
     # the card is 150 mm; the heart with its line 88 x 76 mm
     assert np.all(np.abs(extent - sharp) < 6.0), (extent, sharp)
+
+
+def test_a_speck_inside_a_thin_outline_is_refused_not_made_the_target():
+    # a 70 mm wrench printed as an outline: on this noise draw the level set kept 8 px
+    # inside the line, which define_task made a 3 x 2.5 mm target
+    layout = replace(
+        DEMO_LAYOUT, target_style="outline", target_rotation=-1.5367, target_depth=734.4
+    )
+    frame = render_scene(
+        rounded_rectangle(100, 70, 5), kimia_contour("trainimage9_9", 69.6), layout=layout, seed=20
+    )
+    with pytest.raises(ValueError, match="too small for a contour"):
+        detect_contour(frame.rgb, frame.target_seed, outline=True)
+    with pytest.raises(ValueError, match="too small for a contour"):
+        define_task(frame)
