@@ -18,6 +18,7 @@ import numpy as np
 from planner.validation import PlannerError, as_real_array
 
 __all__ = [
+    "MAX_COORDINATE",
     "TWO_PI",
     "anchor_index",
     "angle_in_interval",
@@ -28,6 +29,7 @@ __all__ = [
     "cast_finger_paths",
     "cast_rays",
     "check_contour",
+    "check_magnitude",
     "contains",
     "first_self_intersection",
     "fit_line",
@@ -97,6 +99,35 @@ def rotate(points: np.ndarray, angle: float, centre: Any = None) -> np.ndarray:
 # --------------------------------------------------------------------------- validation
 
 
+#: Largest absolute coordinate of a contour or palm centre, mm (a million km): beyond it
+#: squared distances and areas would lose the planner's millimetre accuracy long before
+#: they overflow (near 1e154 mm), so larger values are refused in one line.
+MAX_COORDINATE = 1e12
+
+
+def check_magnitude(name: str, arr: np.ndarray) -> None:
+    """Refuse finite coordinates larger than :data:`MAX_COORDINATE` in one line.
+
+    Parameters
+    ----------
+    name : str
+        Name of the argument, for the message.
+    arr : ndarray
+        Finite coordinates, mm.
+
+    Raises
+    ------
+    PlannerError
+        When some ``|coordinate| > MAX_COORDINATE``.
+    """
+    largest = float(np.abs(arr).max()) if arr.size else 0.0
+    if largest > MAX_COORDINATE:
+        raise PlannerError(
+            f"{name} has a coordinate of {largest:.3g} mm, beyond the {MAX_COORDINATE:.0e} mm "
+            "the planner computes with: are the coordinates in mm?"
+        )
+
+
 def signed_area(contour: np.ndarray) -> float:
     """Signed area of a closed polygon by the shoelace formula.
 
@@ -136,7 +167,8 @@ def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
     ------
     ValueError
         When the input is not numeric, has the wrong shape, holds NaN or infinite
-        values, has fewer than 3 distinct points, zero area, or intersects itself.
+        values or coordinates beyond :data:`MAX_COORDINATE` (``1e12`` mm), has fewer
+        than 3 distinct points, zero area, or intersects itself.
     """
     arr = as_real_array(f"{name} (an (N, 2) array)", contour, copy=True)
     if arr.ndim == 3 and arr.shape[1] == 1 and arr.shape[2] == 2:
@@ -145,6 +177,7 @@ def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
         raise PlannerError(f"{name} must have shape (N, 2), received {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise PlannerError(f"{name} holds NaN or infinite coordinates")
+    check_magnitude(name, arr)
     if arr.shape[0] > 1:
         step = np.diff(np.vstack([arr, arr[:1]]), axis=0)
         keep = np.any(np.abs(step) > 1e-12 * max(1.0, float(np.abs(arr).max())), axis=1)

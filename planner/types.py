@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner.geometry import check_contour, rotation_matrix
+from planner.geometry import check_contour, check_magnitude, rotation_matrix
 from planner.validation import PlannerError, as_real_array, check_real
 
 if TYPE_CHECKING:
@@ -29,6 +29,7 @@ def _check_pair(centre: Any, name: str = "centre") -> np.ndarray:
     arr = as_real_array(name, centre)
     if arr.shape != (2,) or not np.all(np.isfinite(arr)):
         raise PlannerError(f"{name} must be a finite (x, y) pair in mm, received {centre!r}")
+    check_magnitude(name, arr)
     return arr
 
 

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from experiments.scenarios import heart
 from hand import BarrettHand
-from planner import Stage, Task, force_closure, plan
+from planner import PlannerError, Stage, Task, force_closure, plan
 from planner.pipeline import reach_note, within_reach
 from planner.prepared import prepare_task
 
@@ -130,3 +131,23 @@ def test_p3_the_reach_note_names_the_fingers_that_cannot_touch_part_of_the_objec
     assert "F1 and F2 can touch nothing farther than 50.0 mm from their pivots" in note
     note = reach_note(prep, BarrettHand(finger_length=80.0))  # 80 - 25 < 60 <= 80
     assert "F3" not in note and "F1 and F2 can touch nothing farther than 80.0 mm" in note
+
+
+# --------------------------------------------------------------------------- defect 4
+
+
+@pytest.mark.parametrize("scale", [1e11, 1e154, 1e160, 1e300])
+def test_p4_huge_finite_contours_are_refused_in_one_line(scale):
+    # pytest turns warnings into errors: the overflow RuntimeWarning of the shoelace area
+    # (from 1e154) would fail here, and plan() ended in IndexError or cKDTree's ValueError
+    ellipse = _circle(1.0, scale=(40.0, 25.0))
+    with pytest.raises(PlannerError, match=r"initial has a coordinate of .* beyond the 1e\+12 mm"):
+        Task(ellipse * scale, ellipse * 0.8 * scale)
+    with pytest.raises(PlannerError, match="centre has a coordinate"):
+        Task(ellipse, ellipse * 0.8, centre=(0.0, -10.0 * scale))
+
+
+def test_p4_large_contours_below_the_bound_get_the_reach_reason():
+    ellipse = _circle(1.0, scale=(40.0, 25.0))
+    result = plan(Task(ellipse * 2e10, ellipse * 1.6e10))
+    assert result.best is None and "beyond the hand's reach" in result.reason
