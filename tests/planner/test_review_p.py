@@ -144,7 +144,7 @@ def test_p4_huge_finite_contours_are_refused_in_one_line(scale):
     with pytest.raises(PlannerError, match=r"initial has a coordinate of .* beyond the 1e\+12 mm"):
         Task(ellipse * scale, ellipse * 0.8 * scale)
     with pytest.raises(PlannerError, match="centre has a coordinate"):
-        Task(ellipse, ellipse * 0.8, centre=(0.0, -10.0 * scale))
+        Task(ellipse, ellipse * 0.8, centre=(0.0, -100.0 * scale))
 
 
 def test_p4_large_contours_below_the_bound_get_the_reach_reason():
