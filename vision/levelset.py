@@ -32,6 +32,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from planner.validation import check_positive
+
 __all__ = ["LevelSetResult", "RegionModel", "discriminant", "fast_level_set", "region_models"]
 
 # frozen cells (image border, samples outside the image) hold +-4: they act as exterior /
@@ -200,6 +202,7 @@ def region_models(
         As in :class:`LevelSetResult` (for ``final_models=False`` runs, computed later).
     """
     feats, ins, ok = _check_level_set_input(features, inside, valid)
+    check_positive("variance_floor", variance_floor, allow_zero=True)
     return _final_models(feats, ins, ok, variance_floor)
 
 
@@ -366,6 +369,11 @@ def _check_level_set_input(
     h, w = init.shape
     if h < 1 or w < 1:
         raise ValueError(f"the level set needs a non-empty grid, received {init.shape}")
+    if feats.dtype.kind not in "biuf" or (feats.dtype.kind == "f" and not np.isfinite(feats).all()):
+        raise ValueError(
+            f"features must be finite real numbers, received dtype {feats.dtype}"
+            + (" with NaN or infinite values" if feats.dtype.kind == "f" else "")
+        )
     ok = np.ones((h, w), dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
     if ok.shape != (h, w):
         raise ValueError(f"valid must have shape {(h, w)}, received {ok.shape}")
@@ -517,7 +525,7 @@ def fast_level_set(
     Parameters
     ----------
     features : ndarray, shape (H, W, C) or (H, W)
-        Per-pixel feature vectors (colour channels), any real dtype.
+        Per-pixel feature vectors (colour channels), any real dtype, finite.
     initial : ndarray of bool, shape (H, W)
         Initial interior.
     valid : ndarray of bool, shape (H, W), optional
@@ -537,9 +545,10 @@ def fast_level_set(
     smooth_radius : int
         Half-width of the Gaussian window of cycle two, in pixels (window ``2r + 1``).
     smooth_sigma : float
-        Standard deviation of that Gaussian, in pixels.
+        Standard deviation of that Gaussian, in pixels, finite and > 0.
     variance_floor : float
-        Added to the diagonal of each region's covariance, in squared feature units.
+        Added to the diagonal of each region's covariance, in squared feature units,
+        finite and >= 0.
     speed : ndarray, shape (H, W), or callable, optional
         A fixed data speed for cycle one, > 0 where a pixel belongs inside (the log
         ratio of richer region models, :mod:`vision.appearance`), in place of the
@@ -567,8 +576,17 @@ def fast_level_set(
     -------
     LevelSetResult
         Final interior, lists, iteration count and the two colour models.
+
+    Raises
+    ------
+    ValueError
+        For mismatched shapes, NaN or infinite features, a ``smooth_sigma`` that is not
+        finite and > 0, a ``variance_floor`` that is not finite and >= 0, or another
+        option out of range.
     """
     feats, init, ok = _check_level_set_input(features, initial, valid)
+    check_positive("smooth_sigma (px)", smooth_sigma)  # 0 divided by zero and ran on
+    check_positive("variance_floor", variance_floor, allow_zero=True)
     if smooth_radius < 1 or n_data < 1 or n_smooth < 0 or max_iter < 1:
         raise ValueError("smooth_radius and n_data must be >= 1, n_smooth >= 0, max_iter >= 1")
     if speed_tile < 1:

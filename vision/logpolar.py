@@ -24,9 +24,13 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-__all__ = ["LogPolar"]
+__all__ = ["MAX_LOGPOLAR_SAMPLES", "LogPolar"]
 
 TWO_PI = 2.0 * math.pi
+
+#: Most samples ``n_rho * n_theta`` of a log-polar image (a 2048 x 2048 one): the
+#: sampling is meant to be coarse, and (100000, 100000) asked OpenCV for 28 GiB.
+MAX_LOGPOLAR_SAMPLES = 1 << 22
 
 
 @dataclass(frozen=True)
@@ -41,7 +45,8 @@ class LogPolar:
         Radius in pixels reached by column ``n_rho`` (greater than 1).
     size : tuple of int
         ``(n_rho, n_theta)``: columns (log radius) and rows (angle) of the log-polar
-        image, the ``dsize`` of ``cv2.warpPolar``.
+        image, the ``dsize`` of ``cv2.warpPolar``; ``n_rho >= 2``, ``n_theta >= 3``,
+        at most :data:`MAX_LOGPOLAR_SAMPLES` samples in all.
     """
 
     centre: tuple[float, float]
@@ -57,6 +62,11 @@ class LogPolar:
         n_rho, n_theta = (int(v) for v in self.size)
         if n_rho < 2 or n_theta < 3:
             raise ValueError(f"size must be (n_rho >= 2, n_theta >= 3), received {self.size!r}")
+        if n_rho * n_theta > MAX_LOGPOLAR_SAMPLES:
+            raise ValueError(
+                f"size {self.size!r} asks for {n_rho * n_theta} log-polar samples, more than "
+                f"{MAX_LOGPOLAR_SAMPLES} (2048 x 2048): the sampling is meant to be coarse"
+            )
         object.__setattr__(self, "centre", (float(c[0]), float(c[1])))
         object.__setattr__(self, "size", (n_rho, n_theta))
 
@@ -164,9 +174,19 @@ class LogPolar:
         -------
         ndarray, shape (n_theta, n_rho) or (n_theta, n_rho, C)
             Samples outside the image are 0 (see :meth:`valid_mask`).
+
+        Raises
+        ------
+        ValueError
+            For an empty image or one that is not (H, W) or (H, W, C).
         """
+        img = np.asarray(image)
+        if img.ndim not in (2, 3) or img.size == 0:
+            raise ValueError(
+                f"image must be a non-empty (H, W) or (H, W, C) array, received shape {img.shape}"
+            )
         flags = interpolation | cv2.WARP_POLAR_LOG | cv2.WARP_FILL_OUTLIERS
-        return cv2.warpPolar(image, self.size, self.centre, self.max_radius, flags)
+        return cv2.warpPolar(img, self.size, self.centre, self.max_radius, flags)
 
     def valid_mask(self, image_shape: tuple[int, ...]) -> np.ndarray:
         """Which log-polar samples fall inside the image.
