@@ -18,10 +18,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["HALF_PI", "BarrettHand", "FingerPaths"]
+__all__ = ["HALF_PI", "MU_MAX", "BarrettHand", "FingerPaths"]
 
 
 HALF_PI = 0.5 * np.pi
+
+#: Largest friction coefficient ``tan(friction_angle)`` accepted (a cone half-angle of
+#: 89.4 deg), by the hand and by the planner's force-closure programs
+#: (:mod:`planner.convex.forceclosure`). Far above any real contact; beyond it the cone
+#: programs are badly conditioned (at mu = 1e9 Clarabel reports "inaccurate" where the
+#: LP and the closed form say feasible).
+MU_MAX = 100.0
 
 
 @dataclass(frozen=True)
@@ -59,7 +66,8 @@ class BarrettHand:
     spread_min, spread_max : float
         Range of the spread angle ``phi`` in radians (0 to pi).
     friction_angle : float
-        Half-angle ``alpha`` of the friction cone in radians (45 deg, paper III-E).
+        Half-angle ``alpha`` of the friction cone in radians (45 deg, paper III-E), in
+        ``(0, atan(MU_MAX)]`` (at most 89.43 deg: :data:`MU_MAX`).
     stroke : float
         Largest push of a finger past its contact during shape control, mm.
     finger_length : float
@@ -105,6 +113,13 @@ class BarrettHand:
             raise ValueError(
                 f"friction_angle must be in (0, pi/2) rad, received {self.friction_angle}"
             )
+        if self.friction_angle > np.arctan(MU_MAX):
+            raise ValueError(
+                f"friction_angle must be at most atan(MU_MAX) = {np.arctan(MU_MAX):.6g} rad "
+                f"({np.degrees(np.arctan(MU_MAX)):.2f} deg, friction coefficient "
+                f"{MU_MAX:g}), received {self.friction_angle} rad (mu = "
+                f"{np.tan(self.friction_angle):.4g})"
+            )
         if not (np.isfinite(self.stroke) and self.stroke > 0.0):
             raise ValueError(f"stroke must be > 0 mm, received {self.stroke}")
         if not (np.isfinite(self.finger_length) and self.finger_length > 0.0):
@@ -124,8 +139,9 @@ class BarrettHand:
 
     @property
     def mu(self) -> float:
-        """Friction coefficient ``tan(alpha)`` (1 for alpha = 45 deg)."""
-        return float(np.tan(self.friction_angle))
+        """Friction coefficient ``tan(alpha)`` (1 for alpha = 45 deg), at most :data:`MU_MAX`
+        (``tan(atan(MU_MAX))`` rounds above it)."""
+        return float(min(np.tan(self.friction_angle), MU_MAX))
 
     def convergence_offset(self, phi: float | np.ndarray) -> float | np.ndarray:
         """Offset ``y(phi) = pivot_offset tan(phi - pi/2)`` of the convergence point, eq. (2).

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from hand.barrett import MU_MAX  # the one bound, shared with BarrettHand's friction_angle
 from planner.validation import PlannerError, as_real_array, check_positive
 
 __all__ = [
@@ -167,10 +168,6 @@ class ForceClosureBatch:
         )
 
 
-#: Largest friction coefficient accepted (a cone half-angle of 89.4 deg). Far above any
-#: real contact; beyond it the cone programs are badly conditioned (at mu = 1e9 Clarabel
-#: reports "inaccurate" where the LP and the closed form say feasible).
-MU_MAX = 100.0
 
 
 def check_mu(mu: Any) -> float:
