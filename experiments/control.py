@@ -31,7 +31,13 @@ from experiments.figures import (
     save_figure,
 )
 from planner import Grasp, Task, plan
-from planner.control import ControlResult, ControlStep, ShapeController, contour_error
+from planner.control import (
+    ControlResult,
+    ControlStep,
+    ShapeController,
+    contour_error,
+    error_reduction,
+)
 from planner.geometry import nearest_on_contour
 from planner.validation import check_count, check_positive
 from vision import ContourObserver
@@ -90,8 +96,27 @@ class ControlRun:
 
     @property
     def reduction(self) -> float:
-        """True error reduction ``1 - e_final / e_initial`` on the simulator."""
-        return float(1.0 - self.true_errors[-1] / self.true_errors[0])
+        """True error reduction ``1 - e_final / e_initial`` on the simulator
+        (:func:`planner.control.error_reduction`).
+
+        Raises
+        ------
+        ValueError
+            When the simulator's initial error is 0 (the object matched the target before
+            any move: no fraction of it can be removed).
+        """
+        if not self.true_errors[0] > 0.0:
+            raise ValueError(
+                f"no error reduction: the object matched the target before any move (true "
+                f"error {self.true_errors[0]!r} mm)"
+            )
+        return error_reduction(self.true_errors[0], self.true_errors[-1])
+
+    @property
+    def met_at_start(self) -> bool:
+        """Whether the loop stopped on its tolerance before any move: the observed error
+        was already below it, so there was nothing to do."""
+        return self.result.stop == "tolerance" and self.result.steps == 0
 
     @property
     def held(self) -> bool:
@@ -102,9 +127,12 @@ class ControlRun:
 
     @property
     def succeeded(self) -> bool:
-        """The run's verdict (``shapegrasp control``'s exit status 0): the true error went
-        down and the grasp held (:attr:`held`)."""
-        return self.reduction > 0 and self.held
+        """The run's verdict (``shapegrasp control``'s exit status 0): the grasp held
+        (:attr:`held`) and either the true error went down or the target was met before
+        any move (:attr:`met_at_start`)."""
+        if not self.held:
+            return False
+        return self.met_at_start or (self.true_errors[0] > 0.0 and self.reduction > 0)
 
 
 #: Stops of the loop that end it with the grasp or the observation gone.
@@ -366,7 +394,7 @@ def plot_contours(run: ControlRun, path: str | Path) -> Path:
     palm_axes(
         ax,
         f"{run.name}, {r.controller}: error {run.true_errors[0]:.2f} -> "
-        f"{run.true_errors[-1]:.2f} mm ({100 * run.reduction:.0f} %), {r.steps} steps",
+        f"{run.true_errors[-1]:.2f} mm ({_reduction_words(run, '.0f')}), {_count(r.steps, 'step')}",
     )
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return save_figure(fig, path)
@@ -563,21 +591,47 @@ def summary(run: ControlRun, budget: int | None = None) -> list[str]:
     list of str
     """
     r = run.result
-    own = 1e3 * float(np.median(r.step_time)) if r.steps else float("nan")
+    reduced = _reduction_words(run, ".1f", "reduction ")
+    own = (
+        f"controller step median {1e3 * float(np.median(r.step_time)):.1f} ms (simulator excluded)"
+        if r.step_time.size
+        else "no controller step made"
+    )
+    seen = run.tracking_px[np.isfinite(run.tracking_px)]
+    tracking = (
+        f"tracking error {seen.mean():.2f} px mean away from the fingertips"
+        if seen.size
+        else "no contour point seen away from the fingertips"
+    )
     lines = [
         f"task {run.name}, controller {r.controller}, grasp contacts (mm) "
         + "; ".join(f"F{i + 1} ({c[0]:.1f}, {c[1]:.1f})" for i, c in enumerate(run.grasp.contacts)),
         f"error {run.true_errors[0]:.2f} -> {run.true_errors[-1]:.2f} mm on the simulator "
-        f"(reduction {100 * run.reduction:.1f} %); observed {r.initial_error:.2f} -> "
-        f"{r.final_error:.2f} mm",
+        f"({reduced}); observed {r.initial_error:.2f} -> {r.final_error:.2f} mm",
         f"steps {r.steps}, stop: {r.stop} ({r.reason})",
         *([] if run.held else ["the grasp did not hold to the end: the run counts as failed"]),
+        *(
+            ["the target was met before any move: the run counts as succeeded"]
+            if run.met_at_start and run.held
+            else []
+        ),
         *([] if budget is None else [_moves_line(r, budget)]),
-        f"controller step median {own:.1f} ms (simulator excluded); tracking error "
-        f"{np.nanmean(run.tracking_px):.2f} px mean away from the fingertips",
+        f"{own}; {tracking}",
     ]
     lines += [f"wrote {p}" for p in run.files.values()]
     return lines
+
+
+def _reduction_words(run: ControlRun, spec: str, lead: str = "") -> str:
+    """The run's true reduction in per cent, or what stands for it at an initial error 0."""
+    if run.true_errors[0] > 0.0:
+        return f"{lead}{100 * run.reduction:{spec}} %"
+    return "the object matched the target before any move"
+
+
+def _count(n: int, noun: str) -> str:
+    """``1 step``, ``2 steps``."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def _moves_line(result: ControlResult, budget: int) -> str:
@@ -585,6 +639,6 @@ def _moves_line(result: ControlResult, budget: int) -> str:
     back = int(result.returning.sum())
     model = result.steps - back
     return (
-        f"  moves: {model} model step{'' if model == 1 else 's'} (budget {budget}) and {back} "
-        f"return move{'' if back == 1 else 's'} to the travels of the best observation"
+        f"  moves: {_count(model, 'model step')} (budget {budget}) and "
+        f"{_count(back, 'return move')} to the travels of the best observation"
     )

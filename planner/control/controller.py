@@ -528,7 +528,8 @@ class ShapeController:
         self.step_limit = opt.max_step
         trace = _Trace(self, callback)
         best, best_step = trace.errors[0], 0
-        stop, reason = "budget", f"step budget of {opt.max_steps} steps used"
+        plural = "" if opt.max_steps == 1 else "s"
+        stop, reason = "budget", f"step budget of {opt.max_steps} step{plural} used"
         for step in range(1, opt.max_steps + 2):
             verdict = self._verdict(trace.lost, trace.why, trace.errors[-1])
             if verdict is not None:

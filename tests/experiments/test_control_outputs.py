@@ -161,3 +161,47 @@ def test_a_run_that_lost_its_grasp_counts_as_failed(run):
 def test_run_control_names_the_option_out_of_range(kwargs, match):
     with pytest.raises(ValueError, match=match):
         control.run_control("sponge-heart", **kwargs)
+
+
+@pytest.fixture(scope="module")
+def met():
+    """A loop whose target is its object: it stops on the tolerance before any move."""
+    from planner import Task, plan
+    from planner.geometry import resample
+
+    task = control.resolve_task("sponge-heart")[1]
+    obj = resample(task.initial, 400)  # the stand-in's own contour
+    return control.run_control(
+        Task(obj, obj), grasp=plan(task).best, steps=4, cell_factory=FakeCell
+    )
+
+
+def test_a_target_met_before_any_move_counts_as_succeeded(met):
+    assert met.result.stop == "tolerance" and met.result.steps == 0
+    assert met.met_at_start and met.held and met.succeeded
+    lines = control.summary(met, budget=4)
+    text = "\n".join(lines)
+    assert "nan" not in text
+    assert "no controller step made" in text
+    assert "the target was met before any move: the run counts as succeeded" in text
+    assert "0 model steps (budget 4) and 0 return moves" in text
+
+
+def test_an_initial_error_of_zero_has_no_reduction_and_says_so(met):
+    import dataclasses
+
+    exact = dataclasses.replace(met, true_errors=np.zeros_like(met.true_errors))
+    with pytest.raises(ValueError, match="matched the target before any move"):
+        _ = exact.reduction
+    assert exact.succeeded  # met at the start
+    text = "\n".join(control.summary(exact))
+    assert "(the object matched the target before any move)" in text and "nan" not in text
+    # a loop that moved from an exact match cannot have reduced the error
+    moved = dataclasses.replace(exact, result=dataclasses.replace(exact.result, stop="budget"))
+    assert not moved.succeeded
+
+
+def test_the_reduction_is_the_one_rule_of_planner_control(run):
+    from planner.control import error_reduction
+
+    assert run.reduction == error_reduction(run.true_errors[0], run.true_errors[-1])

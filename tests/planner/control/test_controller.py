@@ -102,7 +102,9 @@ def test_stops_at_the_step_budget():
     task, grasp = _heart()
     result = _run(LinearHand(task, grasp, K), max_steps=2, tolerance=1e-6)
     assert result.stop == "budget" and result.steps == 2
-    assert "budget" in result.reason
+    assert "step budget of 2 steps used" in result.reason
+    one = _run(LinearHand(task, grasp, K), max_steps=1, tolerance=1e-6)
+    assert one.stop == "budget" and "step budget of 1 step used" in one.reason
 
 
 def test_stops_when_nothing_moves():
