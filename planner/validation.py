@@ -73,7 +73,14 @@ def check_choice(
     return value
 
 
-def check_count(name: str, value: object, least: int, *, most: int | None = None) -> int:
+def check_count(
+    name: str,
+    value: object,
+    least: int,
+    *,
+    most: int | None = None,
+    error: type[PlannerError] = PlannerError,
+) -> int:
     """An integer option of at least ``least`` and at most ``most`` (booleans refused).
 
     Parameters
@@ -86,6 +93,8 @@ def check_count(name: str, value: object, least: int, *, most: int | None = None
         Smallest accepted value.
     most : int, optional
         Largest accepted value (no bound if None).
+    error : type
+        The :class:`PlannerError` subclass to raise.
 
     Returns
     -------
@@ -99,7 +108,7 @@ def check_count(name: str, value: object, least: int, *, most: int | None = None
     bad = isinstance(value, bool) or not isinstance(value, (int, np.integer))
     if bad or value < least or (most is not None and value > most):
         bound = f">= {least}" if most is None else f"in [{least}, {most}]"
-        raise PlannerError(f"{name} must be an integer {bound}, received {value!r}")
+        raise error(f"{name} must be an integer {bound}, received {value!r}")
     return int(value)
 
 

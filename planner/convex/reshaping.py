@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from planner.convex.forceclosure.contacts import bucket_size
+from planner.convex.forceclosure.contacts import bucket_size, check_solver_options
 from planner.geometry import (
     arc_lengths,
     cast_rays,
@@ -659,10 +659,12 @@ def rank_grasps(
     ------
     ValueError
         Malformed contours or arrays, non-positive stroke or k, negative reg, fewer
-        than 3 quadrature points, unknown method.
+        than 3 quadrature points, unknown method, solver options Clarabel does not
+        accept.
     """
     start = time.perf_counter()
     check_choice("method", method, RANKING_METHODS)
+    check_solver_options(solver_options, error=PlannerError)
     init = check_contour(initial, name="initial")
     targ = check_contour(target, name="target")
     c, u = _check_candidates(contacts, push)

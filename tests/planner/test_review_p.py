@@ -8,6 +8,12 @@ import pytest
 from experiments.scenarios import heart
 from hand import BarrettHand
 from planner import PlannerError, Stage, Task, force_closure, plan
+from planner.convex.forceclosure import (
+    ForceClosureError,
+    check_solver_options,
+    force_closure_batch,
+)
+from planner.convex.reshaping import rank_grasps
 from planner.pipeline import reach_note, within_reach
 from planner.prepared import prepare_task
 
@@ -151,3 +157,64 @@ def test_p4_large_contours_below_the_bound_get_the_reach_reason():
     ellipse = _circle(1.0, scale=(40.0, 25.0))
     result = plan(Task(ellipse * 2e10, ellipse * 1.6e10))
     assert result.best is None and "beyond the hand's reach" in result.reason
+
+
+# --------------------------------------------------------------------------- defect 6
+
+_P = np.array([[50.0, 0.0], [-25.0, 43.3], [-25.0, -43.3]])
+_N = -_P / np.linalg.norm(_P, axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"max_iters": 50}, r"'max_iters' is not a Clarabel setting \(did you mean 'max_iter'\?\)"),
+        ({"max_iter": -1}, r"solver_options\['max_iter'\] must be an integer"),
+        ({"max_iter": 2.5}, r"solver_options\['max_iter'\] must be an integer"),
+        ({"max_iter": True}, r"solver_options\['max_iter'\] must be an integer"),
+        ({"tol_gap_abs": np.nan}, r"solver_options\['tol_gap_abs'\] must be a number >= 0"),
+        ({"tol_gap_abs": "1e-8"}, r"solver_options\['tol_gap_abs'\] must be a number >= 0"),
+        ({"verbose": 1}, r"solver_options\['verbose'\] must be True or False"),
+        ("fast", r"^solver_options must be a dict of Clarabel settings"),
+        ([("max_iter", 5)], r"^solver_options must be a dict of Clarabel settings"),
+    ],
+)
+@pytest.mark.parametrize("method", ["socp", "fast"])
+def test_p6_solver_options_are_checked_by_name_in_one_line(options, message, method):
+    with pytest.raises(ForceClosureError, match=message):
+        force_closure(_P, _N, 1.0, solver_options=options, method=method)
+    with pytest.raises(ForceClosureError, match=message):
+        force_closure_batch(_P[None], _N[None], 1.0, method="block", solver_options=options)
+
+
+def test_p6_every_clarabel_setting_name_is_accepted_with_its_default():
+    import clarabel
+
+    defaults = clarabel.DefaultSettings()
+    names = [n for n in dir(defaults) if not n.startswith("_")]
+    names = [n for n in names if not callable(getattr(defaults, n))]
+    assert {"max_iter", "tol_gap_abs", "time_limit", "verbose"} <= set(names)
+    options = {n: getattr(defaults, n) for n in names}
+    assert check_solver_options(options) == options
+    result = force_closure(_P, _N, 1.0, solver_options={"max_iter": 50, "time_limit": np.inf})
+    assert result.feasible
+
+
+@pytest.mark.parametrize("block", [0, -3, "a", 2.5, True])
+def test_p6_block_must_be_a_positive_integer(block):
+    with pytest.raises(ForceClosureError, match=r"^block must be an integer >= 1"):
+        force_closure_batch(_P[None], _N[None], 1.0, method="block", block=block)
+
+
+def test_p6_ranking_checks_its_solver_options_too():
+    grasp = _P[None] * 0.5
+    with pytest.raises(PlannerError, match="'max_iters' is not a Clarabel setting"):
+        rank_grasps(
+            _circle(40.0),
+            _circle(30.0),
+            (0.0, 0.0),
+            grasp,
+            -grasp,
+            stroke=20.0,
+            solver_options={"max_iters": 5},
+        )

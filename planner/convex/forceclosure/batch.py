@@ -23,12 +23,13 @@ from planner.convex.forceclosure.contacts import (
     characteristic_length,
     check_contacts,
     check_mu,
+    check_solver_options,
     friction_cone_angles,
     full_rank,
     grasp_matrix_rank,
 )
 from planner.convex.forceclosure.lp import _batch_lp
-from planner.validation import check_choice
+from planner.validation import check_choice, check_count
 
 __all__ = ["force_closure_batch"]
 
@@ -60,9 +61,11 @@ def force_closure_batch(
         one by one); ``"dpp"``: one compiled single-grasp problem re-solved per grasp;
         ``"lp"``: HiGHS per grasp (2D).
     block : int
-        Grasps per block problem for ``"block"``.
+        Grasps per block problem for ``"block"`` (an integer >= 1).
     solver_options : dict, optional
-        Clarabel settings for ``"block"`` and ``"dpp"``.
+        Clarabel settings for ``"block"`` and ``"dpp"``, checked by name and type
+        (:func:`~planner.convex.forceclosure.contacts.check_solver_options`) whatever
+        the method.
 
     Returns
     -------
@@ -71,8 +74,9 @@ def force_closure_batch(
     Raises
     ------
     ForceClosureError
-        Malformed input, unknown method, ``"fast"``/``"lp"`` in 3D, or ``"block"``
-        with directions.
+        Malformed input, unknown method, ``"fast"``/``"lp"`` in 3D, ``"block"``
+        with directions, a ``block`` that is not an integer >= 1, or solver options
+        Clarabel does not accept.
     """
     p_in = np.asarray(points, dtype=np.float64) if not isinstance(points, np.ndarray) else points
     if p_in.ndim == 3 and p_in.shape[0] == 0:
@@ -86,6 +90,8 @@ def force_closure_batch(
         return _empty_batch(p_in.shape, method, directions is not None)
     p, n, mu, dirs = check_contacts(points, normals, mu, directions, batch=True)
     check_choice("method", method, BATCH_METHODS, error=ForceClosureError)
+    check_count("block", block, 1, error=ForceClosureError)
+    check_solver_options(solver_options)
     k, m, d = p.shape
     if d != 2 and method in ("fast", "lp"):
         raise ForceClosureError(

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
+import difflib
+import math
+from collections.abc import Mapping
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -29,6 +33,7 @@ __all__ = [
     "characteristic_length",
     "check_contacts",
     "check_mu",
+    "check_solver_options",
     "contact_frames",
     "friction_cone_angles",
     "full_rank",
@@ -168,8 +173,6 @@ class ForceClosureBatch:
         )
 
 
-
-
 def check_mu(mu: Any) -> float:
     """A friction coefficient in ``[0, MU_MAX]``.
 
@@ -195,6 +198,92 @@ def check_mu(mu: Any) -> float:
             f"90 deg), received {mu!r}"
         )
     return mu_f
+
+
+@cache
+def _clarabel_defaults() -> dict[str, Any]:
+    """Clarabel's settings and their default values (``clarabel.DefaultSettings()``)."""
+    import clarabel  # the solver cvxpy calls; imported only to list its settings
+
+    defaults = clarabel.DefaultSettings()
+    return {
+        name: getattr(defaults, name)
+        for name in dir(defaults)
+        if not name.startswith("_") and not callable(getattr(defaults, name))
+    }
+
+
+def check_solver_options(
+    solver_options: Any, *, error: type[PlannerError] = ForceClosureError
+) -> dict[str, Any]:
+    """Clarabel settings checked by name and type, or a one-line error naming the option.
+
+    The names are those of ``clarabel.DefaultSettings()`` (``max_iter``,
+    ``tol_gap_abs``, ``time_limit``, ...). A setting whose default is a boolean must be
+    a boolean, an integer one a non-negative integer (booleans refused), a real one a
+    non-negative number (``inf`` accepted, NaN refused), a text one a string.
+
+    Parameters
+    ----------
+    solver_options : dict or None
+        The settings received (None: Clarabel's defaults).
+    error : type
+        The :class:`planner.PlannerError` subclass to raise.
+
+    Returns
+    -------
+    dict
+        A copy of the settings (empty for None).
+
+    Raises
+    ------
+    ForceClosureError
+        (or ``error``) for a value that is not a dict, a name Clarabel does not know,
+        or a value of the wrong type or sign.
+    """
+    if solver_options is None:
+        return {}
+    if not isinstance(solver_options, Mapping):
+        raise error(
+            "solver_options must be a dict of Clarabel settings (e.g. {'max_iter': 50}), "
+            f"received {solver_options!r}"
+        )
+    defaults = _clarabel_defaults()
+    out: dict[str, Any] = {}
+    for key, value in solver_options.items():
+        if key not in defaults:
+            close = difflib.get_close_matches(str(key), list(defaults), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise error(f"solver_options: {key!r} is not a Clarabel setting{hint}")
+        out[key] = _check_setting(key, value, defaults[key], error)
+    return out
+
+
+def _check_setting(key: str, value: Any, default: Any, error: type[PlannerError]) -> Any:
+    """One Clarabel setting checked against the type of its default."""
+    where = f"solver_options[{key!r}]"
+    if isinstance(default, bool):
+        if not isinstance(value, (bool, np.bool_)):
+            raise error(f"{where} must be True or False, received {value!r}")
+        return bool(value)
+    if isinstance(default, int):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+            raise error(f"{where} must be an integer >= 0, received {value!r}")
+        if value < 0 or value >= 2**32:
+            raise error(f"{where} must be an integer in [0, 2**32), received {value!r}")
+        return int(value)
+    if isinstance(default, float):
+        ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+            value, (bool, np.bool_)
+        )
+        if not ok or math.isnan(value) or value < 0:
+            raise error(f"{where} must be a number >= 0, received {value!r}")
+        return float(value)
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise error(f"{where} must be a string, received {value!r}")
+        return value
+    return value
 
 
 def check_contacts(

@@ -11,6 +11,7 @@ from planner.convex.forceclosure.contacts import (
     ForceClosureError,
     ForceClosureResult,
     check_contacts,
+    check_solver_options,
 )
 from planner.validation import check_choice
 
@@ -44,7 +45,9 @@ def force_closure(
         grasps prefer :func:`force_closure_batch` or :func:`build_force_closure`);
         ``"lp"``: scipy HiGHS on the edges of the 2D cones; ``"fast"``: the 2D closed form.
     solver_options : dict, optional
-        Clarabel settings for ``"socp"`` (e.g. ``{"max_iter": 1}``).
+        Clarabel settings for ``"socp"`` (e.g. ``{"max_iter": 1}``), checked by name
+        and type whatever the method
+        (:func:`~planner.convex.forceclosure.contacts.check_solver_options`).
 
     Returns
     -------
@@ -57,11 +60,12 @@ def force_closure(
     Raises
     ------
     ForceClosureError
-        (a ``ValueError``) for malformed input or an unknown method, or ``"lp"`` /
-        ``"fast"`` on 3D contacts.
+        (a ``ValueError``) for malformed input, an unknown method, ``"lp"`` /
+        ``"fast"`` on 3D contacts, or solver options Clarabel does not accept.
     """
     p, n, mu, dirs = check_contacts(points, normals, mu, directions)
     check_choice("method", method, SINGLE_METHODS, error=ForceClosureError)
+    check_solver_options(solver_options)
     if method == "socp":
         from planner.convex.forceclosure.socp import socp_force_closure
 

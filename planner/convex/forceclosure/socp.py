@@ -23,6 +23,7 @@ from planner.convex.forceclosure.contacts import (
     bucket_size,
     characteristic_length,
     check_contacts,
+    check_solver_options,
     contact_frames,
     friction_cone_angles,
     full_rank,
@@ -168,7 +169,8 @@ def solve_clarabel(
     problem : cvxpy.Problem
         Any problem Clarabel accepts.
     solver_options : dict or None
-        Clarabel settings (``max_iter``, ``tol_gap_abs``, ...).
+        Clarabel settings (``max_iter``, ``tol_gap_abs``, ...), checked by
+        :func:`~planner.convex.forceclosure.contacts.check_solver_options`.
     **cvxpy_options
         Keywords of ``Problem.solve`` itself (e.g. ``canon_backend="COO"``).
 
@@ -187,7 +189,7 @@ def solve_clarabel(
     ``max_iter`` from an earlier call. cvxpy's "Solution may be inaccurate" warning is
     silenced here because the inaccuracy is reported as the ``"inaccurate"`` status.
     """
-    opts = dict(solver_options or {})
+    opts = check_solver_options(solver_options)
     start = time.perf_counter()
     try:
         with warnings.catch_warnings():
