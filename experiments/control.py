@@ -268,7 +268,9 @@ def run_control(
     if "max_steps" in options:
         raise ValueError("give the step budget as steps=, not max_steps=")
     steps = check_count("steps", steps, 1)
-    seed = check_count("seed", seed, 0)  # 1.5 was truncated, -1 failed inside numpy
+    from experiments.sim.workcell import check_seed
+
+    seed = check_seed(seed)  # before the planning, not when the workcell is built
     mesh_size = check_positive("mesh_size", mesh_size)
     name, the_task = resolve_task(task, seed)
     if grasp is None:

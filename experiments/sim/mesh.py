@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import triangle
 
-from planner.geometry import check_contour, resample
+from planner.geometry import check_contour, resample, signed_area
 
 __all__ = ["SpongeMesh", "mesh_contour"]
 
@@ -66,7 +66,13 @@ def triangle_areas(nodes: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     )
 
 
-def mesh_contour(contour: np.ndarray, size: float = 4.0, *, min_angle: float = 30.0) -> SpongeMesh:
+def mesh_contour(
+    contour: np.ndarray,
+    size: float = 4.0,
+    *,
+    min_angle: float = 30.0,
+    max_nodes: int | None = None,
+) -> SpongeMesh:
     """Mesh the inside of a closed contour with quality triangles.
 
     Parameters
@@ -78,6 +84,11 @@ def mesh_contour(contour: np.ndarray, size: float = 4.0, *, min_angle: float = 3
         triangles are limited to the area of an equilateral triangle of that edge.
     min_angle : float
         Smallest triangle angle, degrees (Triangle's ``q`` switch; at most 34).
+    max_nodes : int, optional
+        Refuse a mesh of more nodes (no bound if None). The size is refused before
+        meshing when even the fewest nodes its area and boundary allow exceed the bound
+        (every triangle at most the area limit: ``n >= (A / a_max + b + 2) / 2``), and
+        after meshing when the mesh has more.
 
     Returns
     -------
@@ -88,7 +99,8 @@ def mesh_contour(contour: np.ndarray, size: float = 4.0, *, min_angle: float = 3
     ------
     ValueError
         For a bad contour, a non-positive size, a size too large for the object (fewer
-        than 8 boundary points), or a minimum angle outside (0, 34] degrees.
+        than 8 boundary points), a minimum angle outside (0, 34] degrees, or a mesh of
+        more than ``max_nodes`` nodes.
     """
     if not (math.isfinite(size) and size > 0.0):
         raise ValueError(f"size must be a positive edge length in mm, received {size}")
@@ -105,10 +117,15 @@ def mesh_contour(contour: np.ndarray, size: float = 4.0, *, min_angle: float = 3
     b = boundary.shape[0]
     segments = np.column_stack([np.arange(b), (np.arange(b) + 1) % b])
     area = math.sqrt(3.0) / 4.0 * size * size
+    if max_nodes is not None:  # Euler: a triangulation of b boundary nodes has 2n - b - 2 faces
+        fewest = (abs(signed_area(boundary)) / area + b + 2) / 2
+        _check_nodes(fewest, size, max_nodes, "at least ")
     out = triangle.triangulate(
         {"vertices": boundary, "segments": segments}, f"pq{min_angle:g}a{area:.6g}YQ"
     )
     nodes = np.ascontiguousarray(out["vertices"], dtype=np.float64)
+    if max_nodes is not None:
+        _check_nodes(nodes.shape[0], size, max_nodes, "")
     tris = np.ascontiguousarray(out["triangles"], dtype=np.int64)
     if not np.allclose(nodes[:b], boundary, rtol=0.0, atol=1e-12):
         raise ValueError("the mesher moved the boundary points (self-intersecting contour?)")
@@ -116,3 +133,15 @@ def mesh_contour(contour: np.ndarray, size: float = 4.0, *, min_angle: float = 3
     flip = signed < 0.0
     tris[flip] = tris[flip][:, [0, 2, 1]]
     return SpongeMesh(nodes=nodes, triangles=tris, boundary=np.arange(b), size=float(size))
+
+
+def _check_nodes(nodes: float, size: float, max_nodes: int, qualifier: str) -> None:
+    """Refuse a mesh of more than ``max_nodes`` nodes, naming a size that would do."""
+    if nodes > max_nodes:
+        # the node count goes as 1 / size^2: the size that gives about max_nodes
+        least = size * math.sqrt(nodes / max_nodes)
+        raise ValueError(
+            f"mesh_size {size:g} mm would mesh the object with {qualifier}{nodes:.0f} nodes, "
+            f"more than the bound of {max_nodes}; use a mesh_size "
+            + (f"well above {least:.2g} mm" if qualifier else f"of at least about {least:.2g} mm")
+        )

@@ -25,18 +25,28 @@ from hand import BarrettHand
 from planner import Grasp, Task
 from planner.contacts import check_grasp_on_object
 from planner.geometry import first_self_intersection, nearest_on_contour
+from planner.validation import check_count
 from vision.task import check_in_view
 
 __all__ = [
     "SimState",
     "SimulatedHand",
     "Workcell",
+    "MAX_MESH_NODES",
     "check_grasp_on_object",
+    "check_seed",
     "fold_reason",
     "start_centres",
 ]
 
 FINGERS = ("F1", "F2", "F3")
+
+#: Most mesh nodes a workcell accepts. The solver's cost grows faster than the node
+#: count: on the sponge heart (7000 mm^2) a 2 mm move takes about 0.1 s at the default
+#: 4 mm mesh (850 nodes), 0.5 s at 2 mm (3200 nodes) and 7 s at 1 mm (12900 nodes),
+#: so that a 40-step loop takes minutes; a 0.3 mm mesh (112000 nodes) had not finished
+#: its first move after 85 s.
+MAX_MESH_NODES = 15_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -278,6 +288,27 @@ class SimulatedHand:
         return self._cell.state
 
 
+def check_seed(seed: object) -> int:
+    """The seed of a workcell's frames: an integer >= 0 (1.5 was truncated, -1 failed
+    inside numpy at the first frame).
+
+    Parameters
+    ----------
+    seed : object
+        The value received.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        When ``seed`` is not an integer >= 0.
+    """
+    return check_count("seed", seed, 0)
+
+
 class Workcell:
     """A task's sponge, meshed, with the grasp's three fingertips at their start positions.
 
@@ -293,9 +324,11 @@ class Workcell:
     material : Foam, optional
         Sponge material and thickness; the default foam.
     mesh_size : float
-        Target edge length of the mesh, mm (4).
+        Target edge length of the mesh, mm (4); a size that would mesh the object with
+        more than :data:`MAX_MESH_NODES` nodes is refused.
     seed : int
-        Seed of the rendered frames' noise (the physics has no randomness).
+        Seed of the rendered frames' noise (the physics has no randomness), an integer
+        >= 0.
     options : SolverOptions, optional
         Numerical parameters of the solver.
     """
@@ -316,18 +349,19 @@ class Workcell:
         if not isinstance(grasp, Grasp):
             raise ValueError(f"grasp must be a planner.Grasp, received {type(grasp).__name__}")
         check_grasp_on_object(task, grasp)
-        self.camera = WorkcellCamera(task.target, int(seed))
+        seed = check_seed(seed)
+        self.camera = WorkcellCamera(task.target, seed)
         view = self.camera.view  # the observer would track a contour the border cuts
         check_in_view(
             view.pixels_from_palm(task.initial),
             (view.camera.height, view.camera.width),
             "task's object in the workcell camera's image",
         )
-        self.task, self.grasp, self.seed = task, grasp, int(seed)
+        self.task, self.grasp, self.seed = task, grasp, seed
         self.hand_model = BarrettHand() if hand is None else hand
         self.material = Foam() if material is None else material
         self.options = SolverOptions() if options is None else options
-        self.mesh: SpongeMesh = mesh_contour(task.initial, mesh_size)
+        self.mesh: SpongeMesh = mesh_contour(task.initial, mesh_size, max_nodes=MAX_MESH_NODES)
         radius = self.hand_model.finger_width / 2.0
         self.push = np.asarray(grasp.push_directions, dtype=np.float64)
         self.start = start_centres(

@@ -154,3 +154,33 @@ def test_bad_workcell_inputs_are_refused():
         Workcell(task, None)
     with pytest.raises(ValueError, match="size"):
         Workcell(task, grasp, mesh_size=0.0)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, "0", True])
+def test_a_seed_that_is_not_an_integer_at_least_0_is_refused(seed):
+    # -1 failed inside numpy at the first frame, 1.5 was truncated to 1
+    task, grasp = selected("sponge-heart")
+    with pytest.raises(ValueError, match="seed must be"):
+        Workcell(task, grasp, seed=seed)
+
+
+def test_a_mesh_of_more_nodes_than_the_bound_is_refused():
+    from experiments.sim.workcell import MAX_MESH_NODES
+
+    task, grasp = selected("sponge-heart")
+    # 0.3 mm: 112000 nodes, whose first move had not finished after 85 s
+    with pytest.raises(ValueError, match=f"more than the bound of {MAX_MESH_NODES}"):
+        Workcell(task, grasp, mesh_size=0.3)
+
+
+def test_the_node_bound_is_checked_before_and_after_meshing():
+    from experiments.sim import mesh_contour
+
+    task, _ = selected("sponge-heart")
+    mesh = mesh_contour(task.initial, 4.0)
+    n = mesh.nodes.shape[0]
+    assert mesh_contour(task.initial, 4.0, max_nodes=n).nodes.shape[0] == n
+    with pytest.raises(ValueError, match=f"with {n} nodes, more than the bound of {n - 1}"):
+        mesh_contour(task.initial, 4.0, max_nodes=n - 1)  # the mesh is built, then refused
+    with pytest.raises(ValueError, match="with at least .* nodes, more than the bound of 10;"):
+        mesh_contour(task.initial, 4.0, max_nodes=10)  # refused before meshing
