@@ -26,7 +26,8 @@ class Frame:
     palm_centre_px : tuple of float or None
         Pixel ``(x, y)`` of the palm centre, the origin of the palm frame.
     object_seed, target_seed : tuple of float or None
-        Pixels ``(x, y)`` on the object and inside the target shape.
+        Pixels ``(x, y)`` on the object and inside the target shape (numbers: a
+        boolean, which NumPy reads as 0 or 1, is refused).
     object_mask, target_mask : ndarray of bool, shape (H, W), or None
         Ground-truth masks (pixel centres inside the true contours), when known.
     object_px, target_px : ndarray, shape (N, 2), or None
@@ -68,7 +69,13 @@ class Frame:
         for name in ("palm_centre_px", "object_seed", "target_seed"):
             value = getattr(self, name)
             if value is not None:
-                p = np.asarray(value, dtype=np.float64)
+                items = np.ravel(np.asarray(value, dtype=object))
+                try:  # a boolean reads as 0 or 1, a string fails to convert
+                    if any(isinstance(v, (bool, np.bool_, str)) for v in items):
+                        raise TypeError
+                    p = np.asarray(value, dtype=np.float64)
+                except (TypeError, ValueError):
+                    p = np.full(0, np.nan)
                 if p.shape != (2,) or not np.all(np.isfinite(p)):
                     raise ValueError(f"{name} must be a finite (x, y) pair, received {value!r}")
                 object.__setattr__(self, name, (float(p[0]), float(p[1])))

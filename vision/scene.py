@@ -33,6 +33,7 @@ from scipy.special import ndtri
 
 from planner.geometry import check_contour, resample, rotate
 from vision.camera import KinectCamera, PalmView
+from vision.depthcue import MAX_DEPTH_MM
 from vision.effects import (
     SCOURING_COLOUR,
     check_strength,
@@ -43,6 +44,7 @@ from vision.effects import (
 )
 from vision.frame import Frame
 from vision.moments import contour_moments, fill_contour
+from vision.segment import _check_flags
 
 __all__ = [
     "FINGERTIP_COLOUR",
@@ -127,6 +129,30 @@ def _check_pixel(name: str, value: object) -> tuple[float, float] | None:
     if p.shape != (2,) or not np.all(np.isfinite(p)):
         raise ValueError(f"{name} must be a finite (x, y) pixel pair or None, received {value!r}")
     return (float(p[0]), float(p[1]))
+
+
+def _check_bgr(name: str, value: object) -> tuple[float, float, float]:
+    """A BGR triple of numbers in [0, 255] (a string or another shape refused)."""
+    try:
+        if isinstance(value, str):
+            raise TypeError
+        c = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        c = np.full(0, np.nan)
+    if c.shape != (3,) or not np.all((c >= 0) & (c <= 255)):
+        raise ValueError(f"{name} must be a BGR triple in [0, 255], received {value!r}")
+    return (float(c[0]), float(c[1]), float(c[2]))
+
+
+def _check_seed(name: str, value: object, *, optional: bool = False) -> int | None:
+    """A random seed: an integer >= 0 (booleans refused), or None when ``optional``."""
+    if value is None and optional:
+        return None
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer >= 0, received {value!r}")
+    if value < 0:
+        raise ValueError(f"{name} must be an integer >= 0, received {value!r}")
+    return int(value)
 
 
 # --------------------------------------------------------------------------- shapes
@@ -463,6 +489,14 @@ def _pole(mask: np.ndarray, box) -> tuple[float, float]:
 # --------------------------------------------------------------------------- scene
 
 
+#: Least side of a rendered image, px: the clutter on the table is drawn 20-60 px wide.
+MIN_RENDER_SIDE = 64
+
+#: Most pixels of a rendered image (8192 x 4096): the frame and its layers are drawn in
+#: memory (a 100000 x 100000 camera asked for 28 GiB).
+MAX_RENDER_PIXELS = 1 << 25
+
+
 @dataclass(frozen=True)
 class SensorModel:
     """The camera and its defects: what turns a drawn scene into a sensor reading.
@@ -481,6 +515,10 @@ class SensorModel:
     depth_holes : float
         Fraction of depth pixels without a reading (NaN), in ``[0, 1)``.
 
+    Every number is finite and >= 0 (strings and booleans are refused); the camera's
+    image is at least :data:`MIN_RENDER_SIDE` px a side and at most
+    :data:`MAX_RENDER_PIXELS` px.
+
     The depth noise is the Kinect v1's, ``sigma_z = 2.85e-3 z^2`` (z in metres) at the
     object's depth, in whole millimetres.
     """
@@ -495,11 +533,18 @@ class SensorModel:
         if not isinstance(self.camera, KinectCamera):
             raise ValueError(f"camera must be a KinectCamera, received {type(self.camera)}")
         for name in ("noise_sigma", "blur", "light"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be finite and >= 0, received {value}")
-        if not (0.0 <= self.depth_holes < 1.0):
-            raise ValueError(f"depth_holes must be in [0, 1), received {self.depth_holes}")
+            _check_real(name, getattr(self, name), strict=False)
+        holes = _check_real("depth_holes", self.depth_holes, strict=False)
+        if holes >= 1.0:
+            raise ValueError(f"depth_holes must be in [0, 1), received {self.depth_holes!r}")
+        w, h = self.camera.width, self.camera.height
+        if w < MIN_RENDER_SIDE or h < MIN_RENDER_SIDE or w * h > MAX_RENDER_PIXELS:
+            raise ValueError(
+                f"the camera's {w} x {h} px image cannot be rendered: each side must be at "
+                f"least {MIN_RENDER_SIDE} px (room for the palm and the clutter) and the "
+                f"image at most {MAX_RENDER_PIXELS} px (8192 x 4096; the frame is drawn in "
+                f"memory)"
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -509,7 +554,10 @@ class SceneLayout:
     Attributes
     ----------
     object_depth : float
-        Depth of the sponge's top face, mm; the plane of the palm frame.
+        Depth of the sponge's top face, mm; the plane of the palm frame. The farthest
+        plane (the table, 180 mm below it by default, or the card) must lie within
+        :data:`vision.depthcue.MAX_DEPTH_MM` (10 m); noisy readings beyond it are
+        missing (NaN), as a Kinect gives none there.
     palm_depth : float, optional
         Depth of the palm, mm, farther from the camera than ``object_depth`` (the
         sponge lies on it; default 30 mm below the sponge's top face).
@@ -526,8 +574,8 @@ class SceneLayout:
     colour : str or tuple of int
         Sponge colour: a key of :data:`SPONGE_COLOURS` or a BGR triple.
     clutter : bool
-        Whether to add the three Barrett fingers (at a random spread) and objects on
-        the table.
+        True or False (a string such as "no" is refused): whether to add the three
+        Barrett fingers (at a random spread) and objects on the table.
     texture : float
         Strength of the sponge texture, finite and >= 0 (0: flat colour).
     fingertips : ndarray, shape (K, 2), optional
@@ -585,11 +633,7 @@ class SceneLayout:
         ):
             check_strength(name, getattr(self, name), closed=closed)
         if self.palm_colour is not None:
-            palm = np.asarray(self.palm_colour, dtype=np.float64)
-            if palm.shape != (3,) or np.any(palm < 0) or np.any(palm > 255):
-                raise ValueError(
-                    f"palm_colour must be a BGR triple in [0, 255], received {self.palm_colour!r}"
-                )
+            palm = _check_bgr("palm_colour", self.palm_colour)
             object.__setattr__(self, "palm_colour", tuple(int(round(v)) for v in palm))
         z_object = _check_real("object_depth (mm)", self.object_depth)
         if self.palm_depth is not None:
@@ -599,6 +643,15 @@ class SceneLayout:
             )
         if self.target_depth is not None:
             _check_real("target_depth (mm)", self.target_depth)
+        z = _Depths.of(self)
+        if max(z.table, z.target) > MAX_DEPTH_MM:
+            raise ValueError(
+                f"object_depth {self.object_depth!r} mm puts the scene up to "
+                f"{max(z.table, z.target):.6g} mm from the camera (the table lies 180 mm "
+                f"below the sponge's top face by default), beyond the sensor's range (at "
+                f"most {MAX_DEPTH_MM:.0f} mm, vision.depthcue.MAX_DEPTH_MM)"
+            )
+        _check_flags(clutter=self.clutter)
         if self.target_style not in ("filled", "outline"):
             raise ValueError(
                 f"target_style must be 'filled' or 'outline', received {self.target_style!r}"
@@ -612,10 +665,7 @@ class SceneLayout:
                 )
             tips.flags.writeable = False
             object.__setattr__(self, "fingertips", tips)
-        if not (math.isfinite(self.fingertip_radius) and self.fingertip_radius > 0):
-            raise ValueError(
-                f"fingertip_radius must be positive mm, received {self.fingertip_radius}"
-            )
+        _check_real("fingertip_radius (mm)", self.fingertip_radius)
 
     def palm_centre(self, camera: KinectCamera) -> tuple[float, float]:
         """The palm centre's pixel in an image of ``camera`` (the default is camera-relative)."""
@@ -682,7 +732,7 @@ def render_scene(
         Camera and its defects (defaults: ``SensorModel()``).
     seed : int
         Seed of the sensor noise (colour and depth), and of the layout unless
-        ``layout_seed`` is given.
+        ``layout_seed`` is given; an integer >= 0.
     layout_seed : int, optional
         Seed of the layout: finger spread, clutter and light direction. Keep it fixed
         over a sequence of frames (the control loop) so that only the object, the
@@ -694,7 +744,15 @@ def render_scene(
         BGR image, depth (mm), seeds, palm centre, and ground-truth masks and contours
         (the object's mask is its whole true shape, fingertips or not). Pixels map to
         the palm frame by ``layout.view(sensor.camera)``.
+
+    Raises
+    ------
+    ValueError
+        For a seed that is not an integer >= 0, or a contour that is not a simple
+        polygon (the layout and sensor check their own fields when made).
     """
+    seed = _check_seed("seed", seed)
+    layout_seed = _check_seed("layout_seed", layout_seed, optional=True)
     lay = SceneLayout() if layout is None else layout
     sen = SensorModel() if sensor is None else sensor
     cam = sen.camera
@@ -875,10 +933,7 @@ def _sponge_colour(colour) -> tuple[float, float, float]:
                 f"unknown colour {colour!r}; use one of {sorted(SPONGE_COLOURS)} or a BGR triple"
             )
         return tuple(float(v) for v in SPONGE_COLOURS[colour])
-    c = np.asarray(colour, dtype=np.float64)
-    if c.shape != (3,) or np.any(c < 0) or np.any(c > 255):
-        raise ValueError(f"colour must be a BGR triple in [0, 255], received {colour!r}")
-    return tuple(float(v) for v in c)
+    return _check_bgr("colour", colour)
 
 
 def _finger_spread(rng) -> tuple[float, float]:
@@ -991,4 +1046,5 @@ def _depth_map(labels, rng, z: _Depths, holes) -> np.ndarray:
     depth += _noise_int16(rng, depth.shape, sigma)
     if holes > 0:
         depth[_noise(rng, depth.shape) > float(ndtri(1.0 - holes))] = np.nan
+    depth[depth > MAX_DEPTH_MM] = np.nan  # beyond the sensor's range: no reading
     return depth
