@@ -84,15 +84,6 @@ def test_check_depth_rules():
         check_depth_values(np.array([-2.0, 600.0]), negative_is_hole=False)
 
 
-@pytest.mark.parametrize("value", [np.inf, -np.inf])
-def test_read_depth_refuses_infinite_depths(tmp_path, value):
-    depth = np.full((4, 5), 600.0)
-    depth[1, 2] = value
-    np.save(tmp_path / "d.npy", depth)
-    with pytest.raises(ValueError, match="infinite"):
-        read_depth(tmp_path / "d.npy")
-
-
 def test_read_depth_refuses_an_empty_array(tmp_path):
     np.save(tmp_path / "d.npy", np.zeros((0, 0)))
     with pytest.raises(ValueError, match="non-empty"):

@@ -50,12 +50,21 @@ def test_defect10_a_file_that_is_not_a_png_is_refused(tmp_path):
         read_rgb(fake)
 
 
-@pytest.mark.parametrize("value", [1e30, MAX_DEPTH_MM + 1.0])
-def test_defect10_depths_beyond_the_sensor_range_are_refused(tmp_path, value):
+@pytest.mark.parametrize(
+    ("value", "match"),
+    [
+        (1e30, "beyond the sensor's range"),
+        (1e40, "beyond the sensor's range"),  # inf once cast to float32
+        (MAX_DEPTH_MM + 1.0, "beyond the sensor's range"),
+        (np.inf, "infinite"),  # was read as a hole, check_depth refuses it (review T3)
+        (-np.inf, "infinite"),
+    ],
+)
+def test_defect10_depths_beyond_the_sensor_range_are_refused(tmp_path, value, match):
     depth = np.full((8, 10), 600.0)
     depth[2, 3] = value
     np.save(tmp_path / "d.npy", depth)
-    with pytest.raises(ValueError, match="beyond the sensor's range"):
+    with pytest.raises(ValueError, match=match):
         read_depth(tmp_path / "d.npy")
 
 
