@@ -22,6 +22,8 @@ __all__ = ["HALF_PI", "MU_MAX", "BarrettHand", "FingerPaths"]
 
 
 HALF_PI = 0.5 * np.pi
+#: Spreads within this of 0 or pi (rad) have parallel finger paths (no convergence point).
+_PARALLEL = 1e-12
 
 #: Largest friction coefficient ``tan(friction_angle)`` accepted (a cone half-angle of
 #: 89.4 deg), by the hand and by the planner's force-closure programs
@@ -156,7 +158,9 @@ class BarrettHand:
         float or ndarray
             Signed distance in mm from the palm centre to the convergence point along
             F3's direction: 0 at 90 deg, positive (toward F3) above, negative below;
-            NaN where ``phi`` is NaN.
+            NaN where ``phi`` is NaN; ``+inf`` at ``phi = pi`` and ``-inf`` at
+            ``phi = 0`` (to ``1e-12`` rad), where the three paths are parallel and never
+            meet (``tan`` of the rounded ``pi/2`` would give +-4e17 mm).
 
         Raises
         ------
@@ -164,7 +168,10 @@ class BarrettHand:
             When a ``phi`` lies outside ``[spread_min, spread_max]`` (see
             :meth:`check_spread`).
         """
-        out = self.pivot_offset * np.tan(self.check_spread(phi) - HALF_PI)
+        ph = self.check_spread(phi)
+        out = self.pivot_offset * np.tan(ph - HALF_PI)
+        out = np.where(ph >= np.pi - _PARALLEL, np.inf, out)
+        out = np.where(ph <= _PARALLEL, -np.inf, out)
         return float(out) if np.ndim(out) == 0 else out
 
     def check_spread(self, phi: float | np.ndarray) -> np.ndarray:
@@ -396,21 +403,57 @@ class BarrettHand:
             ``(a, b)``: the pivot's distance from F3's path and its offset along
             ``theta_c``, mm; ``(pivot_offset, 0)``, the BH8-262, if None.
         grid : int
-            Number of bracketing samples over the spread range.
+            Number of bracketing samples over the spread range (>= 2).
         xtol : float
-            Absolute tolerance of Brent's method, rad.
+            Absolute tolerance of Brent's method, rad (> 0).
 
         Returns
         -------
         phi, y : ndarray, shape (K,)
             Spread angle (rad) and convergence offset (mm); NaN where no root exists.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`solve_spread`: ``theta_c`` or ``point`` not finite real numbers
+            (strings, booleans, NaN and infinities refused), shapes other than (K,) and
+            (K, 2) (or a scalar and one point) or that do not broadcast, ``centre`` or
+            ``pivot`` not a finite pair; and a ``grid`` that is not an integer >= 2, an
+            ``xtol`` that is not a number > 0.
         """
-        a, b = (self.pivot_offset, 0.0) if pivot is None else (float(pivot[0]), float(pivot[1]))
-        th = np.atleast_1d(np.asarray(theta_c, dtype=np.float64))
-        pts = np.asarray(point, dtype=np.float64).reshape(-1, 2) - np.asarray(centre, float)
-        th, px = np.broadcast_arrays(th, pts[:, 0])
+        if pivot is None:
+            a, b = self.pivot_offset, 0.0
+        else:
+            piv = _real_array("pivot", pivot)
+            if piv.shape != (2,):
+                raise ValueError(f"pivot must be an (a, b) pair in mm, received {pivot!r}")
+            a, b = float(piv[0]), float(piv[1])
+        if isinstance(grid, (bool, np.bool_)) or not isinstance(grid, (int, np.integer)):
+            raise ValueError(f"grid must be an integer >= 2, received {grid!r}")
+        if grid < 2:
+            raise ValueError(f"grid must be an integer >= 2, received {grid!r}")
+        tol = _real_array("xtol", xtol)
+        if tol.ndim != 0 or not tol > 0.0:
+            raise ValueError(f"xtol must be a number > 0 rad, received {xtol!r}")
+        th = _real_array("theta_c", theta_c)
+        p = _real_array("point", point)
+        if p.shape[-1:] != (2,) or p.ndim > 2 or th.ndim > 1:
+            raise ValueError(
+                f"theta_c must have shape (K,) or () and point (K, 2) or (2,), received "
+                f"{th.shape} and {p.shape}"
+            )
+        pts = p.reshape(-1, 2) - _centre(centre)
+        th = np.atleast_1d(th)
+        try:
+            th, px = np.broadcast_arrays(th, pts[:, 0])
+        except ValueError:
+            raise ValueError(
+                f"theta_c of shape {th.shape} does not broadcast against points of shape {p.shape}"
+            ) from None
         _, py = np.broadcast_arrays(th, pts[:, 1])
-        samples = np.linspace(max(self.spread_min, 1e-9), min(self.spread_max, np.pi - 1e-9), grid)
+        samples = np.linspace(
+            max(self.spread_min, 1e-9), min(self.spread_max, np.pi - 1e-9), int(grid)
+        )
         phis = np.full(th.shape, np.nan)
         ys = np.full(th.shape, np.nan)
         from scipy.optimize import brentq  # only this cross-check needs scipy's root finder
@@ -433,7 +476,7 @@ class BarrettHand:
                     if vals[i] == 0
                     else hi
                     if vals[i + 1] == 0
-                    else brentq(cross, lo, hi, xtol=xtol)
+                    else brentq(cross, lo, hi, xtol=float(tol))
                 )
                 if np.cos(root) * qa + np.sin(root) * qs > 0.0:
                     phis[k] = root
@@ -460,7 +503,9 @@ class BarrettHand:
         FingerPaths
             ``convergence`` (..., 2) and ``directions`` (..., 3, 2): unit vectors from the
             convergence point toward F1 (``theta_c - phi``), F2 (``theta_c + phi``) and
-            F3 (``theta_c``); ``push`` gives the opposite vectors.
+            F3 (``theta_c``); ``push`` gives the opposite vectors. The convergence point
+            is NaN at ``phi = 0`` or ``pi``, where the paths are parallel
+            (:meth:`convergence_offset` is infinite).
 
         Raises
         ------
@@ -479,7 +524,9 @@ class BarrettHand:
             ) from None
         y = np.asarray(self.convergence_offset(ph))
         c = _centre(centre)
-        conv = c + y[..., None] * np.stack([np.cos(th), np.sin(th)], axis=-1)
+        meet = np.isfinite(y)
+        along = np.where(meet, y, 0.0)[..., None] * np.stack([np.cos(th), np.sin(th)], axis=-1)
+        conv = np.where(meet[..., None], c + along, np.nan)
         ang = np.stack([th - ph, th + ph, th], axis=-1)
         dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
         return FingerPaths(convergence=conv, directions=dirs)
