@@ -151,6 +151,10 @@ def test_a_plain_interruption_is_one_line(monkeypatch, capsys):
     assert capsys.readouterr().err == "shapegrasp hand: interrupted\n"
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_during_a_real_sweep(tmp_path):
     # the signal itself, in a child process: one line, no traceback, status 130, units kept
     argv = [
@@ -168,7 +172,14 @@ def test_sigint_during_a_real_sweep(tmp_path):
         str(tmp_path),
     ]
     child = subprocess.Popen(
-        argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+        argv,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        # a pytest started with SIGINT ignored (a background job, nohup) would hand the
+        # child SIG_IGN, and Python then installs no KeyboardInterrupt: as at a terminal
+        preexec_fn=_default_sigint,
     )
     deadline = time.monotonic() + 240
     while not (tmp_path / "units.pkl").exists() and time.monotonic() < deadline:
@@ -181,6 +192,25 @@ def test_sigint_during_a_real_sweep(tmp_path):
     assert last.startswith("shapegrasp compare: interrupted: ")
     assert re.search(rf" finished work units? kept in {re.escape(str(tmp_path))}/units.pkl$", last)
     assert read_units(tmp_path)["sel"]
+
+
+def test_the_sweep_child_gets_ctrl_c_when_pytest_ignores_it():
+    # the reviewer's case: pytest run in the background of a script, SIGINT ignored
+    probe = [
+        sys.executable,
+        "-c",
+        "import signal; print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)",
+    ]
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        ignored = subprocess.run(probe, capture_output=True, text=True, timeout=60).stdout
+        restored = subprocess.run(
+            probe, capture_output=True, text=True, timeout=60, preexec_fn=_default_sigint
+        ).stdout
+    finally:
+        signal.signal(signal.SIGINT, before)
+    assert ignored == "False\n"  # what the sweep's child inherited: no KeyboardInterrupt
+    assert restored == "True\n"  # Ctrl-C raises KeyboardInterrupt there
 
 
 def test_a_closed_pipe_ends_quietly():
