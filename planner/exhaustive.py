@@ -40,7 +40,7 @@ from planner.pipeline import (
 )
 from planner.prepared import MAX_POINTS, PreparedTask, prepare_task
 from planner.types import GraspArrays, PlanDetails, PlanResult, Task
-from planner.validation import PlannerError, check_count
+from planner.validation import PlannerError, check_count, check_positive, check_real
 
 __all__ = ["MAX_SAMPLES", "ExhaustiveOptions", "plan_exhaustive", "sample_grasps"]
 
@@ -70,8 +70,10 @@ class ExhaustiveOptions:
     Attributes
     ----------
     theta_step_deg, phi_step_deg : float
-        Sampling steps of F3's direction and of the spread, degrees (at most
-        :data:`MAX_SAMPLES` samples in all).
+        Sampling steps of F3's direction and of the spread, degrees: finite numbers
+        > 0, ``theta_step_deg`` under 180 (more than two directions) and
+        ``phi_step_deg`` at most the sampled spread range when it is not one value (at
+        most :data:`MAX_SAMPLES` samples in all).
     phi_min_deg, phi_max_deg : float
         Spread range sampled, degrees (vector closure needs phi >= 90).
     points : int
@@ -94,15 +96,24 @@ class ExhaustiveOptions:
         check_count("points", self.points, 24, most=MAX_POINTS)
         check_count("max_grasps", self.max_grasps, 1)
         check_turn(self.curvature_turn_deg)
-        if not (self.theta_step_deg > 0 and self.phi_step_deg > 0):
-            raise PlannerError(
-                f"sampling steps must be positive, received {self.theta_step_deg}, "
-                f"{self.phi_step_deg}"
-            )
-        if not (0.0 <= self.phi_min_deg <= self.phi_max_deg <= 180.0):
+        theta_step = check_positive("theta_step_deg", self.theta_step_deg)
+        phi_step = check_positive("phi_step_deg", self.phi_step_deg)
+        phi_min = check_real("phi_min_deg", self.phi_min_deg)
+        phi_max = check_real("phi_max_deg", self.phi_max_deg)
+        if not (0.0 <= phi_min <= phi_max <= 180.0):
             raise PlannerError(
                 f"need 0 <= phi_min_deg <= phi_max_deg <= 180, received "
                 f"[{self.phi_min_deg}, {self.phi_max_deg}]"
+            )
+        if theta_step >= 180.0:
+            raise PlannerError(
+                f"theta_step_deg must be under 180 deg, so that more than two F3 directions "
+                f"are sampled, received {self.theta_step_deg}"
+            )
+        if phi_max > phi_min and phi_step > phi_max - phi_min:
+            raise PlannerError(
+                f"phi_step_deg must be at most phi_max_deg - phi_min_deg = {phi_max - phi_min:g}"
+                f" deg, so that more than one spread is sampled, received {self.phi_step_deg}"
             )
         samples = (360.0 / self.theta_step_deg) * (
             (self.phi_max_deg - self.phi_min_deg) / self.phi_step_deg + 1.0

@@ -14,6 +14,7 @@ from planner.convex.forceclosure import (
     force_closure_batch,
 )
 from planner.convex.reshaping import rank_grasps
+from planner.exhaustive import ExhaustiveOptions
 from planner.pipeline import reach_note, within_reach
 from planner.prepared import prepare_task
 
@@ -218,3 +219,32 @@ def test_p6_ranking_checks_its_solver_options_too():
             stroke=20.0,
             solver_options={"max_iters": 5},
         )
+
+
+# --------------------------------------------------------------------------- defect 8
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"theta_step_deg": np.inf}, r"^theta_step_deg must be finite and > 0, received inf"),
+        ({"phi_step_deg": np.inf}, r"^phi_step_deg must be finite and > 0, received inf"),
+        ({"theta_step_deg": np.nan}, r"^theta_step_deg must be finite"),
+        ({"theta_step_deg": "1"}, r"^theta_step_deg must be a number, received '1'"),
+        ({"phi_step_deg": True}, r"^phi_step_deg must be a number"),
+        ({"theta_step_deg": -1.0}, r"^theta_step_deg must be finite and > 0"),
+        ({"theta_step_deg": 180.0}, r"^theta_step_deg must be under 180 deg"),
+        ({"theta_step_deg": 1e9}, r"^theta_step_deg must be under 180 deg"),
+        ({"phi_step_deg": 91.0}, r"^phi_step_deg must be at most .* = 90 deg"),
+        ({"phi_min_deg": "90"}, r"^phi_min_deg must be a number"),
+    ],
+)
+def test_p8_exhaustive_sampling_steps_are_checked_by_name(kwargs, message):
+    with pytest.raises(PlannerError, match=message):
+        ExhaustiveOptions(**kwargs)
+
+
+def test_p8_coarse_but_valid_steps_are_accepted():
+    assert ExhaustiveOptions(theta_step_deg=179.0, phi_step_deg=90.0).phi_step_deg == 90.0
+    one_spread = ExhaustiveOptions(phi_min_deg=120.0, phi_max_deg=120.0, phi_step_deg=1e6)
+    assert one_spread.phi_min_deg == 120.0
