@@ -102,7 +102,8 @@ class Grasp:
     contacts : ndarray, shape (3, 2)
         Contact points on the initial contour, mm.
     target_contacts : ndarray, shape (3, 2)
-        Where the finger paths meet the target contour, mm (NaN where a path misses it).
+        Where the finger paths meet the target contour ``task.target``, mm (NaN where a
+        path misses it), as ``contacts`` lie on ``task.initial``.
     normals : ndarray, shape (3, 2)
         Inward unit normals at the initial contacts: perpendicular to the best-fit line
         of each region (paper III-E, the literal cascade) or of the finger-width stretch

@@ -37,6 +37,7 @@ __all__ = [
     "rank_and_build",
     "separated",
     "target_contacts",
+    "target_on_input_contour",
     "unique_grasps",
 ]
 
@@ -264,6 +265,7 @@ def build_in_order(
             tpts, tbeta = target[0][idx], target[1][idx]
         ok = _paths_meet_contacts(prep, sub, hand, contact_tolerance)
         exact = on_input_contour(prep, sub, hand)
+        tpts = target_on_input_contour(prep, sub, hand, tpts)
         for j in np.flatnonzero(ok):
             if len(grasps) >= max_grasps:
                 break
@@ -374,15 +376,56 @@ def on_input_contour(prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand)
     ndarray, shape (K, 3, 2)
         Contacts on ``prep.task.initial``, mm.
     """
-    contour = prep.task.initial
+    return _onto_input(prep, arrays, hand, arrays.contacts, prep.task.initial, prep.spacing_initial)
+
+
+def target_on_input_contour(
+    prep: PreparedTask, arrays: GraspArrays, hand: BarrettHand, points: np.ndarray
+) -> np.ndarray:
+    """Target contacts moved onto the task's own (not resampled) target contour.
+
+    As :func:`on_input_contour` for the contacts: each point where a finger path meets
+    the resampled target (:func:`target_contacts`) is moved along that path to where it
+    meets ``prep.task.target``, or to the nearest point of it where that hit is more
+    than a sampling step away. The ranking's target friction angles are those of the
+    resampled target (the points move by a fraction of a sampling step).
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    arrays : GraspArrays
+    hand : BarrettHand
+    points : ndarray, shape (K, 3, 2)
+        Target contacts on the resampled target, NaN where a path misses it.
+
+    Returns
+    -------
+    ndarray, shape (K, 3, 2)
+        On ``prep.task.target``, mm; NaN where ``points`` is NaN.
+    """
+    return _onto_input(prep, arrays, hand, points, prep.task.target, prep.spacing_target)
+
+
+def _onto_input(
+    prep: PreparedTask,
+    arrays: GraspArrays,
+    hand: BarrettHand,
+    points: np.ndarray,
+    contour: np.ndarray,
+    step: float,
+) -> np.ndarray:
+    """Points on a resampled contour moved along their finger paths onto ``contour``
+    (to its nearest point where the path's hit is more than ``step`` mm away)."""
     paths = hand.finger_paths(arrays.theta_c, arrays.phi, prep.centre)
     hits = cast_finger_paths(arrays.convergence, paths.directions, contour)[0]
-    gap = np.linalg.norm(hits - arrays.contacts, axis=-1)
-    near = np.isfinite(gap) & (gap <= prep.spacing_initial)
-    if np.all(near):
-        return hits
-    flat = arrays.contacts.reshape(-1, 2)
-    projected = nearest_on_contour(flat, contour)[1].reshape(arrays.contacts.shape)
+    known = np.all(np.isfinite(points), axis=-1)
+    gap = np.linalg.norm(hits - np.where(known[..., None], points, 0.0), axis=-1)
+    near = known & np.isfinite(gap) & (gap <= step)
+    if np.all(near | ~known):
+        return np.where(near[..., None], hits, np.nan)
+    projected = np.full(points.shape, np.nan)
+    far = known & ~near
+    projected[far] = nearest_on_contour(points[far], contour)[1]
     return np.where(near[..., None], hits, projected)
 
 

@@ -15,6 +15,7 @@ from planner.convex.forceclosure import (
 )
 from planner.convex.reshaping import rank_grasps
 from planner.exhaustive import ExhaustiveOptions
+from planner.geometry import nearest_on_contour
 from planner.pipeline import reach_note, within_reach
 from planner.prepared import prepare_task
 
@@ -248,3 +249,26 @@ def test_p8_coarse_but_valid_steps_are_accepted():
     assert ExhaustiveOptions(theta_step_deg=179.0, phi_step_deg=90.0).phi_step_deg == 90.0
     one_spread = ExhaustiveOptions(phi_min_deg=120.0, phi_max_deg=120.0, phi_step_deg=1e6)
     assert one_spread.phi_min_deg == 120.0
+
+
+# --------------------------------------------------------------------------- defect 9
+
+
+def test_p9_target_contacts_lie_on_the_input_target_along_their_finger_paths():
+    a = np.pi * np.arange(16) / 8
+    star = np.where(np.arange(16) % 2 == 0, 55.0, 35.0)[:, None] * np.column_stack(
+        [np.cos(a), np.sin(a)]
+    )
+    task = Task(_circle(50.0), star)  # the old target contacts were up to 0.096 mm off
+    hand = BarrettHand()
+    checked = 0
+    for method in ("heuristic", "exhaustive", "convex"):
+        for grasp in plan(task, method=method, **COARSE.get(method, {})).grasps:
+            hit = np.isfinite(grasp.target_contacts[:, 0])
+            points = grasp.target_contacts[hit]
+            assert nearest_on_contour(points, task.target)[0].max() < 1e-9, method
+            ways = hand.finger_paths(grasp.theta_c, grasp.phi).directions[hit]
+            rel = points - grasp.convergence
+            assert np.abs(rel[:, 0] * ways[:, 1] - rel[:, 1] * ways[:, 0]).max() < 1e-6
+            checked += int(hit.sum())
+    assert checked >= 9
