@@ -33,6 +33,7 @@ from planner.types import Grasp, PlanDetails, PlanResult, Task
 __all__ = [
     "BackStages",
     "FrontStages",
+    "NO_THRESHOLD",
     "Pipeline",
     "Stage",
     "StageFailure",
@@ -71,6 +72,10 @@ class Stage(StrEnum):
     FORCE_CLOSURE_HAND = "force closure (hand)"
     CONVEX_EVALUATION = "convex evaluation"
     RANKING = "ranking"
+
+
+#: The reason when the threshold schedule holds no threshold > 0 (a zero distance map).
+NO_THRESHOLD = "no region threshold > 0: the target's distance map to the object is zero on average"
 
 
 class StageFailure(Exception):
@@ -183,8 +188,9 @@ class Pipeline:
     back : BackStages
         Stages from candidates to ranked grasps.
     thresholds : callable
-        ``thresholds(prep) -> list of float``: region thresholds (mm) tried in turn
-        until a grasp is found.
+        ``thresholds(prep) -> list of float``: region thresholds (mm, > 0) tried in
+        turn until a grasp is found; an empty list ends the run at the regions stage
+        (:data:`NO_THRESHOLD`).
     variant : str or None
         Recorded in the details.
     points : int
@@ -221,14 +227,16 @@ class Pipeline:
         start = time.perf_counter()
         prep = prepared if prepared is not None else prepare_task(task, hand, points=self.points)
         prepare_time = time.perf_counter() - start
+        thresholds = self.thresholds(prep)
         try:
             check_reach(prep, hand)
             check_work_to_do(prep)
+            if not thresholds:
+                raise StageFailure(Stage.REGIONS, NO_THRESHOLD)
         except StageFailure as failure:
             log = StageLog()
             log.timings[Stage.PREPARE] = prepare_time
             return log.result(self.method, PlanDetails(prepared=prep), failure)
-        thresholds = self.thresholds(prep)
         first_reason = None
         for attempt, threshold in enumerate(thresholds):
             result = self._attempt(prep, hand, threshold, attempt)

@@ -22,7 +22,9 @@ differs where the literal reading is too coarse:
   test, as in the exhaustive baseline;
 * when nothing survives with the paper's threshold, the threshold is lowered to
   ``mean - sigma/2`` and then ``mean - sigma`` (sigma the standard deviation of the
-  distance map, Fig. 6b).
+  distance map, Fig. 6b), those of them that are > 0 (a threshold <= 0 would make every
+  target point far, as :class:`planner.heuristic.options.HeuristicOptions` says when it
+  refuses one).
 
 Each variant holds its subdivision, triple finding, curvature and normal rules and its
 threshold schedule; :class:`planner.heuristic.front.CascadeFront` runs whichever it is
@@ -209,8 +211,15 @@ class RobustVariant(Variant):
         return np.all(curvature <= window_curvature_limit(prep, turn_deg), axis=1)
 
     def thresholds(self, distance: np.ndarray) -> list[float]:
-        """The mean distance, then ``mean - sigma/2`` and ``mean - sigma``."""
-        return [float(distance.mean() - k * distance.std()) for k in (0.0, 0.5, 1.0)]
+        """The mean distance, then ``mean - sigma/2`` and ``mean - sigma``, stopping
+        before the first that is not > 0 (a skewed distance map, e.g. one dent)."""
+        schedule: list[float] = []
+        for k in (0.0, 0.5, 1.0):
+            threshold = float(distance.mean() - k * distance.std())
+            if threshold <= 0.0:
+                break
+            schedule.append(threshold)
+        return schedule
 
 
 LITERAL = LiteralVariant()

@@ -16,7 +16,10 @@ from planner.convex.forceclosure import (
 from planner.convex.reshaping import rank_grasps
 from planner.exhaustive import ExhaustiveOptions
 from planner.geometry import nearest_on_contour
-from planner.pipeline import reach_note, within_reach
+from planner.heuristic.front import CascadeFront
+from planner.heuristic.search import BranchAndBound
+from planner.heuristic.variants import ROBUST
+from planner.pipeline import NO_THRESHOLD, Pipeline, reach_note, within_reach
 from planner.prepared import prepare_task
 
 COARSE = {"exhaustive": {"theta_step_deg": 2.0, "phi_step_deg": 2.0}}
@@ -272,3 +275,33 @@ def test_p9_target_contacts_lie_on_the_input_target_along_their_finger_paths():
             assert np.abs(rel[:, 0] * ways[:, 1] - rel[:, 1] * ways[:, 0]).max() < 1e-6
             checked += int(hit.sum())
     assert checked >= 9
+
+
+# --------------------------------------------------------------------------- defect 10
+
+
+def test_p10_the_robust_schedule_stops_before_a_threshold_that_is_not_positive():
+    # one dent: mean 0.87 mm, sigma 2.83 mm; the schedule went on to -0.54 and -1.96 mm
+    t = np.linspace(0.0, 2.0 * np.pi, 400, endpoint=False)
+    r = 50.0 - 15.0 * np.exp(-(((np.mod(t + np.pi, 2 * np.pi) - np.pi) / 0.15) ** 2))
+    task = Task(_circle(50.0, 400), r[:, None] * np.column_stack([np.cos(t), np.sin(t)]))
+    result = plan(task)
+    distance = result.details.prepared.distance_target
+    assert distance.mean() - 0.5 * distance.std() < 0.0
+    assert (
+        result.details.threshold == pytest.approx(distance.mean()) and result.details.threshold > 0
+    )
+    assert result.details.attempt == 0
+    assert ROBUST.thresholds(np.array([0.0, 0.0, 0.0, 10.0])) == pytest.approx(
+        [2.5, 2.5 - 0.5 * np.std([0.0, 0.0, 0.0, 10.0])]
+    )
+    assert ROBUST.thresholds(np.array([1.0, 2.0, 3.0]))[2] == pytest.approx(2.0 - np.sqrt(2 / 3))
+
+
+def test_p10_an_empty_schedule_ends_the_run_with_a_reason():
+    front = CascadeFront(ROBUST, 60.0)
+    pipeline = Pipeline("heuristic", front, BranchAndBound(front, 6, 1, 3), lambda prep: [])
+    result = pipeline.run(Task(_circle(50.0), _circle(1.0, scale=(60.0, 30.0))), BarrettHand())
+    assert result.best is None and result.failed_stage is Stage.REGIONS
+    assert result.reason == f"regions: {NO_THRESHOLD}"
+    assert ROBUST.thresholds(np.zeros(5)) == []
