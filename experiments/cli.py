@@ -306,7 +306,7 @@ def _cannot(exc: BaseException) -> str:
     return _one_line(exc)
 
 
-def _write_each(command: str, writers: Sequence[Writer]) -> bool:
+def _write_each(command: str, writers: Sequence[Writer], written: list[str] | None = None) -> bool:
     """Write every file of ``writers``, each on its own: one failure does not stop the rest.
 
     Prints ``wrote PATH`` on stdout for each file written and, for a file that cannot be
@@ -318,6 +318,8 @@ def _write_each(command: str, writers: Sequence[Writer]) -> bool:
         The subcommand, for the error lines.
     writers : sequence of (Path, callable)
         Each file and the function that writes it (called with the path).
+    written : list of str, optional
+        Receives the path of each file written.
 
     Returns
     -------
@@ -325,7 +327,7 @@ def _write_each(command: str, writers: Sequence[Writer]) -> bool:
         True when every file was written.
     """
     ok = True
-    written: list[str] = []
+    written = [] if written is None else written
     for path, write in writers:
         before = _open_figures()
         try:
@@ -406,11 +408,21 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     _report_task(task, details)
     result = plan(task, method=args.method)
     print_result(result)
-    written = _write_each("demo", _figure_writers(result, task, details, frame, out))
+    kept: list[str] = []
+    written = _write_each("demo", _figure_writers(result, task, details, frame, out), kept)
     if result.best is None:
         status = EXIT_NO_GRASP
     elif args.control:
-        status = _control("demo", "demo", method=args.method, out=out / "control", seed=args.seed)
+        try:
+            status = _control(
+                "demo", "demo", method=args.method, out=out / "control", seed=args.seed
+            )
+        except KeyboardInterrupt as exc:  # say that the figures are there
+            loop = f"writing its outputs: {exc}" if str(exc) else "before writing its outputs"
+            files = ", ".join(kept) if kept else "no figure"
+            raise KeyboardInterrupt(
+                f"kept {files}; the closed loop was interrupted {loop}"
+            ) from None
     else:
         status = 0
     return status if written else EXIT_ERROR
@@ -595,7 +607,9 @@ def _cmd_hand(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``shapegrasp`` console script."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # the subcommand's usage error, pointing to its own --help
+        _command_parser(parser, args.command).error(f"unrecognized arguments: {' '.join(extra)}")
     if args.command is None:  # the help on stdout, the error on stderr, as for a bad option
         parser.print_help()
         print(
@@ -617,6 +631,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         _flush_quietly()
         print(f"shapegrasp {args.command}: {_one_line(exc)}", file=sys.stderr)
         return EXIT_ERROR
+
+
+def _command_parser(parser: argparse.ArgumentParser, command: str | None):
+    """The parser of ``command`` (the top-level one when None)."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction) and command in action.choices:
+            return action.choices[command]
+    return parser
 
 
 def _broken_pipe() -> int:

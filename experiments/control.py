@@ -534,20 +534,26 @@ def format_step(step: ControlStep, true_error: float) -> str:
     )
 
 
-def reporter(budget: int, stream: TextIO | None = None) -> tuple[Callable[..., None], Callable]:
+def reporter(
+    budget: int, stream: TextIO | None = None, bar: TextIO | None = None
+) -> tuple[Callable[..., None], Callable]:
     """A progress callback for :func:`run_control` and its closer.
 
-    One line per move on a terminal (:func:`format_step`), a tqdm progress bar otherwise
-    (a pipe, a log). The bar counts every move, as the summary's ``steps`` does: its
-    total is the budget of model steps and grows by the moves of a return to the best
-    travels made beyond the budget (which the lines mark).
+    One line per move when ``stream`` is a terminal (:func:`format_step`); otherwise (a
+    pipe, a log) a tqdm progress bar on ``bar``, so that the results written to
+    ``stream`` stay free of its frames (as ``compare``'s bar). The bar counts every
+    move, as the summary's ``steps`` does: its total is the budget of model steps and
+    grows by the moves of a return to the best travels made beyond the budget (which the
+    lines mark).
 
     Parameters
     ----------
     budget : int
         Budget of model steps (the bar's first length).
     stream : file, optional
-        Where to write (``sys.stdout``).
+        Where the lines go (``sys.stdout``).
+    bar : file, optional
+        Where the bar goes (``sys.stderr``).
 
     Returns
     -------
@@ -566,16 +572,25 @@ def reporter(budget: int, stream: TextIO | None = None) -> tuple[Callable[..., N
         return line, lambda: None
     from tqdm import tqdm
 
-    bar = tqdm(total=budget, file=out, unit="step", leave=True, dynamic_ncols=False, ncols=80)
+    progress = tqdm(
+        total=budget,
+        file=sys.stderr if bar is None else bar,
+        unit="step",
+        leave=True,
+        dynamic_ncols=False,
+        ncols=80,
+    )
 
     def advance(step: ControlStep, err: float) -> None:
-        if step.step > bar.total:  # a return move beyond the budget
-            bar.total = step.step
+        if step.step > progress.total:  # a return move beyond the budget
+            progress.total = step.step
         if step.step > 0:
-            bar.update(1)
-        bar.set_postfix_str(f"error {err:.2f} mm" + (", returning" if step.step > budget else ""))
+            progress.update(1)
+        progress.set_postfix_str(
+            f"error {err:.2f} mm" + (", returning" if step.step > budget else "")
+        )
 
-    return advance, bar.close
+    return advance, progress.close
 
 
 def summary(run: ControlRun, budget: int | None = None) -> list[str]:

@@ -248,3 +248,33 @@ def test_the_help_says_so():
     assert "planner (the default), or vision when --real is given" in text
     assert "only with 'vision', which is then the default; any other bench is an error" in text
     assert f"{EXIT_INTERRUPTED} interrupted" in text and f"{EXIT_BROKEN_PIPE} output pipe" in text
+
+
+def test_an_interrupted_demo_loop_names_the_figures_kept(tmp_path, monkeypatch, capsys):
+    from experiments import control
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(control, "run_control", interrupted)
+    assert main(["demo", "--control", "--out", str(tmp_path)]) == EXIT_INTERRUPTED
+    captured = capsys.readouterr()
+    written = re.findall(r"^wrote (.*)$", captured.out, re.M)
+    assert len(written) == 5 and all(os.path.exists(p) for p in written)
+    assert captured.err.splitlines()[-1] == (
+        f"shapegrasp demo: interrupted: kept {', '.join(written)}; the closed loop was "
+        "interrupted before writing its outputs"
+    )
+
+
+@pytest.mark.parametrize(
+    ("argv", "where"),
+    [(["hand", "extra"], "shapegrasp hand"), (["--bogus"], "shapegrasp")],
+)
+def test_an_unknown_argument_points_to_its_commands_help(argv, where, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == EXIT_ERROR
+    assert capsys.readouterr().err == (
+        f"{where}: error: unrecognized arguments: {argv[-1]} (see {where} --help)\n"
+    )

@@ -134,7 +134,9 @@ def test_the_bar_grows_by_the_return_moves_beyond_the_budget(capsys):
     for i in range(6):  # step 0, three model steps, two return moves
         callback(fake_step(i), 1.0)
     close()
-    counts = [tuple(map(int, m)) for m in re.findall(r"(\d+)/(\d+) \[", capsys.readouterr().out)]
+    captured = capsys.readouterr()
+    assert captured.out == ""  # the bar goes to stderr, as compare's: results stay clean
+    counts = [tuple(map(int, m)) for m in re.findall(r"(\d+)/(\d+) \[", captured.err)]
     assert counts and all(n <= total for n, total in counts)
     assert counts[-1] == (5, 5)
 

@@ -62,10 +62,11 @@ def test_truth_is_recorded_beside_what_the_controller_saw(run):
 
 def test_step_lines_and_summary(run):
     text = io.StringIO()
-    callback, close = control.reporter(4, text)
+    bar = io.StringIO()
+    callback, close = control.reporter(4, text, bar)
     callback(control.ControlStep(1, 3.0, np.ones(3), np.ones(3), ("stick",) * 3), 2.5)
     close()
-    assert "error" in text.getvalue()
+    assert "error 2.50 mm" in bar.getvalue() and text.getvalue() == ""  # not a terminal
     line = control.format_step(control.ControlStep(2, 3.0, np.ones(3), np.ones(3), None), 2.5)
     assert line.startswith("step   2") and "2.50 mm" in line
     lines = control.summary(run)
