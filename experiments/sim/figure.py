@@ -15,6 +15,38 @@ __all__ = ["FIGURE_NAME", "write_figure"]
 FIGURE_NAME = "sim_workcell.png"
 FINGERS = ("F1", "F2", "F3")
 
+#: Force arrows' length per newton, mm, unless the longest would exceed
+#: :data:`ARROW_REACH` of the object's extent.
+ARROW_SCALE = 4.0
+#: Longest force arrow as a fraction of the object's rest extent (its larger side): at a
+#: 20 mm squeeze F3's 18.8 N arrow at 4 mm / N left the axes and its label sat above the
+#: title, and F1's and F2's labels landed on F3's fingertip.
+ARROW_REACH = 0.3
+
+
+def arrow_scale(forces: np.ndarray, extent: float) -> float:
+    """Length of the force arrows per newton, mm.
+
+    Parameters
+    ----------
+    forces : ndarray, shape (K, 2)
+        The force vectors drawn, N.
+    extent : float
+        The object's larger side at rest, mm.
+
+    Returns
+    -------
+    float
+        :data:`ARROW_SCALE`, or less when the longest arrow would be longer than
+        :data:`ARROW_REACH` ``* extent``.
+    """
+    longest = float(
+        np.linalg.norm(np.asarray(forces, dtype=np.float64).reshape(-1, 2), axis=1).max(initial=0.0)
+    )
+    if longest <= 0.0:
+        return ARROW_SCALE
+    return min(ARROW_SCALE, ARROW_REACH * float(extent) / longest)
+
 
 def demo_cell(travel: float = 12.0, mesh_size: float = 4.0) -> Workcell:
     """The demo task (``sponge-heart``) and its selected grasp, squeezed by ``travel`` mm."""
@@ -70,7 +102,8 @@ def write_figure(out_dir: str | Path, *, travel: float = 12.0) -> Path:
     n = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
     t = np.stack([-np.sin(theta), np.cos(theta)], axis=-1)
     forces = (con.normal[..., None] * n + con.tangential[..., None] * t).sum(axis=0)
-    scale = 4.0  # mm per N
+    closed_tips = [k for k in range(len(s.fingertips)) if s.status[k] != "open"]
+    scale = arrow_scale(forces[closed_tips], float(np.ptp(rest, axis=0).max()))  # mm per N
     for k, tip in enumerate(s.fingertips):
         ax.add_patch(Circle(tip, radius, facecolor="#9aa0a8", edgecolor="#40444a", alpha=0.9))
         ax.text(*tip, FINGERS[k], ha="center", va="center", fontsize=9)
@@ -97,6 +130,8 @@ def write_figure(out_dir: str | Path, *, travel: float = 12.0) -> Path:
         f"({s.nodes.shape[0]} nodes, min area ratio {s.min_area_ratio:.2f})",
         fontsize=10,
     )
+    if closed_tips:
+        ax.plot([], [], color="#0040c0", lw=2.0, label=f"force on the sponge ({scale:.2g} mm / N)")
     ax.legend(loc="lower right", fontsize=8)
     path = out / FIGURE_NAME
     fig.tight_layout()

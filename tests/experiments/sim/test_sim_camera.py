@@ -59,3 +59,14 @@ def test_write_figure_writes_a_png(tmp_path):
     path = write_figure(tmp_path / "out", travel=4.0)
     assert path == tmp_path / "out" / FIGURE_NAME
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 20_000
+
+
+def test_force_arrows_keep_their_scale_unless_the_longest_would_leave_the_object():
+    from experiments.sim.figure import ARROW_REACH, ARROW_SCALE, arrow_scale
+
+    # the 12 mm squeeze's forces at 4 mm / N stay within 0.3 of a 100 mm sponge
+    assert arrow_scale(np.array([[7.0, 0.0], [0.0, 5.0]]), 100.0) == ARROW_SCALE
+    # the 20 mm squeeze's 18.8 N: 75 mm at 4 mm / N, left the axes; now 30 mm long
+    scale = arrow_scale(np.array([[0.0, -18.8], [10.0, 0.0]]), 100.0)
+    assert np.isclose(scale, ARROW_REACH * 100.0 / 18.8)
+    assert arrow_scale(np.zeros((0, 2)), 100.0) == ARROW_SCALE  # no closed contact
