@@ -108,7 +108,7 @@ class ControlRun:
         if not self.true_errors[0] > 0.0:
             raise ValueError(
                 f"no error reduction: the object matched the target before any move (true "
-                f"error {self.true_errors[0]!r} mm)"
+                f"error {float(self.true_errors[0]):g} mm)"
             )
         return error_reduction(self.true_errors[0], self.true_errors[-1])
 
