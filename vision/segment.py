@@ -793,8 +793,121 @@ def _detect_from(
             )
         _check_holds_seed(mask, local, seed)
         _check_seed_colour(dark, mask, box, seed, feats=feats, model=fine.inside_model)
+        nested = None if outline else _nested_part(feats, mask, local, min_separation)
+        if nested is not None:  # a region that passed, holding the object: the object
+            mask, fine = nested
     contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel, img.shape)
     return coarse, box, fine, contour, pixel
+
+
+def _nearer_first(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """Whether each feature vector of ``x`` (..., C) lies nearer ``centres[0]`` than
+    ``centres[1]`` (Euclidean): on the first's side of the plane half-way between."""
+    normal = (centres[1] - centres[0]).astype(np.float32)
+    offset = np.float32(0.5 * (centres[1] @ centres[1] - centres[0] @ centres[0]))
+    return np.ascontiguousarray(x, dtype=np.float32) @ normal <= offset
+
+
+#: Most pixels :func:`_nested_part` fits its two colours on.
+NESTED_SAMPLES = 4000
+
+
+def _nested_part(feats, mask, local, min_separation):
+    """The seed's part of the region, when the region is two regions, one around the
+    other (a grey sponge on a grey palm lighter than the table: the single Gaussian of
+    the sponge and the palm together explains them better than the table's); None
+    otherwise.
+
+    The region's colours are split in two (2-means from the colour at the seed, the
+    median of its 5 x 5 pixels, and the mean of the half of the region farthest from
+    it; fitted on at most :data:`NESTED_SAMPLES` of its pixels, evenly spaced). The
+    seed's part is the seed's 8-connected component of its colour, with what it
+    encloses (the pores and spots of the other colour). It counts as an object inside
+    the region when:
+
+    - it spans :data:`SEED_STRUCTURE_SHARE` or more of the region's extent (a pore, a
+      highlight or a stain is less and stays part of the region) and is under 90 % of
+      its area;
+    - the rest of the region surrounds it: 90 % or more of its border lies
+      :data:`FRONT_SPAN_PX` or more in from the region's edge (a sponge of two colours
+      side by side, or half in a shadow, has the seed's part on the region's edge);
+    - the two parts' colours separate by ``min_separation``;
+    - they meet at an edge all round, not in shading or a pattern: at 90 % of the
+      part's border, its pixels and the rest's within ``FRONT_SPAN_PX`` differ by half
+      the two parts' contrast.
+
+    The level set then runs again within the region from that part, the rest of the
+    region as its outside, and its result must separate by ``min_separation`` too.
+    :func:`_detect_from` asks for it (with the paper's single Gaussian, not for
+    outlines) only for a region that passed every other check.
+
+    Returns ``(mask, fine)``: the part and that level set.
+    """
+    n = int(np.count_nonzero(mask))
+    if n < 4 * MIN_OBJECT_PIXELS:
+        return None
+    x = feats[mask][:: max(1, n // NESTED_SAMPLES)].astype(np.float64)
+    px, py = seed_pixel(local, mask.shape)
+    win = feats[max(py - 2, 0) : py + 3, max(px - 2, 0) : px + 3][
+        mask[max(py - 2, 0) : py + 3, max(px - 2, 0) : px + 3]
+    ]
+    if len(win) == 0:
+        return None
+    centres = np.stack([np.median(win, axis=0), np.zeros(x.shape[1])])
+    dist = np.abs(x - centres[0]).sum(axis=1)
+    centres[1] = x[dist >= np.median(dist)].mean(axis=0)
+    for _ in range(5):  # Lloyd's iterations; the seed's colour is centre 0
+        near = _nearer_first(x, centres)
+        if near.all() or not near.any():
+            return None
+        centres = np.stack([x[near].mean(axis=0), x[~near].mean(axis=0)])
+    own = _nearer_first(feats, centres) & mask
+    part = _fill_holes(component_at(own, local, connectivity=8)) & mask
+    m = int(np.count_nonzero(part))
+    if m < MIN_OBJECT_PIXELS or m >= 0.9 * n:
+        return None
+    if _extent(part) < SEED_STRUCTURE_SHARE * _extent(mask):
+        return None
+    # surrounded: its border lies in the region beyond the region's mixed edge pixels
+    # (FRONT_SPAN_PX, a blurred edge's width, in from it)
+    span = 2 * round(FRONT_SPAN_PX) + 1
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (span, span))
+    border = cv2.dilate(part.astype(np.uint8), _CROSS).astype(bool) & ~part
+    core = cv2.erode(mask.astype(np.uint8), disc).astype(bool)
+    if np.count_nonzero(border & core) < 0.9 * np.count_nonzero(border):
+        return None  # on the region's edge: one object of two colours
+    if region_models(feats, part, mask)[2] < min_separation:
+        return None
+    # an edge all round, not shading or a pattern: at 90 % of the part's border, the
+    # part's and the rest's pixels within FRONT_SPAN_PX differ by half the two parts'
+    # contrast along the line between their means (a sponge lit brighter at its middle
+    # changes gradually; a patch of a painted vase or a fold of a shirt meets other
+    # colours on some sides)
+    rest = mask & ~part
+    step = feats[part].mean(axis=0) - feats[rest].mean(axis=0)
+    contrast = float(np.linalg.norm(step))
+    proj = (feats.astype(np.float32) @ (step / max(contrast, 1e-9)).astype(np.float32)).astype(
+        np.float32
+    )
+    box_size = (span, span)
+    inside = part.astype(np.float32)
+    outside = rest.astype(np.float32)
+    n_in = cv2.boxFilter(inside, -1, box_size, normalize=False)
+    n_out = cv2.boxFilter(outside, -1, box_size, normalize=False)
+    s_in = cv2.boxFilter(proj * inside, -1, box_size, normalize=False)
+    s_out = cv2.boxFilter(proj * outside, -1, box_size, normalize=False)
+    at = border & mask
+    ok = (n_in[at] > 0) & (n_out[at] > 0)
+    across = np.where(
+        ok, s_in[at] / np.maximum(n_in[at], 1) - s_out[at] / np.maximum(n_out[at], 1), 0
+    )
+    if np.count_nonzero(across >= 0.5 * contrast) < 0.9 * np.count_nonzero(at):
+        return None
+    inner = fast_level_set(feats, part, valid=mask, max_iter=400)
+    found = component_at(inner.inside, local, connectivity=8)
+    if not found.any() or inner.separation < min_separation:
+        return None
+    return found, inner
 
 
 #: Pixel span over which the coarse stage's second try measures each ray's contrast

@@ -1,0 +1,60 @@
+"""An object inside the region found: a grey sponge on the grey palm.
+
+With the paper's single Gaussian per region, a sponge of (90, 90, 90) or (160, 160,
+160) on the palm (128, 126, 124), both unlike the table, came back as the palm disc
+(136 mm across): one Gaussian of the sponge and the palm together explained them
+better than the table's. The region is now split when the seed's part is surrounded
+by the rest at an edge all round (:func:`vision.segment._nested_part`).
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from experiments.scenarios import DEMO_LAYOUT, heart
+from vision import define_task, detect_contour, fill_contour, render_scene, rounded_rectangle
+from vision.segment import _nested_part
+
+
+def _frame(colour):
+    layout = replace(DEMO_LAYOUT, colour=colour, clutter=False)
+    return render_scene(rounded_rectangle(100, 70, 5), heart(88), layout=layout)
+
+
+@pytest.mark.parametrize("grey", [90, 160])
+def test_a_grey_sponge_on_the_grey_palm_is_the_sponge(grey):
+    frame = _frame((grey, grey, grey))
+    mask = fill_contour(detect_contour(frame.rgb, frame.object_seed), frame.shape)
+    truth = frame.object_mask
+    assert (mask & truth).sum() / (mask | truth).sum() >= 0.95  # the palm disc: 0.50
+    extent = np.ptp(define_task(frame).initial, axis=0)
+    assert np.all(np.abs(extent - [100.0, 70.0]) < 3.0), extent
+
+
+def test_a_region_of_one_colour_is_not_split():
+    # a uniform disc with a seed at its centre: 2-means splits any region in two, but
+    # the halves meet in a gradient, not at an edge all round
+    yy, xx = np.mgrid[0:200, 0:200]
+    r = np.hypot(xx - 100, yy - 100)
+    mask = r < 80
+    feats = np.zeros((200, 200, 3), np.float32)
+    feats[..., 0] = 100 + 0.5 * r  # lit brighter at the middle
+    assert _nested_part(feats, mask, (100.0, 100.0), 2.0) is None
+
+
+def test_an_enclosed_part_with_an_edge_all_round_is_split():
+    yy, xx = np.mgrid[0:200, 0:200]
+    rng = np.random.default_rng(0)
+    mask = np.hypot(xx - 100, yy - 100) < 80
+    inner = (np.abs(xx - 100) < 40) & (np.abs(yy - 100) < 25)
+    feats = np.zeros((200, 200, 3), np.float32)
+    feats[..., 0] = np.where(inner, 90, 128) + rng.normal(0, 4, (200, 200))
+    found = _nested_part(feats, mask, (100.0, 100.0), 2.0)
+    assert found is not None
+    part = found[0]
+    assert (part & inner).sum() / (part | inner).sum() >= 0.97
+    # the same part touching the region's edge is one object of two colours
+    side = (xx < 100) & mask
+    feats[..., 0] = np.where(side, 90, 128) + rng.normal(0, 4, (200, 200))
+    assert _nested_part(feats, mask, (60.0, 100.0), 2.0) is None
