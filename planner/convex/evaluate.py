@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -48,6 +48,7 @@ from planner.validation import PlannerError, as_real_array, check_choice, check_
 
 __all__ = [
     "DEFAULT_MARGIN_WEIGHT",
+    "EVALUATION_CHUNK",
     "EVALUATION_METHODS",
     "ConvexEvaluation",
     "combined_score",
@@ -59,6 +60,11 @@ __all__ = [
 
 EVALUATION_METHODS = ("fast", "solver")
 DEFAULT_MARGIN_WEIGHT = 0.1
+#: Candidates evaluated at a time by :func:`evaluate_candidates`: the ranking's normal
+#: equations take about 9 kB per candidate, so a chunk holds some 70 MB whatever the
+#: number of candidates (176,613 at points = samples_per_region = 2000 took 1.5 GB in one
+#: piece). Each candidate's results do not depend on the others.
+EVALUATION_CHUNK = 8192
 
 
 @dataclass(frozen=True)
@@ -282,6 +288,8 @@ def evaluate_candidates(
     Returns
     -------
     ConvexEvaluation
+        Computed :data:`EVALUATION_CHUNK` candidates at a time (same results, bounded
+        memory); ``timings`` sum over the chunks.
 
     Raises
     ------
@@ -297,6 +305,26 @@ def evaluate_candidates(
     k = default_stiffness(hand.finger_width) if k is None else float(k)
     reg = DEFAULT_REG_RATIO / k if reg is None else float(reg)
     c, n, conv = _check_grasps(contacts, normals, convergence)
+    if c.shape[0] > EVALUATION_CHUNK:
+        parts = [
+            evaluate_candidates(
+                initial,
+                target,
+                centre,
+                c[lo : lo + EVALUATION_CHUNK],
+                n[lo : lo + EVALUATION_CHUNK],
+                conv[lo : lo + EVALUATION_CHUNK],
+                hand=hand,
+                mu=mu,
+                stroke=stroke,
+                k=k,
+                reg=reg,
+                margin_weight=margin_weight,
+                method=method,
+            )
+            for lo in range(0, c.shape[0], EVALUATION_CHUNK)
+        ]
+        return _merged(parts, time.perf_counter() - start)
     push = push_directions(c, conv)
     paths = _PATHS[method]
     timings: dict[str, float] = {}
@@ -347,6 +375,18 @@ def evaluate_candidates(
             "margin_tol": MARGIN_TOL,
         },
     )
+
+
+def _merged(parts: list[ConvexEvaluation], total: float) -> ConvexEvaluation:
+    """One evaluation from the evaluations of consecutive chunks of candidates."""
+    arrays = {
+        f.name: np.concatenate([getattr(p, f.name) for p in parts])
+        for f in fields(ConvexEvaluation)
+        if f.name not in ("timings", "params")
+    }
+    timings = {name: sum(p.timings[name] for p in parts) for name in parts[0].timings}
+    timings["total"] = total
+    return ConvexEvaluation(**arrays, timings=timings, params=dict(parts[0].params))
 
 
 def _exact_fallback(

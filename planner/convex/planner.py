@@ -22,17 +22,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from hand import BarrettHand
 from planner.convex.evaluate import DEFAULT_MARGIN_WEIGHT, EVALUATION_METHODS, evaluate_candidates
 from planner.heuristic.accurate import NO_ACCURATE, RegionSamples
 from planner.heuristic.front import CascadeCandidates, CascadeFront
 from planner.heuristic.options import HeuristicOptions
 from planner.heuristic.ranking import PATHS_BLOCKED, build_in_order, unique_grasps
-from planner.heuristic.search import cascade_thresholds
+from planner.heuristic.search import BATCH_TRIPLES, cascade_thresholds
 from planner.heuristic.variants import variant_named
 from planner.pipeline import Pipeline, Stage, StageFailure, StageLog
 from planner.prepared import PreparedTask
-from planner.types import Grasp, PlanDetails, PlanResult, Task
+from planner.types import Grasp, GraspArrays, PlanDetails, PlanResult, Task
 from planner.validation import check_choice, check_positive
 
 __all__ = ["ConvexEvaluationStages", "ConvexOptions", "convex_pipeline", "plan_convex"]
@@ -75,6 +77,12 @@ class ConvexEvaluationStages:
     programs (force closure free and with the hand's pushes, achievable fraction) and
     ranked by the combined score.
 
+    The accurate stage runs :data:`planner.heuristic.search.BATCH_TRIPLES` triples at a
+    time and the evaluation :data:`planner.convex.evaluate.EVALUATION_CHUNK` candidates
+    at a time, so memory stays bounded at large ``points`` and ``samples_per_region``
+    (the time still grows with the number of accurate grasps, about 4x per doubling of
+    both).
+
     Attributes
     ----------
     front : CascadeFront
@@ -115,8 +123,21 @@ class ConvexEvaluationStages:
         """
         opt = self.options
         samples = RegionSamples.build(prep, candidates.regions, opt.samples_per_region)
+        triples = candidates.triples
+        order = np.arange(len(triples))
         arrays = unique_grasps(
-            self.front.accurate(prep, candidates, candidates.triples, hand, samples)
+            GraspArrays.concatenate(
+                [
+                    self.front.accurate(
+                        prep,
+                        candidates,
+                        triples.subset(order[lo : lo + BATCH_TRIPLES]),
+                        hand,
+                        samples,
+                    )
+                    for lo in range(0, len(triples), BATCH_TRIPLES)
+                ]
+            )
         )
         log.count(Stage.ACCURATE_GRASPS, len(arrays))
         log.lap(Stage.ACCURATE_GRASPS)

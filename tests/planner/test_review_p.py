@@ -7,7 +7,8 @@ import pytest
 
 from experiments.scenarios import heart
 from hand import BarrettHand
-from planner import PlannerError, Stage, Task, force_closure, plan
+from planner import PlanDetails, PlannerError, Stage, Task, force_closure, plan
+from planner.convex import ConvexOptions
 from planner.convex.forceclosure import (
     ForceClosureError,
     check_solver_options,
@@ -16,10 +17,12 @@ from planner.convex.forceclosure import (
 from planner.convex.reshaping import rank_grasps
 from planner.exhaustive import ExhaustiveOptions
 from planner.geometry import nearest_on_contour
+from planner.heuristic.accurate import RegionSamples
 from planner.heuristic.front import CascadeFront
-from planner.heuristic.search import BranchAndBound
+from planner.heuristic.ranking import unique_grasps
+from planner.heuristic.search import BATCH_TRIPLES, BranchAndBound
 from planner.heuristic.variants import ROBUST
-from planner.pipeline import NO_THRESHOLD, Pipeline, reach_note, within_reach
+from planner.pipeline import NO_THRESHOLD, Pipeline, StageLog, reach_note, within_reach
 from planner.prepared import prepare_task
 
 COARSE = {"exhaustive": {"theta_step_deg": 2.0, "phi_step_deg": 2.0}}
@@ -305,3 +308,40 @@ def test_p10_an_empty_schedule_ends_the_run_with_a_reason():
     assert result.best is None and result.failed_stage is Stage.REGIONS
     assert result.reason == f"regions: {NO_THRESHOLD}"
     assert ROBUST.thresholds(np.zeros(5)) == []
+
+
+# --------------------------------------------------------------------------- defect 11
+
+
+def test_p11_chunked_evaluation_equals_one_piece(monkeypatch, tasks):
+    from planner.convex import evaluate
+
+    result = plan(tasks["sponge-heart"], method="convex")
+    prep, arrays = result.details.prepared, result.details.candidates
+    assert len(arrays) > 50
+    args = (prep.initial, prep.target, prep.centre, arrays.contacts, arrays.normals)
+    whole = evaluate.evaluate_candidates(*args, arrays.convergence)
+    monkeypatch.setattr(evaluate, "EVALUATION_CHUNK", 17)  # several chunks and a remainder
+    chunked = evaluate.evaluate_candidates(*args, arrays.convergence)
+    for name in ("free_margin", "hand_margin", "fraction", "delta", "score", "magnitudes"):
+        assert np.allclose(getattr(chunked, name), getattr(whole, name), equal_nan=True), name
+    for name in ("free_feasible", "hand_feasible", "hand_status", "cone_ok", "exact_fallback"):
+        assert np.array_equal(getattr(chunked, name), getattr(whole, name)), name
+    assert np.array_equal(chunked.order(), whole.order())
+    assert set(chunked.timings) == set(whole.timings)
+
+
+def test_p11_accurate_grasps_in_batches_of_triples_are_the_grasps_of_one_call(tasks):
+    result = plan(tasks["sponge-heart"], method="convex")
+    prep = result.details.prepared
+    front = CascadeFront(ROBUST, ConvexOptions().curvature_turn_deg)
+    log = StageLog()
+    details = PlanDetails(prepared=prep)
+    candidates = front.run(prep, BarrettHand(), result.details.threshold, log, details)
+    assert len(candidates.triples) > BATCH_TRIPLES  # the planner used several batches
+    samples = RegionSamples.build(prep, candidates.regions, ConvexOptions().samples_per_region)
+    one = unique_grasps(
+        front.accurate(prep, candidates, candidates.triples, BarrettHand(), samples)
+    )
+    assert np.array_equal(one.contacts, result.details.candidates.contacts)
+    assert np.array_equal(one.phi, result.details.candidates.phi)
