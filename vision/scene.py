@@ -49,6 +49,8 @@ from vision.segment import _check_flags
 __all__ = [
     "FINGERTIP_COLOUR",
     "FINGERTIP_HEIGHT",
+    "MAX_RENDER_PIXELS",
+    "MIN_RENDER_SIDE",
     "SPONGE_COLOURS",
     "SceneLayout",
     "SensorModel",
