@@ -809,7 +809,7 @@ def _nearer_first(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
 
 
 #: Most pixels :func:`_nested_part` fits its two colours on.
-NESTED_SAMPLES = 4000
+NESTED_SAMPLES = 1000
 
 
 def _nested_part(feats, mask, local, min_separation):
