@@ -88,13 +88,23 @@ def contour_moments(contour: np.ndarray) -> ShapeMoments:
     Returns
     -------
     ShapeMoments
-        Area, centroid and main axis of the filled polygon, in the contour's units.
+        Area, centroid and main axis of the filled polygon, in the contour's units, at
+        any scale (the moments are taken at a size near 1, scaled by a power of two).
     """
     c = check_contour(contour)
     origin = c.mean(axis=0)
-    m = cv2.moments((c - origin).astype(np.float32))
+    # to a size near 1 by a power of two, exact in floating point: OpenCV's float32
+    # moments of a 1e-9 mm silhouette read zero area, of a 1e12 one lost their digits
+    scale = 2.0 ** round(math.log2(float(np.ptp(c, axis=0).max())))
+    m = cv2.moments(((c - origin) / scale).astype(np.float32))
     out = _from_cv_moments(m, "contour")
-    return ShapeMoments(out.area, out.centroid + origin, out.angle, out.major, out.minor)
+    return ShapeMoments(
+        out.area * scale * scale,
+        out.centroid * scale + origin,
+        out.angle,
+        out.major * scale,
+        out.minor * scale,
+    )
 
 
 def mask_moments(mask: np.ndarray) -> ShapeMoments:

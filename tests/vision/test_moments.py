@@ -69,3 +69,17 @@ def test_degenerate_input_is_refused():
         contour_moments(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]))
     with pytest.raises(ValueError, match="finite"):
         fill_contour(np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 0.0]]), (5, 5))
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1e-4, 3.0, 1e9])
+def test_contour_moments_at_any_scale(scale):
+    """A silhouette of size 1e-9 read zero area (OpenCV's float32 moments); the moments
+    scale as they should, exactly for the powers of two they are taken at."""
+    base = contour_moments(ellipse(40.0, 15.0, angle=0.4) + [5.0, -2.0])
+    m = contour_moments(scale * (ellipse(40.0, 15.0, angle=0.4) + [5.0, -2.0]))
+    assert m.area == pytest.approx(scale**2 * base.area, rel=1e-6)
+    np.testing.assert_allclose(m.centroid, scale * base.centroid, rtol=1e-6)
+    assert m.angle == pytest.approx(base.angle, abs=1e-6)
+    assert m.major == pytest.approx(scale * base.major, rel=1e-6)
+    assert m.minor == pytest.approx(scale * base.minor, rel=1e-6)
+    assert base.area == pytest.approx(np.pi * 40.0 * 15.0, rel=1e-3)
