@@ -173,6 +173,11 @@ def check_image(image: np.ndarray, *, name: str = "image") -> np.ndarray:
 
 def _check_seed(seed_xy, shape: tuple[int, ...]) -> tuple[float, float]:
     try:
+        if any(isinstance(v, (bool, np.bool_)) for v in np.asarray(seed_xy, dtype=object).flat):
+            raise ValueError(f"seed_xy must be a numeric (x, y) pair, received {seed_xy!r}")
+    except TypeError:
+        pass  # not iterable: refused below
+    try:
         seed = np.asarray(seed_xy, dtype=np.float64).reshape(-1)
     except (TypeError, ValueError):
         raise ValueError(f"seed_xy must be an (x, y) pair, received {seed_xy!r}") from None
@@ -380,6 +385,10 @@ def track_contour(
         that moved farther than ``band`` is cut at the band (pass a :class:`TrackState`
         from frame to frame).
 
+        These four are the mixture model's (:class:`vision.mixture.TrackingOptions`);
+        they are checked with either model, and ``band`` given with the single Gaussian
+        is refused rather than ignored.
+
     Returns
     -------
     contour : ndarray, shape (N, 2)
@@ -401,8 +410,11 @@ def track_contour(
     mixture = check_region_model(region_model) == "mixture"
     _check_options(margin=margin, min_separation=min_separation)
     _check_state(state)
-    _check_mixture_only(mixture, depth=depth, occluders=occluders, state=state)
+    _check_mixture_only(mixture, depth=depth, occluders=occluders, state=state, band=band)
     _check_flags(subpixel=subpixel, return_details=return_details, predict_motion=predict_motion)
+    options = TrackingOptions(  # checked with either model, used by the mixture's
+        band=band, shape_weight=shape_weight, update_rate=update_rate, predict_motion=predict_motion
+    )
     occluders = check_occluders(occluders, img.shape)
     h, w = img.shape[:2]
     x0, y0 = prev.min(axis=0) - margin
@@ -410,12 +422,6 @@ def track_contour(
     if x1 < 0 or y1 < 0 or x0 > w - 1 or y0 > h - 1:
         raise ValueError(f"previous contour lies outside the {w} x {h} image")
     if mixture:
-        options = TrackingOptions(
-            band=band,
-            shape_weight=shape_weight,
-            update_rate=update_rate,
-            predict_motion=predict_motion,
-        )
         depth_mm = None if depth is None else check_depth(depth, img.shape)
         prev_mask = fill_contour(prev, (h, w))
         if not prev_mask.any():
