@@ -20,10 +20,19 @@ CONTROL_FILES = ("control.csv", "control_contours.png", "control_errors.png", "c
 FIGURES = ("fig5a_logpolar", "fig5b_task", "fig6_distance", "fig7_regions", "fig12_grasp")
 
 
+#: A frame of a tqdm bar (``control``'s and ``compare``'s, on stderr).
+BAR_FRAME = re.compile(r"\| *\d+/\d+ \[")
+
+
+def without_bar(err: str) -> list[str]:
+    """The lines of stderr other than the progress bar's frames."""
+    return [s for s in re.split(r"[\r\n]", err) if s.strip() and not BAR_FRAME.search(s)]
+
+
 def blocked_write(capsys, folder: Path, blocked: str, names) -> tuple[str, str]:
     """Check the stdout / stderr of a command whose file ``blocked`` was a folder."""
     out, err = capsys.readouterr()
-    lines = err.strip().splitlines()
+    lines = without_bar(err)
     assert len(lines) == 1 and "Traceback" not in err, err
     assert str(folder / blocked) in lines[0] and "cannot write" in lines[0]
     wrote = [line.removeprefix("wrote ") for line in out.splitlines() if line.startswith("wrote ")]
@@ -154,14 +163,15 @@ def test_the_lines_mark_the_return_moves_beyond_the_budget(capsys, monkeypatch):
 def test_the_summary_counts_the_return_moves_apart(tmp_path, capsys):
     code = main(["control", "--task", "square-squeeze", "--steps", "3", "--out", str(tmp_path)])
     assert code in (0, EXIT_NO_GRASP)
-    out = capsys.readouterr().out
+    out, err = capsys.readouterr()
     steps = int(re.search(r"^steps (\d+), stop", out, re.M).group(1))
     model, back = map(
         int, re.search(r"moves: (\d+) model steps \(budget 3\) and (\d+)", out).groups()
     )
     assert back > 0, "this task is expected to return to its best travels after 3 steps"
     assert model <= 3 and model + back == steps
-    counts = [tuple(map(int, m)) for m in re.findall(r"(\d+)/(\d+) \[", out)]
+    assert not BAR_FRAME.search(out)  # the bar is on stderr
+    counts = [tuple(map(int, m)) for m in re.findall(r"(\d+)/(\d+) \[", err)]
     assert all(n <= total for n, total in counts) and counts[-1] == (steps, steps)
 
 
