@@ -22,15 +22,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from hand import BarrettHand
 from planner.convex.evaluate import DEFAULT_MARGIN_WEIGHT, EVALUATION_METHODS, evaluate_candidates
-from planner.heuristic.accurate import NO_ACCURATE, RegionSamples
+from planner.heuristic.accurate import NO_ACCURATE, RegionSamples, triple_batches
 from planner.heuristic.front import CascadeCandidates, CascadeFront
 from planner.heuristic.options import HeuristicOptions
 from planner.heuristic.ranking import PATHS_BLOCKED, build_in_order, unique_grasps
-from planner.heuristic.search import BATCH_TRIPLES, cascade_thresholds
+from planner.heuristic.search import cascade_thresholds
 from planner.heuristic.variants import variant_named
 from planner.pipeline import Pipeline, Stage, StageFailure, StageLog
 from planner.prepared import PreparedTask
@@ -77,9 +75,11 @@ class ConvexEvaluationStages:
     programs (force closure free and with the hand's pushes, achievable fraction) and
     ranked by the combined score.
 
-    The accurate stage runs :data:`planner.heuristic.search.BATCH_TRIPLES` triples at a
-    time and the evaluation :data:`planner.convex.evaluate.EVALUATION_CHUNK` candidates
-    at a time, so memory stays bounded at large ``points`` and ``samples_per_region``
+    The accurate stage runs in batches of triples of at most
+    :data:`planner.heuristic.accurate.MAX_PAIRS` candidate pairs
+    (:func:`planner.heuristic.accurate.triple_batches`) and the evaluation
+    :data:`planner.convex.evaluate.EVALUATION_CHUNK` candidates at a time, so memory
+    stays bounded at large ``points`` and ``samples_per_region``
     (the time still grows with the number of accurate grasps, about 4x per doubling of
     both).
 
@@ -124,18 +124,11 @@ class ConvexEvaluationStages:
         opt = self.options
         samples = RegionSamples.build(prep, candidates.regions, opt.samples_per_region)
         triples = candidates.triples
-        order = np.arange(len(triples))
         arrays = unique_grasps(
             GraspArrays.concatenate(
                 [
-                    self.front.accurate(
-                        prep,
-                        candidates,
-                        triples.subset(order[lo : lo + BATCH_TRIPLES]),
-                        hand,
-                        samples,
-                    )
-                    for lo in range(0, len(triples), BATCH_TRIPLES)
+                    self.front.accurate(prep, candidates, triples.subset(batch), hand, samples)
+                    for batch in triple_batches(triples, samples)
                 ]
             )
         )

@@ -20,11 +20,21 @@ from planner.pipeline import within_reach
 from planner.prepared import PreparedTask
 from planner.types import GraspArrays
 
-__all__ = ["F1_SAMPLES_PER_F3", "NO_ACCURATE", "RegionSamples", "accurate_grasps"]
+__all__ = [
+    "F1_SAMPLES_PER_F3",
+    "MAX_PAIRS",
+    "NO_ACCURATE",
+    "RegionSamples",
+    "accurate_grasps",
+    "triple_batches",
+]
 
 HALF_PI = 0.5 * np.pi
 F1_SAMPLES_PER_F3 = 3
 NO_ACCURATE = "no F3 direction and F1 point puts F2's path inside F2's region"
+#: (F3, F1) candidate pairs, padded, that one :func:`accurate_grasps` call of
+#: :func:`triple_batches` holds at most (some 100 MB of working arrays).
+MAX_PAIRS = 1 << 20
 
 
 def _padded(index_lists: list[np.ndarray]) -> np.ndarray:
@@ -83,6 +93,35 @@ class RegionSamples:
             f1=_sampled(full, F1_SAMPLES_PER_F3 * samples, peak),
             full=full,
         )
+
+
+def triple_batches(
+    triples: Triples, samples: RegionSamples, most: int = MAX_PAIRS
+) -> list[np.ndarray]:
+    """Indices of consecutive triples, in batches of at most ``most`` (F3, F1) pairs.
+
+    :func:`accurate_grasps` lays out every sampled F3 point against every sampled F1
+    point of each triple, padded to the widest region, so its memory grows with
+    ``len(triples) * width(f3) * width(f1)``; evaluating the batches one after the other
+    bounds it (one triple per batch at least) and gives the same grasps in the same
+    order.
+
+    Parameters
+    ----------
+    triples : Triples
+    samples : RegionSamples
+    most : int
+        Largest number of padded pairs per batch.
+
+    Returns
+    -------
+    list of ndarray of int
+        Consecutive index ranges covering ``range(len(triples))``.
+    """
+    per_triple = max(1, samples.f3.shape[1] * samples.f1.shape[1])
+    step = max(1, int(most) // per_triple)
+    order = np.arange(len(triples))
+    return [order[lo : lo + step] for lo in range(0, len(triples), step)]
 
 
 def accurate_grasps(

@@ -7,7 +7,7 @@ import pytest
 
 from experiments.scenarios import heart
 from hand import BarrettHand
-from planner import PlanDetails, PlannerError, Stage, Task, force_closure, plan
+from planner import GraspArrays, PlanDetails, PlannerError, Stage, Task, force_closure, plan
 from planner.convex import ConvexOptions
 from planner.convex.forceclosure import (
     ForceClosureError,
@@ -17,10 +17,10 @@ from planner.convex.forceclosure import (
 from planner.convex.reshaping import rank_grasps
 from planner.exhaustive import ExhaustiveOptions
 from planner.geometry import nearest_on_contour
-from planner.heuristic.accurate import RegionSamples
+from planner.heuristic.accurate import RegionSamples, triple_batches
 from planner.heuristic.front import CascadeFront
 from planner.heuristic.ranking import unique_grasps
-from planner.heuristic.search import BATCH_TRIPLES, BranchAndBound
+from planner.heuristic.search import BranchAndBound
 from planner.heuristic.variants import ROBUST
 from planner.pipeline import NO_THRESHOLD, Pipeline, StageLog, reach_note, within_reach
 from planner.prepared import prepare_task
@@ -333,15 +333,20 @@ def test_p11_chunked_evaluation_equals_one_piece(monkeypatch, tasks):
 
 def test_p11_accurate_grasps_in_batches_of_triples_are_the_grasps_of_one_call(tasks):
     result = plan(tasks["sponge-heart"], method="convex")
-    prep = result.details.prepared
+    prep, hand = result.details.prepared, BarrettHand()
     front = CascadeFront(ROBUST, ConvexOptions().curvature_turn_deg)
-    log = StageLog()
     details = PlanDetails(prepared=prep)
-    candidates = front.run(prep, BarrettHand(), result.details.threshold, log, details)
-    assert len(candidates.triples) > BATCH_TRIPLES  # the planner used several batches
+    candidates = front.run(prep, hand, result.details.threshold, StageLog(), details)
+    triples = candidates.triples
     samples = RegionSamples.build(prep, candidates.regions, ConvexOptions().samples_per_region)
-    one = unique_grasps(
-        front.accurate(prep, candidates, candidates.triples, BarrettHand(), samples)
-    )
+    one = unique_grasps(front.accurate(prep, candidates, triples, hand, samples))
     assert np.array_equal(one.contacts, result.details.candidates.contacts)
-    assert np.array_equal(one.phi, result.details.candidates.phi)
+    width = samples.f3.shape[1] * samples.f1.shape[1]
+    batches = triple_batches(triples, samples, most=7 * width)  # 7 triples per batch
+    assert len(batches) > 2 and all(b.size == 7 for b in batches[:-1])
+    assert np.array_equal(np.concatenate(batches), np.arange(len(triples)))
+    parts = [front.accurate(prep, candidates, triples.subset(b), hand, samples) for b in batches]
+    batched = unique_grasps(GraspArrays.concatenate(parts))
+    for name in ("contacts", "phi", "theta_c", "convergence", "distance", "regions"):
+        assert np.array_equal(getattr(batched, name), getattr(one, name)), name
+    assert [b.size for b in triple_batches(triples, samples, most=1)] == [1] * len(triples)
