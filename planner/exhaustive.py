@@ -23,6 +23,7 @@ from hand import BarrettHand
 from planner.geometry import cast_finger_paths
 from planner.heuristic.options import check_turn, window_curvature_limit
 from planner.heuristic.ranking import (
+    NOT_HELD,
     friction_angles,
     held_by_hand,
     interpolate_on_contour,
@@ -58,8 +59,7 @@ _EMPTY = {
     Stage.CURVATURE: "every sampled grasp has a contact on a stretch more curved than the "
     "threshold",
     Stage.FRICTION_CONES: "no sampled grasp has every beta < alpha",
-    Stage.FORCE_CLOSURE_HAND: "no sampled grasp is held by the hand's own pushes (at phi = "
-    "90 deg nothing opposes F3)",
+    Stage.FORCE_CLOSURE_HAND: NOT_HELD,
 }
 
 
