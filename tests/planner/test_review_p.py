@@ -350,4 +350,3 @@ def test_p11_accurate_grasps_in_batches_of_triples_are_the_grasps_of_one_call(ta
     for name in ("contacts", "phi", "theta_c", "convergence", "distance", "regions"):
         assert np.array_equal(getattr(batched, name), getattr(one, name)), name
     assert [b.size for b in triple_batches(triples, samples, most=1)] == [1] * len(triples)
-
