@@ -814,6 +814,13 @@ def _nearer_first(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=np.float32) @ normal <= offset
 
 
+#: Least share of the region's area the seed's part takes for :func:`_nested_part` to
+#: take it for an object on a support: a palm around a sponge is of the sponge's size
+#: (the demo's sponge is half of the palm disc), while a spot, a stain or a highlight on
+#: an object the seed may fall on is a small part of it (a dark pore blob 20 px across
+#: on a 60 x 80 px sponge: 6 %).
+NESTED_SHARE = 0.25
+
 #: Most pixels :func:`_nested_part` fits its two colours on.
 NESTED_SAMPLES = 1000
 
@@ -831,9 +838,9 @@ def _nested_part(feats, mask, local, min_separation):
     encloses (the pores and spots of the other colour). It counts as an object inside
     the region when:
 
-    - it spans :data:`SEED_STRUCTURE_SHARE` or more of the region's extent (a pore, a
-      highlight or a stain is less and stays part of the region) and is under 90 % of
-      its area;
+    - it spans :data:`SEED_STRUCTURE_SHARE` or more of the region's extent and
+      :data:`NESTED_SHARE` or more of its area (a pore, a highlight or a stain is less
+      and stays part of the region), and is under 90 % of its area;
     - the rest of the region surrounds it: 90 % or more of its border lies
       :data:`FRONT_SPAN_PX` or more in from the region's edge (a sponge of two colours
       side by side, or half in a shadow, has the seed's part on the region's edge);
@@ -870,7 +877,7 @@ def _nested_part(feats, mask, local, min_separation):
     own = _nearer_first(feats, centres) & mask
     part = _fill_holes(component_at(own, local, connectivity=8)) & mask
     m = int(np.count_nonzero(part))
-    if m < MIN_OBJECT_PIXELS or m >= 0.9 * n:
+    if m < NESTED_SHARE * n or m >= 0.9 * n:
         return None
     if _extent(part) < SEED_STRUCTURE_SHARE * _extent(mask):
         return None

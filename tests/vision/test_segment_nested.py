@@ -47,7 +47,7 @@ def test_an_enclosed_part_with_an_edge_all_round_is_split():
     yy, xx = np.mgrid[0:200, 0:200]
     rng = np.random.default_rng(0)
     mask = np.hypot(xx - 100, yy - 100) < 80
-    inner = (np.abs(xx - 100) < 40) & (np.abs(yy - 100) < 25)
+    inner = (np.abs(xx - 100) < 50) & (np.abs(yy - 100) < 35)  # 35 % of the disc
     feats = np.zeros((200, 200, 3), np.float32)
     feats[..., 0] = np.where(inner, 90, 128) + rng.normal(0, 4, (200, 200))
     found = _nested_part(feats, mask, (100.0, 100.0), 2.0)
@@ -58,3 +58,15 @@ def test_an_enclosed_part_with_an_edge_all_round_is_split():
     side = (xx < 100) & mask
     feats[..., 0] = np.where(side, 90, 128) + rng.normal(0, 4, (200, 200))
     assert _nested_part(feats, mask, (60.0, 100.0), 2.0) is None
+
+
+def test_a_dark_spot_under_the_seed_is_not_split_off():
+    # a random Kimia sponge whose seed fell on a dark blob 20 px across (6 % of it) came
+    # back as the blob (IoU 0.07): a spot on an object is no object on a support
+    yy, xx = np.mgrid[0:200, 0:200]
+    rng = np.random.default_rng(1)
+    mask = (np.abs(xx - 100) < 40) & (np.abs(yy - 100) < 30)
+    spot = np.hypot(xx - 100, yy - 100) < 9  # 254 px of 4800
+    feats = np.zeros((200, 200, 3), np.float32)
+    feats[..., 0] = np.where(spot, 60, 140) + rng.normal(0, 4, (200, 200))
+    assert _nested_part(feats, mask, (100.0, 100.0), 2.0) is None
