@@ -19,6 +19,7 @@ __all__ = [
     "check_array",
     "check_choice",
     "check_count",
+    "check_flags",
     "check_positive",
     "check_real",
 ]
@@ -28,6 +29,27 @@ __all__ = [
 #: one by one against :data:`_NOT_NUMBERS`).
 _NUMERIC_KINDS = "iufO"
 _NOT_NUMBERS = (bool, np.bool_, str, bytes)
+
+
+def check_flags(*, error: type[ValueError] = ValueError, **flags: object) -> None:
+    """Yes / no options must be ``True`` or ``False`` (numpy's included): a string such as
+    ``"no"`` is truthy, and 0 / 1 are easily a count meant elsewhere.
+
+    Parameters
+    ----------
+    error : type
+        The exception raised (a ``ValueError`` subclass).
+    **flags
+        The options by name.
+
+    Raises
+    ------
+    ValueError
+        ``error``, naming the first option that is not a boolean.
+    """
+    for name, value in flags.items():
+        if not isinstance(value, (bool, np.bool_)):
+            raise error(f"{name} must be True or False, received {value!r}")
 
 
 class PlannerError(ValueError):

@@ -38,7 +38,7 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
-from planner.validation import check_count, check_positive, check_real
+from planner.validation import check_count, check_flags, check_positive, check_real
 from vision.appearance import (
     MixtureAppearance,
     appearance_features,
@@ -131,10 +131,7 @@ class TrackingOptions:
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be in [0, 1], received {value!r}")
         check_count("guard", self.guard, 0)
-        if not isinstance(self.predict_motion, (bool, np.bool_)):
-            raise ValueError(
-                f"predict_motion must be True or False, received {self.predict_motion!r}"
-            )
+        check_flags(predict_motion=self.predict_motion)
 
     def band_for(self, area: float) -> float:
         """The motion band for an object of ``area`` px^2."""

@@ -31,7 +31,7 @@ import numpy as np
 from planner.control.correspondence import feature_angles, polar_features
 from planner.control.occlusion import mask_fingertips
 from planner.geometry import check_contour, contains
-from planner.validation import check_array, check_count, check_positive
+from planner.validation import check_array, check_count, check_flags, check_positive
 from vision.appearance import check_region_model
 from vision.camera import PalmView, check_frame_camera
 from vision.frame import Frame
@@ -112,8 +112,7 @@ class ContourObserver:
             )
         self.source = source
         self.view = view
-        if not isinstance(record, (bool, np.bool_)):
-            raise ValueError(f"record must be True or False, received {record!r}")
+        check_flags(record=record)
         self.record = bool(record)
         self.track_options = _check_track_options(track_options)
         model = self.track_options.get("region_model", _TRACK_DEFAULTS["region_model"])

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.special import ndtri
 
 from planner.geometry import check_contour, resample, rotate
+from planner.validation import check_flags
 from vision.camera import KinectCamera, PalmView
 from vision.depthcue import MAX_DEPTH_MM
 from vision.effects import (
@@ -44,7 +45,6 @@ from vision.effects import (
 )
 from vision.frame import Frame
 from vision.moments import contour_moments, fill_contour
-from vision.segment import _check_flags
 
 __all__ = [
     "FINGERTIP_COLOUR",
@@ -653,7 +653,7 @@ class SceneLayout:
                 f"below the sponge's top face by default), beyond the sensor's range (at "
                 f"most {MAX_DEPTH_MM:.0f} mm, vision.depthcue.MAX_DEPTH_MM)"
             )
-        _check_flags(clutter=self.clutter)
+        check_flags(clutter=self.clutter)
         if self.target_style not in ("filled", "outline"):
             raise ValueError(
                 f"target_style must be 'filled' or 'outline', received {self.target_style!r}"

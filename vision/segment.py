@@ -63,7 +63,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from planner.geometry import signed_area
-from planner.validation import check_positive
+from planner.validation import check_flags, check_positive
 from vision.appearance import appearance_features, check_region_model, colour_features
 from vision.depthcue import behind_seed, check_depth
 from vision.levelset import (
@@ -280,7 +280,7 @@ def detect_contour(
     coarse_size = _check_coarse_size(coarse_size)
     _check_state(state)
     _check_mixture_only(mixture, depth=depth, state=state)
-    _check_flags(outline=outline, subpixel=subpixel, return_details=return_details)
+    check_flags(outline=outline, subpixel=subpixel, return_details=return_details)
     if outline and mixture:
         raise ValueError("outline=True is for region_model='gaussian' (a target printed as a line)")
     depth_mm = None if depth is None else check_depth(depth, img.shape)
@@ -411,7 +411,7 @@ def track_contour(
     _check_options(margin=margin, min_separation=min_separation)
     _check_state(state)
     _check_mixture_only(mixture, depth=depth, occluders=occluders, state=state, band=band)
-    _check_flags(subpixel=subpixel, return_details=return_details, predict_motion=predict_motion)
+    check_flags(subpixel=subpixel, return_details=return_details, predict_motion=predict_motion)
     options = TrackingOptions(  # checked with either model, used by the mixture's
         band=band, shape_weight=shape_weight, update_rate=update_rate, predict_motion=predict_motion
     )
@@ -582,13 +582,6 @@ def _check_mixture_only(mixture: bool, **options) -> None:
             f"{', '.join(given)} need region_model='mixture' (the single-Gaussian model "
             f"of the paper uses colour only)"
         )
-
-
-def _check_flags(**flags) -> None:
-    """Yes / no options must be True or False: a string such as "no" is truthy."""
-    for name, value in flags.items():
-        if not isinstance(value, (bool, np.bool_)):
-            raise ValueError(f"{name} must be True or False, received {value!r}")
 
 
 def _check_options(*, margin: float, min_separation: float) -> None:

@@ -20,13 +20,13 @@ import numpy as np
 
 from planner.geometry import nearest_on_contour, rotate
 from planner.types import Task
-from planner.validation import check_positive
+from planner.validation import check_flags, check_positive
 from vision.appearance import check_region_model
 from vision.camera import KinectCamera, PalmView, check_frame_camera, check_points
 from vision.depthcue import MIN_DEPTH_MM, check_depth
 from vision.frame import Frame
 from vision.moments import ShapeMoments, contour_moments, fill_contour
-from vision.segment import _check_flags, detect_contour, reaches_border
+from vision.segment import detect_contour, reaches_border
 
 __all__ = ["TaskDetails", "align_target", "check_in_view", "contour_depth", "define_task"]
 
@@ -266,7 +266,7 @@ def define_task(
     if o_seed is None or t_seed is None:
         raise ValueError("define_task needs an object seed and a target seed (pixels x, y)")
     region_model = check_region_model(region_model)
-    _check_flags(return_details=return_details)
+    check_flags(return_details=return_details)
     # the depth measures both contours, whichever model detects them
     check_depth(frame.depth, frame.rgb.shape, name="the frame's depth")
     object_px = _find(frame, o_seed, "object", region_model)

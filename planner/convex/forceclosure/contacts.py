@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from hand.barrett import MU_MAX  # the one bound, shared with BarrettHand's friction_angle
-from planner.validation import PlannerError, as_real_array, check_positive
+from planner.validation import PlannerError, as_real_array, check_flags, check_positive
 
 __all__ = [
     "BATCH_METHODS",
@@ -263,8 +263,7 @@ def _check_setting(key: str, value: Any, default: Any, error: type[PlannerError]
     """One Clarabel setting checked against the type of its default."""
     where = f"solver_options[{key!r}]"
     if isinstance(default, bool):
-        if not isinstance(value, (bool, np.bool_)):
-            raise error(f"{where} must be True or False, received {value!r}")
+        check_flags(error=error, **{where: value})
         return bool(value)
     if isinstance(default, int):
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
