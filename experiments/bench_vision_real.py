@@ -65,8 +65,17 @@ IMAGE_SUFFIXES = READ_RGB_SUFFIXES  # images and masks
 
 GRABCUT_GROUPS = {
     "plain background": (
-        "227092", "86016", "banana1", "book", "ceramic", "doll", "elefant", "fullmoon",
-        "sheep", "stone1", "teddy",
+        "227092",
+        "86016",
+        "banana1",
+        "book",
+        "ceramic",
+        "doll",
+        "elefant",
+        "fullmoon",
+        "sheep",
+        "stone1",
+        "teddy",
     ),
     "textured background": ("banana2", "banana3", "music", "scissors", "stone2"),
 }
@@ -196,8 +205,9 @@ def grabcut_segment(image: np.ndarray, box_mask: np.ndarray, iterations: int = 5
     """``cv2.grabCut`` initialised with the box of ``box_mask`` grown by 10 %."""
     mask = np.zeros(image.shape[:2], np.uint8)
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
-    cv2.grabCut(image, mask, _box(box_mask, 0.1, image.shape), bgd, fgd, iterations,
-                cv2.GC_INIT_WITH_RECT)
+    cv2.grabCut(
+        image, mask, _box(box_mask, 0.1, image.shape), bgd, fgd, iterations, cv2.GC_INIT_WITH_RECT
+    )
     return (mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)
 
 
@@ -206,8 +216,9 @@ def flood_fill_segment(image: np.ndarray, seed: tuple[float, float], tol: int = 
     h, w = image.shape[:2]
     mask = np.zeros((h + 2, w + 2), np.uint8)
     flags = 4 | cv2.FLOODFILL_FIXED_RANGE | cv2.FLOODFILL_MASK_ONLY | (255 << 8)
-    cv2.floodFill(image.copy(), mask, (int(seed[0]), int(seed[1])), (0, 0, 0),
-                  (tol,) * 3, (tol,) * 3, flags)
+    cv2.floodFill(
+        image.copy(), mask, (int(seed[0]), int(seed[1])), (0, 0, 0), (tol,) * 3, (tol,) * 3, flags
+    )
     return mask[1:-1, 1:-1] > 0
 
 
@@ -327,8 +338,11 @@ def _median(values) -> float:
 
 
 def _report_images(scores: dict[str, dict[str, Score]], methods: tuple[str, ...]) -> None:
-    print(f"{'image':<14}" + "".join(f"{m + ' IoU':>12}{m + ' ms':>11}" for m in methods)
-          + f"{'ours bnd px':>13}")
+    print(
+        f"{'image':<14}"
+        + "".join(f"{m + ' IoU':>12}{m + ' ms':>11}" for m in methods)
+        + f"{'ours bnd px':>13}"
+    )
     for name, row in scores.items():
         cells = "".join(f"{row[m].iou:12.3f}{1e3 * row[m].seconds:11.1f}" for m in methods)
         note = f"  ({row['ours'].error})" if row["ours"].error else ""
@@ -347,12 +361,19 @@ def _report_images(scores: dict[str, dict[str, Score]], methods: tuple[str, ...]
             for m in methods
         )
         print(f"  {label:<20} n={len(names):<3} {cells}")
-    both = [n for n in scores if "grabCut" in scores[n]
-            and scores[n]["ours"].iou >= 0.8 and scores[n]["grabCut"].iou >= 0.8]
+    both = [
+        n
+        for n in scores
+        if "grabCut" in scores[n]
+        and scores[n]["ours"].iou >= 0.8
+        and scores[n]["grabCut"].iou >= 0.8
+    ]
     if both:
-        print(f"  boundary error where ours and grabCut both reach IoU >= 0.8 ({len(both)}): "
-              f"ours {np.mean([scores[n]['ours'].boundary for n in both]):.2f} px, grabCut "
-              f"{np.mean([scores[n]['grabCut'].boundary for n in both]):.2f} px")
+        print(
+            f"  boundary error where ours and grabCut both reach IoU >= 0.8 ({len(both)}): "
+            f"ours {np.mean([scores[n]['ours'].boundary for n in both]):.2f} px, grabCut "
+            f"{np.mean([scores[n]['grabCut'].boundary for n in both]):.2f} px"
+        )
 
 
 def run_images(
@@ -438,9 +459,7 @@ def _track_sequence(frames: list[tuple[Path, Path]]) -> dict[str, list[float]]:
         runs[label] = (model, state, first)
         out[label], out[f"{label} ms"] = [], []
     for img_path, mask_path in frames[1:]:
-        image, truth, known = _load_pair(
-            img_path, mask_path, need_object=False, unknown_band=False
-        )
+        image, truth, known = _load_pair(img_path, mask_path, need_object=False, unknown_band=False)
         for label, (model, state, contour) in runs.items():
             t0 = time.perf_counter()
             try:
@@ -469,8 +488,10 @@ def run_video(folder: Path) -> dict[str, dict[str, list[float]]]:
             f"Annotations/480p/SEQ)"
         )
     results = {}
-    print(f"{'sequence':<12}{'frames':>7}{'ours IoU':>10}{'ours min':>10}{'paper IoU':>11}"
-          f"{'grabCut IoU':>13}{'ours ms':>9}{'paper ms':>10}{'grabCut ms':>12}")
+    print(
+        f"{'sequence':<12}{'frames':>7}{'ours IoU':>10}{'ours min':>10}{'paper IoU':>11}"
+        f"{'grabCut IoU':>13}{'ours ms':>9}{'paper ms':>10}{'grabCut ms':>12}"
+    )
     for name, frames in seqs.items():
         try:
             r = _track_sequence(frames)
@@ -478,10 +499,12 @@ def run_video(folder: Path) -> dict[str, dict[str, list[float]]]:
             _skip(f"sequence {name}", exc)
             continue
         results[name] = r
-        print(f"{name:<12}{len(frames):>7}{np.mean(r['ours']):10.3f}{np.min(r['ours']):10.3f}"
-              f"{np.mean(r['paper']):11.3f}{np.mean(r['grabCut']):13.3f}"
-              f"{np.median(r['ours ms']):9.1f}{np.median(r['paper ms']):10.1f}"
-              f"{np.median(r['grabCut ms']):12.1f}")
+        print(
+            f"{name:<12}{len(frames):>7}{np.mean(r['ours']):10.3f}{np.min(r['ours']):10.3f}"
+            f"{np.mean(r['paper']):11.3f}{np.mean(r['grabCut']):13.3f}"
+            f"{np.median(r['ours ms']):9.1f}{np.median(r['paper ms']):10.1f}"
+            f"{np.median(r['grabCut ms']):12.1f}"
+        )
     skipped = len(seqs) - len(results)
     if not results:
         raise ValueError(f"every one of the {skipped} sequences in {folder} was skipped")
@@ -498,6 +521,8 @@ def run_real(
     ``names`` and ``peers`` restrict a GrabCut-style run (see :func:`run_images`).
     """
     folder = Path(folder)
+    if not folder.exists():
+        raise ValueError(f"--real {str(folder)!r}: no such folder")
     if not folder.is_dir():
         raise ValueError(f"--real expects a folder, received {str(folder)!r}")
     if _grabcut_dirs(folder) is not None:

@@ -15,8 +15,11 @@ calls at every step (``observer(fingertips, radius) -> contour``). It
    (:class:`vision.PalmView`, eq. (3));
 4. samples it on fixed polar rays about the palm centre and masks the fingertips
    (:func:`planner.control.occlusion.mask_fingertips`): rays whose crossing lies near a
-   fingertip that the hand reports keep their last good estimate, moved out of the
-   fingertip's disc where the finger has advanced past it.
+   fingertip that the hand reports keep their last estimate within what the camera
+   shows: out to the tracked crossing when that lies farther out (the finger moved
+   back), in to where the ray leaves the hidden zone when the old estimate lies in
+   visible background, and out of the fingertip's disc where the finger has advanced
+   past it.
 """
 
 from __future__ import annotations
@@ -142,7 +145,8 @@ class ContourObserver:
         -------
         ndarray, shape (rays, 2)
             The contour's crossings of the polar rays, mm, palm frame, counter-clockwise;
-            hidden rays hold their last good estimate.
+            hidden rays hold their last estimate, kept within what the camera shows
+            (:func:`planner.control.occlusion.mask_fingertips`).
 
         Raises
         ------

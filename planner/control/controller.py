@@ -51,7 +51,7 @@ from planner.control.step import QP_SOLVERS, StepQP, normal_equations, solve_ste
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness
 from planner.geometry import nearest_on_contour
 from planner.types import Grasp, Task
-from planner.validation import check_choice, check_count
+from planner.validation import check_choice, check_count, check_flags
 
 PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand", "frame")
 """Timed parts of a step. ``hand`` is the driver's move (a simulator's solve) and
@@ -159,9 +159,7 @@ class ControlOptions:
     def __post_init__(self) -> None:
         for name in ("max_steps", "patience", "features"):
             check_count(name, getattr(self, name), 1)
-        for name in ("retract", "trust_region"):
-            if not isinstance(getattr(self, name), bool | np.bool_):
-                raise ValueError(f"{name} must be True or False, received {getattr(self, name)!r}")
+        check_flags(retract=self.retract, trust_region=self.trust_region)
         positive = ("tolerance", "gain", "max_step", "min_command")
         for name in positive:
             value = getattr(self, name)

@@ -116,3 +116,12 @@ def test_only_one_frame_sequences_are_refused(tmp_path):
     _one_frame_sequence(tmp_path / "one")
     with pytest.raises(ValueError, match="every one of the 1 sequences .* was skipped"):
         run_real(tmp_path)
+
+
+def test_a_missing_folder_is_named_as_missing(tmp_path):
+    # a missing path read "--real expects a folder"; a file still does
+    with pytest.raises(ValueError, match="no such folder"):
+        run_real(tmp_path / "absent")
+    (tmp_path / "file.txt").write_text("x")
+    with pytest.raises(ValueError, match="expects a folder"):
+        run_real(tmp_path / "file.txt")
