@@ -65,7 +65,7 @@ from scipy.special import ndtr
 from planner.geometry import signed_area
 from planner.validation import check_flags, check_positive
 from vision.appearance import appearance_features, check_region_model, colour_features
-from vision.depthcue import behind_seed, check_depth
+from vision.depthcue import behind_seed, check_depth, known_depth
 from vision.levelset import (
     _CROSS,
     LevelSetResult,
@@ -242,8 +242,13 @@ def detect_contour(
         experiments rest on it) or the mixture of colour and texture, for real
         photographs, multi-coloured objects and depth (see the module docstring).
     depth : ndarray, shape (H, W), optional
-        Depth registered to the image, mm; 0 or NaN = no reading (unknown). Mixture
-        model only.
+        Depth registered to the image, mm; 0 or NaN = no reading (unknown). The
+        mixture model's depth cue. With the single Gaussian (whose colour model stays
+        the paper's) it is read only where the region found holds an object on a
+        support, a grey sponge on the grey palm: the seed's part, enclosed by another
+        colour at an edge all round, is taken for the object when the rest lies behind
+        it. Without depth that region is returned whole (a label printed on a sponge
+        looks the same in colour).
     state : vision.mixture.TrackState, optional
         Filled with the mixture model's appearance (and depth) models, for
         :func:`track_contour` to start from. Mixture model only.
@@ -279,7 +284,7 @@ def detect_contour(
     _check_options(margin=margin, min_separation=min_separation)
     coarse_size = _check_coarse_size(coarse_size)
     _check_state(state)
-    _check_mixture_only(mixture, depth=depth, state=state)
+    _check_mixture_only(mixture, state=state)
     check_flags(outline=outline, subpixel=subpixel, return_details=return_details)
     if outline and mixture:
         raise ValueError("outline=True is for region_model='gaussian' (a target printed as a line)")
@@ -792,7 +797,15 @@ def _detect_from(
             )
         _check_holds_seed(mask, local, seed)
         _check_seed_colour(dark, mask, box, seed, feats=feats, model=fine.inside_model)
-        nested = None if outline else _nested_part(feats, mask, local, min_separation)
+        nested = None
+        if not outline and depth_mm is not None:
+            nested = _nested_part(
+                feats,
+                mask,
+                local,
+                min_separation,
+                depth_mm[box[1] : box[3], box[0] : box[2]],
+            )
         if nested is not None:  # a region that passed, holding the object: the object
             mask, fine = nested
     contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel, img.shape)
@@ -818,7 +831,7 @@ NESTED_SHARE = 0.25
 NESTED_SAMPLES = 1000
 
 
-def _nested_part(feats, mask, local, min_separation):
+def _nested_part(feats, mask, local, min_separation, depth):
     """The seed's part of the region, when the region is two regions, one around the
     other (a grey sponge on a grey palm lighter than the table: the single Gaussian of
     the sponge and the palm together explains them better than the table's); None
@@ -840,12 +853,19 @@ def _nested_part(feats, mask, local, min_separation):
     - the two parts' colours separate by ``min_separation``;
     - they meet at an edge all round, not in shading or a pattern: at 90 % of the
       part's border, its pixels and the rest's within ``FRONT_SPAN_PX`` differ by half
-      the two parts' contrast.
+      the two parts' contrast;
+    - the depth map (``depth``, the crop's, mm, NaN unknown) says the rest lies behind
+      the part (:func:`vision.depthcue.behind_seed`, 12 mm): half or more of the rest's
+      readings, and under half of the part's (whose 2-means edge may take in some of
+      the support). Colour cannot tell a sponge on a palm
+      from a label printed on a sponge (an enclosed patch of another shade with an edge
+      all round, a quarter of it); depth can, as the label lies at the sponge's depth.
 
     The level set then runs again within the region from that part, the rest of the
     region as its outside, and its result must separate by ``min_separation`` too.
     :func:`_detect_from` asks for it (with the paper's single Gaussian, not for
-    outlines) only for a region that passed every other check.
+    outlines, and only when the caller gives depth) for a region that passed every
+    other check.
 
     Returns ``(mask, fine)``: the part and that level set.
     """
@@ -908,6 +928,13 @@ def _nested_part(feats, mask, local, min_separation):
         ok, s_in[at] / np.maximum(n_in[at], 1) - s_out[at] / np.maximum(n_out[at], 1), 0
     )
     if np.count_nonzero(across >= 0.5 * contrast) < 0.9 * np.count_nonzero(at):
+        return None
+    # on a support: the rest lies behind the part (a label on a sponge lies at its depth)
+    behind = behind_seed(depth, local)
+    known = known_depth(depth)
+    if not (known & rest).any() or not (known & part).any():
+        return None
+    if behind[rest & known].mean() < 0.5 or behind[part & known].mean() >= 0.5:
         return None
     inner = fast_level_set(feats, part, valid=mask, max_iter=400)
     found = component_at(inner.inside, local, connectivity=8)

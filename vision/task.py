@@ -326,7 +326,9 @@ def _find(frame: Frame, seed, what: str, region_model: str) -> np.ndarray:
     target = what == "target"
     if target:
         region_model = "gaussian"
-    depth = frame.depth if region_model == "mixture" else None
+    # the object's depth: the mixture's cue, and the single Gaussian's check of an
+    # object on a support (a grey sponge on the grey palm); the card needs none
+    depth = None if target else frame.depth
     outline = target
     try:
         contour = detect_contour(

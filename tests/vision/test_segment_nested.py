@@ -4,11 +4,15 @@ With the paper's single Gaussian per region, a sponge of (90, 90, 90) or (160, 1
 160) on the palm (128, 126, 124), both unlike the table, came back as the palm disc
 (136 mm across): one Gaussian of the sponge and the palm together explained them
 better than the table's. The region is now split when the seed's part is surrounded
-by the rest at an edge all round (:func:`vision.segment._nested_part`).
+by the rest at an edge all round and the depth map says the rest lies behind it
+(:func:`vision.segment._nested_part`). Without depth, or where the rest lies at the
+part's depth (a label printed on a sponge, which looks the same in colour), the region
+stays whole.
 """
 
 from dataclasses import replace
 
+import cv2
 import numpy as np
 import pytest
 
@@ -25,7 +29,8 @@ def _frame(colour):
 @pytest.mark.parametrize("grey", [90, 160])
 def test_a_grey_sponge_on_the_grey_palm_is_the_sponge(grey):
     frame = _frame((grey, grey, grey))
-    mask = fill_contour(detect_contour(frame.rgb, frame.object_seed), frame.shape)
+    contour = detect_contour(frame.rgb, frame.object_seed, depth=frame.depth)
+    mask = fill_contour(contour, frame.shape)
     truth = frame.object_mask
     assert (mask & truth).sum() / (mask | truth).sum() >= 0.95  # the palm disc: 0.50
     extent = np.ptp(define_task(frame).initial, axis=0)
@@ -40,7 +45,12 @@ def test_a_region_of_one_colour_is_not_split():
     mask = r < 80
     feats = np.zeros((200, 200, 3), np.float32)
     feats[..., 0] = 100 + 0.5 * r  # lit brighter at the middle
-    assert _nested_part(feats, mask, (100.0, 100.0), 2.0) is None
+    assert _nested_part(feats, mask, (100.0, 100.0), 2.0, _behind(mask)) is None
+
+
+def _behind(part):
+    """Depth of a part 600 mm from the camera on a support 30 mm behind it."""
+    return np.where(part, 600.0, 630.0).astype(np.float32)
 
 
 def test_an_enclosed_part_with_an_edge_all_round_is_split():
@@ -50,14 +60,20 @@ def test_an_enclosed_part_with_an_edge_all_round_is_split():
     inner = (np.abs(xx - 100) < 50) & (np.abs(yy - 100) < 35)  # 35 % of the disc
     feats = np.zeros((200, 200, 3), np.float32)
     feats[..., 0] = np.where(inner, 90, 128) + rng.normal(0, 4, (200, 200))
-    found = _nested_part(feats, mask, (100.0, 100.0), 2.0)
+    found = _nested_part(feats, mask, (100.0, 100.0), 2.0, _behind(inner))
     assert found is not None
     part = found[0]
     assert (part & inner).sum() / (part | inner).sum() >= 0.97
+    # the same part at the rest's depth is a label printed on the object
+    flat = np.full((200, 200), 600.0, np.float32)
+    assert _nested_part(feats, mask, (100.0, 100.0), 2.0, flat) is None
+    # with no reading of the rest, nothing says it is a support
+    unknown = np.where(inner, 600.0, np.nan).astype(np.float32)
+    assert _nested_part(feats, mask, (100.0, 100.0), 2.0, unknown) is None
     # the same part touching the region's edge is one object of two colours
     side = (xx < 100) & mask
     feats[..., 0] = np.where(side, 90, 128) + rng.normal(0, 4, (200, 200))
-    assert _nested_part(feats, mask, (60.0, 100.0), 2.0) is None
+    assert _nested_part(feats, mask, (60.0, 100.0), 2.0, _behind(side)) is None
 
 
 def test_a_dark_spot_under_the_seed_is_not_split_off():
@@ -69,4 +85,21 @@ def test_a_dark_spot_under_the_seed_is_not_split_off():
     spot = np.hypot(xx - 100, yy - 100) < 9  # 254 px of 4800
     feats = np.zeros((200, 200, 3), np.float32)
     feats[..., 0] = np.where(spot, 60, 140) + rng.normal(0, 4, (200, 200))
-    assert _nested_part(feats, mask, (100.0, 100.0), 2.0) is None
+    assert _nested_part(feats, mask, (100.0, 100.0), 2.0, _behind(spot)) is None
+
+
+def test_a_label_printed_on_a_sponge_is_not_split_off():
+    # the red demo sponge with its middle printed 0.6 times darker (an ellipse over a
+    # quarter of it): colour alone took the label for an object on a support (IoU 0.25)
+    frame = _frame("red")
+    rgb = frame.rgb.copy()
+    ys, xs = np.nonzero(frame.object_mask)
+    cx, cy = frame.object_seed
+    label = np.zeros(frame.shape, np.uint8)
+    axes = (int(0.55 * np.ptp(xs) / 2), int(0.55 * np.ptp(ys) / 2))
+    cv2.ellipse(label, (int(cx), int(cy)), axes, 0, 0, 360, 1, -1)
+    rgb[label > 0] = (rgb[label > 0] * 0.6).astype(np.uint8)
+    truth = frame.object_mask
+    for depth in (None, frame.depth):
+        mask = fill_contour(detect_contour(rgb, frame.object_seed, depth=depth), frame.shape)
+        assert (mask & truth).sum() / (mask | truth).sum() >= 0.97
