@@ -50,7 +50,7 @@ __all__ = [
     "FINGERTIP_COLOUR",
     "FINGERTIP_HEIGHT",
     "MAX_RENDER_PIXELS",
-    "MIN_RENDER_SIDE",
+    "MIN_CLUTTER_SIDE",
     "SPONGE_COLOURS",
     "SceneLayout",
     "SensorModel",
@@ -491,8 +491,13 @@ def _pole(mask: np.ndarray, box) -> tuple[float, float]:
 # --------------------------------------------------------------------------- scene
 
 
-#: Least side of a rendered image, px: the clutter on the table is drawn 20-60 px wide.
-MIN_RENDER_SIDE = 64
+#: Half-size range of an object of the table's clutter, px (drawn 20-60 px wide).
+_CLUTTER_HALF_PX = (10.0, 30.0)
+
+#: Least side of an image drawn with clutter, px: a clutter object's centre lies at least
+#: its half-size (up to 30 px) from every border. Without clutter a camera of any size
+#: renders (1 x 1 px included; the object may then cover no pixel).
+MIN_CLUTTER_SIDE = int(2 * _CLUTTER_HALF_PX[1])
 
 #: Most pixels of a rendered image (8192 x 4096): the frame and its layers are drawn in
 #: memory (a 100000 x 100000 camera asked for 28 GiB).
@@ -518,8 +523,9 @@ class SensorModel:
         Fraction of depth pixels without a reading (NaN), in ``[0, 1)``.
 
     Every number is finite and >= 0 (strings and booleans are refused); the camera's
-    image is at least :data:`MIN_RENDER_SIDE` px a side and at most
-    :data:`MAX_RENDER_PIXELS` px.
+    image is at most :data:`MAX_RENDER_PIXELS` px. Any smaller camera is taken;
+    :func:`render_scene` asks :data:`MIN_CLUTTER_SIDE` px a side only of a layout
+    that draws the clutter.
 
     The depth noise is the Kinect v1's, ``sigma_z = 2.85e-3 z^2`` (z in metres) at the
     object's depth, in whole millimetres.
@@ -540,12 +546,10 @@ class SensorModel:
         if holes >= 1.0:
             raise ValueError(f"depth_holes must be in [0, 1), received {self.depth_holes!r}")
         w, h = self.camera.width, self.camera.height
-        if w < MIN_RENDER_SIDE or h < MIN_RENDER_SIDE or w * h > MAX_RENDER_PIXELS:
+        if w * h > MAX_RENDER_PIXELS:
             raise ValueError(
-                f"the camera's {w} x {h} px image cannot be rendered: each side must be at "
-                f"least {MIN_RENDER_SIDE} px (room for the palm and the clutter) and the "
-                f"image at most {MAX_RENDER_PIXELS} px (8192 x 4096; the frame is drawn in "
-                f"memory)"
+                f"the camera's {w} x {h} px image cannot be rendered: it must be at most "
+                f"{MAX_RENDER_PIXELS} px (8192 x 4096; the frame is drawn in memory)"
             )
 
 
@@ -750,8 +754,10 @@ def render_scene(
     Raises
     ------
     ValueError
-        For a seed that is not an integer >= 0, or a contour that is not a simple
-        polygon (the layout and sensor check their own fields when made).
+        For a seed that is not an integer >= 0, a contour that is not a simple
+        polygon, or a layout with clutter and a camera with a side under
+        :data:`MIN_CLUTTER_SIDE` px (the layout and sensor check their own fields
+        when made).
     """
     seed = _check_seed("seed", seed)
     layout_seed = _check_seed("layout_seed", layout_seed, optional=True)
@@ -759,6 +765,12 @@ def render_scene(
     sen = SensorModel() if sensor is None else sensor
     cam = sen.camera
     w, h = cam.width, cam.height
+    if lay.clutter and min(w, h) < MIN_CLUTTER_SIDE:
+        raise ValueError(
+            f"the camera's {w} x {h} px image is too small for the layout's clutter: each "
+            f"side must be at least {MIN_CLUTTER_SIDE} px (a clutter object is up to "
+            f"{MIN_CLUTTER_SIDE} px wide and lies inside the image); use clutter=False"
+        )
     rng = np.random.default_rng([seed, 0])  # sensor noise
     layout_rng = np.random.default_rng([seed if layout_seed is None else layout_seed, 1])
     obj_mm = check_contour(object_mm, name="object_mm")
@@ -989,7 +1001,7 @@ def _draw_clutter(canvas, labels, rng, keep_out, w, h, count: int = 5) -> None:
     for _ in range(12 * count):
         if placed == count:
             break
-        size = rng.uniform(10.0, 30.0)
+        size = rng.uniform(*_CLUTTER_HALF_PX)
         centre = rng.uniform([size, size], [w - size, h - size])
         kind = int(rng.integers(0, 3))
         bgr = colorsys.hsv_to_rgb(rng.uniform(), rng.choice([0.15, 0.8]), rng.uniform(0.3, 0.85))

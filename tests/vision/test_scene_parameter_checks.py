@@ -1,7 +1,8 @@
 """The renderer's parameters are checked with messages naming them (review T3 and the
-cosmetic list): TypeErrors from numpy or float(), "high - low < 0" for an 8 x 6 camera,
-a MemoryError for a 100000 x 100000 one, a truthy "no" for clutter, a 1e9 mm object
-depth rendered with an int16 overflow, and a seed (True, 240) taken as x = 1."""
+cosmetic list): TypeErrors from numpy or float(), "high - low < 0" for an 8 x 6 camera
+drawn with clutter (without clutter any camera renders: review D4), a MemoryError for a
+100000 x 100000 one, a truthy "no" for clutter, a 1e9 mm object depth rendered with an
+int16 overflow, and a seed (True, 240) taken as x = 1."""
 
 import dataclasses
 import warnings
@@ -9,10 +10,19 @@ import warnings
 import numpy as np
 import pytest
 
-from experiments.scenarios import demo_frame
-from vision import KinectCamera, SceneLayout, SensorModel, render_scene, rounded_rectangle
+from experiments.scenarios import demo_frame, heart
+from planner.geometry import signed_area
+from vision import (
+    KinectCamera,
+    SceneLayout,
+    SensorModel,
+    detect_contour,
+    fill_contour,
+    render_scene,
+    rounded_rectangle,
+)
 from vision.depthcue import MAX_DEPTH_MM
-from vision.scene import MAX_RENDER_PIXELS, MIN_RENDER_SIDE
+from vision.scene import MAX_RENDER_PIXELS, MIN_CLUTTER_SIDE
 
 SPONGE = rounded_rectangle(100.0, 70.0, 5.0)
 
@@ -53,23 +63,63 @@ def test_sensor_model_names_the_bad_field(options, match):
         SensorModel(**options)
 
 
-@pytest.mark.parametrize(
-    ("size", "match"),
-    [
-        ((8, 6), "8 x 6 px image cannot be rendered"),
-        ((MIN_RENDER_SIDE - 1, 480), "at least 64 px"),
-        ((100_000, 100_000), f"at most {MAX_RENDER_PIXELS} px"),
-    ],
-)
-def test_cameras_too_small_or_too_large_to_render_are_refused(size, match):
-    with pytest.raises(ValueError, match=match):
-        SensorModel(camera=KinectCamera(*size))
+def test_a_camera_too_large_to_draw_in_memory_is_refused():
+    with pytest.raises(
+        ValueError, match=f"100000 x 100000 px image .* at most {MAX_RENDER_PIXELS} px"
+    ):
+        SensorModel(camera=KinectCamera(100_000, 100_000))
 
 
-def test_the_smallest_camera_renders():
-    cam = KinectCamera(MIN_RENDER_SIDE, MIN_RENDER_SIDE)
-    frame = render_scene(rounded_rectangle(10.0, 8.0, 2.0), sensor=SensorModel(camera=cam))
-    assert frame.shape == (MIN_RENDER_SIDE, MIN_RENDER_SIDE) and frame.object_mask.any()
+def _iou(a, b):
+    return float((a & b).sum() / (a | b).sum())
+
+
+@pytest.mark.parametrize("size", [(80, 60), (120, 48)])
+def test_small_cameras_render_and_the_sponge_is_found_without_clutter(size):
+    """Review D4: 80 x 60 and 120 x 48 were refused (a 64 px bound) though they render."""
+    layout = SceneLayout(clutter=False)
+    cam = KinectCamera(*size)
+    frame = render_scene(SPONGE, heart(88.0), layout=layout, sensor=SensorModel(camera=cam))
+    assert frame.shape == size[::-1]
+    # the drawn mask against the projected outline's area, to within half its perimeter
+    outline = frame.object_px
+    perimeter = np.linalg.norm(np.diff(outline, axis=0, append=outline[:1]), axis=1).sum()
+    assert abs(frame.object_mask.sum() - abs(signed_area(outline))) < 0.5 * perimeter
+    found = fill_contour(detect_contour(frame.rgb, frame.object_seed), frame.shape)
+    assert _iou(found, frame.object_mask) > 0.7
+
+
+@pytest.mark.parametrize("size", [(1, 1), (8, 6)])
+def test_any_camera_renders_without_clutter(size):
+    frame = render_scene(
+        SPONGE,
+        heart(88.0),
+        layout=SceneLayout(clutter=False),
+        sensor=SensorModel(camera=KinectCamera(*size)),
+    )
+    assert frame.rgb.shape == (*size[::-1], 3) and frame.depth.shape == size[::-1]
+
+
+@pytest.mark.parametrize("size", [(80, 60), (MIN_CLUTTER_SIDE, MIN_CLUTTER_SIDE)])
+def test_cameras_of_the_clutter_bound_render_clutter(size):
+    """Every layout seed: at 59 px a side most seeds gave numpy's 'high - low < 0'."""
+    sensor = SensorModel(camera=KinectCamera(*size))
+    for layout_seed in range(12):
+        frame = render_scene(SPONGE, heart(88.0), sensor=sensor, layout_seed=layout_seed)
+        assert frame.shape == size[::-1]
+
+
+@pytest.mark.parametrize("size", [(60, 45), (MIN_CLUTTER_SIDE - 1, 480), (8, 6)])
+def test_a_camera_too_small_for_the_clutter_is_refused_with_its_size(size):
+    sensor = SensorModel(camera=KinectCamera(*size))  # the camera alone is fine
+    w, h = size
+    match = (
+        f"the camera's {w} x {h} px image is too small for the layout's clutter: each side "
+        f"must be at least {MIN_CLUTTER_SIDE} px"
+    )
+    with pytest.raises(ValueError, match=match) as refused:
+        render_scene(SPONGE, heart(88.0), sensor=sensor)
+    assert "\n" not in str(refused.value)
 
 
 @pytest.mark.parametrize(
