@@ -49,6 +49,7 @@ from vision.moments import contour_moments, fill_contour
 __all__ = [
     "FINGERTIP_COLOUR",
     "FINGERTIP_HEIGHT",
+    "FRAME_SHARE",
     "MAX_RENDER_PIXELS",
     "MIN_CLUTTER_SIDE",
     "SPONGE_COLOURS",
@@ -278,6 +279,12 @@ def random_blob(
     return np.column_stack([r * np.cos(t), r * np.sin(t)])
 
 
+#: Least share of a silhouette image's border pixels that are white for it to be read as
+#: a black object on white: below it the object is white on black, as it may touch the
+#: border (a mask cropped close to its object touches it on up to all four sides).
+FRAME_SHARE = 0.9
+
+
 def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0.0) -> np.ndarray:
     """The outer contour of a binary silhouette (e.g. Kimia-99), scaled and centred.
 
@@ -287,9 +294,13 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
         Path of a binary image, or the image itself: 8-bit grey or colour (split at
         127 in the first channel), or a mask, boolean or of 0 and 1 only (split into
         true / 1 and false / 0 pixels; an image file holding only 0 and 1 counts as
-        such a mask too). The object is the side that does not take the image's
-        border: a white object on black, or a black object on white (shape sets come
-        in both polarities) when more than half of the border pixels are white.
+        such a mask too). The object is white (true / 1) on black, and may touch or
+        fill the image's border (a mask cropped close to it). The image is read as a
+        black object on white (shape sets come in both polarities) only where the
+        white reading would be the frame itself: :data:`FRAME_SHARE` (90 %) or more
+        of the border pixels white, so that the white region's outline would run
+        along the image's border. A black object on white therefore needs a margin
+        of white over at least 90 % of the border.
     size : float
         Length of the longer side of the shape's bounding box, in output units (mm),
         finite and > 0.
@@ -306,11 +317,14 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     ValueError
         For a path that is not a file or an image that cannot be read, an image that
         is not a 2-D or (H, W, C) array of numbers, holds no object of at least 8
-        boundary pixels (one value throughout, a mask that fills the frame included) or
-        an object that spans the image from border to border (no background around it
-        tells its side: the image's outline would be returned), a size that is not a finite
-        number > 0 (0 gave all zeros, a negative size a mirrored shape), or an angle
-        that is not finite.
+        boundary pixels (one value throughout, a mask that fills the frame included),
+        where neither reading gives a shape (the white region is the frame and the
+        largest black region lies along the border, half its outline or more on it,
+        as the corners left by a white object that fills the frame do), an object
+        without a simple outline once smoothed (parts about a pixel wide, such as
+        the white corners beside a black object that touches the border on all four
+        sides), a size that is not a finite number > 0 (0 gave all zeros, a negative
+        size a mirrored shape), or an angle that is not finite.
     """
     size = _check_real("size", size)
     angle = _check_real("angle", angle, least=None)
@@ -334,7 +348,8 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     binary = image.dtype == bool or bool(np.isin(image, (0, 1)).all())
     mask = (image > 0 if binary else image > 127).astype(np.uint8)
     border = np.concatenate([mask[0], mask[-1], mask[:, 0], mask[:, -1]])
-    inverted = bool(border.mean() > 0.5)  # a black object on white: white takes the border
+    white_share = float(border.mean())
+    inverted = white_share >= FRAME_SHARE  # the white region is the frame: black on white
     if inverted:
         mask = 1 - mask
     found, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
@@ -342,26 +357,41 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
         if inverted:
             raise ValueError(
                 "the silhouette image holds no object: it is white (true / 1) throughout, "
-                "and the object is the side that does not take the image's border"
+                "and a white frame is read as the background of a black object"
             )
         rule = "no true / 1 pixel" if binary else "no pixel above 127"
         raise ValueError(f"the silhouette image holds no white object ({rule})")
     chain = max(found, key=cv2.contourArea)[:, 0, :].astype(np.float64)
-    x, y, w, h = cv2.boundingRect(chain.astype(np.int32))
-    if (w, h) == mask.shape[::-1]:
-        colour = "black" if inverted else "white"
-        raise ValueError(
-            f"the silhouette's {colour} object spans the image from border to border "
-            f"({w} x {h} px): with no background around it, its side (white on black or "
-            f"black on white) is unknown; give the image a margin of background"
-        )
+    if inverted:
+        h, w = mask.shape
+        x, y = chain[:, 0], chain[:, 1]
+        on_border = float(np.mean((x == 0) | (y == 0) | (x == w - 1) | (y == h - 1)))
+        if on_border >= 0.5:
+            raise ValueError(
+                f"neither reading of the silhouette image gives a shape: white takes "
+                f"{white_share:.0%} of its border (at least {FRAME_SHARE:.0%}: the frame, "
+                f"so the object would be black on white), but the largest black region "
+                f"lies along the border ({on_border:.0%} of its outline), as the corners "
+                f"left by a white object filling the image do; give the object a margin "
+                f"of background"
+            )
     if chain.shape[0] < 8:
         raise ValueError(f"the silhouette is too small ({chain.shape[0]} boundary pixels)")
     # circular smoothing of the pixel chain (sigma 1 pixel) removes the staircase
     k = np.exp(-0.5 * np.arange(-3, 4) ** 2)
     k /= k.sum()
     smooth = sum(w * np.roll(chain, s, axis=0) for s, w in zip(range(-3, 4), k, strict=True))
-    c = check_contour(smooth)
+    try:
+        c = check_contour(smooth)
+    except ValueError as err:
+        colour, other = ("black", "white") if inverted else ("white", "black")
+        raise ValueError(
+            f"the silhouette's {colour} object (white takes {white_share:.0%} of the "
+            f"image's border; at least {FRAME_SHARE:.0%} reads it as black on white) has no "
+            f"simple outline once smoothed ({err}): it has parts about a pixel wide, as "
+            f"the {colour} corners beside a {other} object touching the border do; give "
+            f"the object a margin of background"
+        ) from err
     c = c - contour_moments(c).centroid
     extent = float(np.ptp(c, axis=0).max())
     return rotate(c * (size / extent), angle)

@@ -1,14 +1,21 @@
-"""silhouette() takes the side that does not hold the image's border (review S9).
+"""silhouette() reads white on black unless the white is the frame itself (reviews S9, D2).
 
-A black-on-white image, or a mask whose object fills the frame, came back as the image's
-own outline, a square; a missing file printed OpenCV's warning before the ValueError.
+A black-on-white image came back as the image's own outline, a square (S9); the fix by
+the border's majority then turned white masks cropped close to their object into the
+black beside them, or refused them (D2). A missing file printed OpenCV's warning before
+the ValueError.
 """
+
+from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
-from vision.scene import silhouette
+from planner.geometry import signed_area
+from vision.scene import FRAME_SHARE, silhouette
+
+KIMIA = Path(__file__).resolve().parents[2] / "experiments" / "data" / "kimia99"
 
 
 def _ellipse_image(h=100, w=120):
@@ -44,12 +51,86 @@ def test_a_frame_filled_with_one_value_is_refused(value):
         silhouette(image, 10.0)
 
 
-def test_an_object_spanning_the_image_border_to_border_is_refused():
+def _rounded_rectangle_image(w=200, h=140, r=20):
+    """A white rounded rectangle filling a w x h frame (its corners black)."""
+    img = np.zeros((h, w), np.uint8)
+    cv2.rectangle(img, (r, 0), (w - 1 - r, h - 1), 255, -1)
+    cv2.rectangle(img, (0, r), (w - 1, h - 1 - r), 255, -1)
+    for c in ((r, r), (w - 1 - r, r), (r, h - 1 - r), (w - 1 - r, h - 1 - r)):
+        cv2.circle(img, c, r, 255, -1)
+    return img
+
+
+def _cropped_ellipse():
+    img = np.zeros((121, 201), np.uint8)
+    cv2.ellipse(img, (100, 60), (100, 60), 0, 0, 360, 255, -1)
+    return img
+
+
+def test_a_white_rectangle_on_three_borders_is_the_rectangle():
+    """D2: it came back as the 50 px black strip beside it (extent [35.3, 100])."""
+    img = np.zeros((140, 200), np.uint8)
+    img[:, :150] = 255
+    c = silhouette(img, 100.0)
+    np.testing.assert_allclose(np.ptp(c, axis=0), [100.0, 100.0 * 139 / 149], atol=0.1)
+    assert abs(signed_area(c)) == pytest.approx(100.0 * 100.0 * 139 / 149, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    ("image", "extent"),
+    [
+        (_cropped_ellipse(), [100.0, 60.0]),  # D2: refused as spanning the image
+        (_rounded_rectangle_image(), [100.0, 69.8]),  # D2: "contour intersects itself"
+        (np.pad(_rounded_rectangle_image(), ((0, 0), (0, 10))), [100.0, 69.8]),
+    ],
+    ids=["ellipse on four borders", "rounded rectangle filling", "margin on one side"],
+)
+def test_a_white_mask_cropped_close_to_its_object_is_the_object(image, extent):
+    c = silhouette(image, 100.0)
+    np.testing.assert_allclose(np.ptp(c, axis=0), extent, atol=0.1)
+    # the same contour as from the image with a 10 px margin of black all round
+    np.testing.assert_allclose(c, silhouette(np.pad(image, 10), 100.0), atol=1e-9)
+
+
+def test_a_black_object_on_a_white_frame_may_touch_the_border():
+    """White takes 99 % of the border: read as black on white, the same ellipse."""
+    img = 255 - np.pad(_cropped_ellipse(), ((0, 0), (0, 1)))  # black ellipse, 1 px touch
+    border = np.concatenate([img[0], img[-1], img[:, 0], img[:, -1]]) > 127
+    assert border.mean() >= FRAME_SHARE
+    c = silhouette(img, 100.0)
+    np.testing.assert_allclose(np.ptp(c, axis=0), [100.0, 60.0], atol=0.1)
+
+
+def test_an_object_spanning_the_image_border_to_border_is_white_on_black():
+    """A white cross: a shape (S9's fix refused it as having no known side)."""
     cross = np.zeros((60, 60), np.uint8)
     cross[25:35, :] = 255
     cross[:, 25:35] = 255
-    with pytest.raises(ValueError, match="spans the image from border to border"):
-        silhouette(cross, 10.0)
+    c = silhouette(cross, 59.0)
+    np.testing.assert_allclose(np.ptp(c, axis=0), [59.0, 59.0])
+    # outlines through pixel centres: bars 9 px wide, 59 px long
+    assert abs(signed_area(c)) == pytest.approx(2 * 9 * 59 - 81, rel=0.03)
+
+
+def test_the_corners_of_a_white_object_filling_the_frame_are_refused():
+    """White takes 94 % of the border, the black is four 5 px corners: no shape either way."""
+    with pytest.raises(ValueError, match="neither reading .* gives a shape: white takes 94%"):
+        silhouette(_rounded_rectangle_image(r=5), 10.0)
+
+
+def test_the_white_corners_beside_a_black_ellipse_touching_four_borders_are_refused():
+    """White takes 89 % of the border (under 90 %): read as white, slivers with no outline."""
+    with pytest.raises(ValueError, match="white object .* has no simple outline once smooth"):
+        silhouette(255 - _cropped_ellipse(), 10.0)
+
+
+def test_the_kimia_silhouettes_read_the_same_in_either_polarity():
+    """99 white-on-black shapes with a margin: inverted, each is read as black on white."""
+    files = sorted(KIMIA.glob("*.png"))
+    assert len(files) == 99
+    for path in files:
+        image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        np.testing.assert_array_equal(silhouette(255 - image, 40.0), silhouette(path, 40.0))
 
 
 def test_a_missing_file_is_refused_before_opencv_reads_it(tmp_path, capfd):
