@@ -124,13 +124,19 @@ def test_the_white_corners_beside_a_black_ellipse_touching_four_borders_are_refu
         silhouette(255 - _cropped_ellipse(), 10.0)
 
 
-def test_the_kimia_silhouettes_read_the_same_in_either_polarity():
-    """99 white-on-black shapes with a margin: inverted, each is read as black on white."""
+def test_the_kimia_silhouettes_read_the_same_inverted_or_cropped_to_their_box():
+    """99 white-on-black shapes with a margin: inverted, each is read as black on white;
+    cropped to its bounding box (98 of them were refused as spanning the image), each is
+    the same contour."""
     files = sorted(KIMIA.glob("*.png"))
     assert len(files) == 99
     for path in files:
         image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-        np.testing.assert_array_equal(silhouette(255 - image, 40.0), silhouette(path, 40.0))
+        expected = silhouette(path, 40.0)
+        np.testing.assert_array_equal(silhouette(255 - image, 40.0), expected)
+        x, y, w, h = cv2.boundingRect((image > 127).astype(np.uint8))
+        cropped = silhouette(image[y : y + h, x : x + w], 40.0)
+        np.testing.assert_allclose(cropped, expected, rtol=0, atol=1e-9)
 
 
 def test_a_missing_file_is_refused_before_opencv_reads_it(tmp_path, capfd):
