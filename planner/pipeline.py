@@ -74,8 +74,9 @@ class Stage(StrEnum):
     RANKING = "ranking"
 
 
-#: The reason when the threshold schedule holds no threshold > 0 (a zero distance map).
-NO_THRESHOLD = "no region threshold > 0: the target's distance map to the object is zero on average"
+#: The reason when the threshold schedule is empty (the variants' schedules never are:
+#: they hold the paper's mean distance at least).
+NO_THRESHOLD = "the region threshold schedule is empty: no threshold to select grasp regions with"
 
 
 class StageFailure(Exception):
@@ -188,9 +189,10 @@ class Pipeline:
     back : BackStages
         Stages from candidates to ranked grasps.
     thresholds : callable
-        ``thresholds(prep) -> list of float``: region thresholds (mm, > 0) tried in
-        turn until a grasp is found; an empty list ends the run at the regions stage
-        (:data:`NO_THRESHOLD`).
+        ``thresholds(prep) -> list of float``: region thresholds (mm, >= 0) tried in
+        turn until a grasp is found (the robust schedule's last may be 0,
+        :meth:`planner.heuristic.variants.RobustVariant.thresholds`); an empty list
+        ends the run at the regions stage (:data:`NO_THRESHOLD`).
     variant : str or None
         Recorded in the details.
     points : int

@@ -123,7 +123,11 @@ class HeuristicOptions:
         and keeps gently curved sides; the paper's threshold was set empirically.
     threshold : float or None
         Region distance threshold in mm, > 0: target points farther than this from the
-        initial contour make the grasp regions (paper III-D); the mean distance if None.
+        initial contour make the grasp regions (paper III-D), and only this threshold is
+        tried. None: the variant's schedule, from the paper's mean distance; the robust
+        one lowers it down to 0 when nothing is found
+        (:meth:`planner.heuristic.variants.RobustVariant.thresholds`), so
+        ``details.threshold`` may be 0 although 0 is refused here.
     max_grasps : int
         Grasps returned at most.
     refine : int

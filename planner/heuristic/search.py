@@ -292,7 +292,9 @@ def plan_heuristic(
     distance), the cascade is run again with lowered thresholds
     (:mod:`planner.heuristic.variants`): a task whose far-apart stretches cannot all be
     reached by the Barrett geometry still gets the best grasp among the next-farthest
-    ones. ``details.threshold`` tells which threshold gave the result.
+    ones, down to a threshold of 0 (every target point off the object; a target with a
+    few local dents often needs it). ``details.threshold`` tells which threshold gave
+    the result: 0 there, though a user-given ``options.threshold`` must be > 0.
 
     Parameters
     ----------

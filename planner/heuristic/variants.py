@@ -22,9 +22,15 @@ differs where the literal reading is too coarse:
   test, as in the exhaustive baseline;
 * when nothing survives with the paper's threshold, the threshold is lowered to
   ``mean - sigma/2`` and then ``mean - sigma`` (sigma the standard deviation of the
-  distance map, Fig. 6b), those of them that are > 0 (a threshold <= 0 would make every
-  target point far, as :class:`planner.heuristic.options.HeuristicOptions` says when it
-  refuses one).
+  distance map, Fig. 6b), floored at 0 (:data:`LOWEST_THRESHOLD`), where the schedule
+  stops. The grasp regions are the target points farther than the threshold from the
+  object (III-D); the distance map is never negative, so at 0 they are every target
+  point the object must move to reach, and a threshold below 0 would add only the
+  points lying exactly on the object. A skewed distance map (a few local dents on an
+  otherwise matching target) often gets there, and its grasps are found there: the
+  Barrett equal-angle constraint rarely fits the dents alone. ``details.threshold``
+  reports the threshold used (0 in that case). A user-given threshold must still be
+  > 0 (:class:`planner.heuristic.options.HeuristicOptions`).
 
 Each variant holds its subdivision, triple finding, curvature and normal rules and its
 threshold schedule; :class:`planner.heuristic.front.CascadeFront` runs whichever it is
@@ -48,7 +54,21 @@ from planner.prepared import PreparedTask
 from planner.types import GraspArrays
 from planner.validation import check_choice
 
-__all__ = ["LITERAL", "ROBUST", "LiteralVariant", "RobustVariant", "Variant", "variant_named"]
+__all__ = [
+    "LITERAL",
+    "LOWEST_THRESHOLD",
+    "ROBUST",
+    "LiteralVariant",
+    "RobustVariant",
+    "Variant",
+    "variant_named",
+]
+
+
+#: The robust schedule's lowest region threshold, mm: every target point off the initial
+#: contour is then a grasp region (a threshold below it would add only the points lying
+#: exactly on the object).
+LOWEST_THRESHOLD = 0.0
 
 
 def region_arc_length(prep: PreparedTask, regions: Regions) -> np.ndarray:
@@ -211,14 +231,26 @@ class RobustVariant(Variant):
         return np.all(curvature <= window_curvature_limit(prep, turn_deg), axis=1)
 
     def thresholds(self, distance: np.ndarray) -> list[float]:
-        """The mean distance, then ``mean - sigma/2`` and ``mean - sigma``, stopping
-        before the first that is not > 0 (a skewed distance map, e.g. one dent)."""
+        """The mean distance, then ``mean - sigma/2`` and ``mean - sigma``, floored at
+        :data:`LOWEST_THRESHOLD` (0) and ending with the first that reaches it (the
+        distance map is >= 0: a lower one would add only the points on the object).
+
+        Parameters
+        ----------
+        distance : ndarray, shape (M,)
+            Distance of each target point to the initial contour, mm (>= 0).
+
+        Returns
+        -------
+        list of float
+            One to three thresholds, mm, decreasing, each >= 0.
+        """
         schedule: list[float] = []
         for k in (0.0, 0.5, 1.0):
-            threshold = float(distance.mean() - k * distance.std())
-            if threshold <= 0.0:
-                break
+            threshold = max(float(distance.mean() - k * distance.std()), LOWEST_THRESHOLD)
             schedule.append(threshold)
+            if threshold <= LOWEST_THRESHOLD:
+                break
         return schedule
 
 

@@ -21,7 +21,7 @@ from planner.heuristic.accurate import RegionSamples, triple_batches
 from planner.heuristic.front import CascadeFront
 from planner.heuristic.ranking import unique_grasps
 from planner.heuristic.search import BranchAndBound
-from planner.heuristic.variants import ROBUST
+from planner.heuristic.variants import LOWEST_THRESHOLD, ROBUST
 from planner.pipeline import NO_THRESHOLD, Pipeline, StageLog, reach_note, within_reach
 from planner.prepared import prepare_task
 
@@ -283,21 +283,28 @@ def test_p9_target_contacts_lie_on_the_input_target_along_their_finger_paths():
 # --------------------------------------------------------------------------- defect 10
 
 
-def test_p10_the_robust_schedule_stops_before_a_threshold_that_is_not_positive():
-    # one dent: mean 0.87 mm, sigma 2.83 mm; the schedule went on to -0.54 and -1.96 mm
+def test_p10_the_robust_schedule_floors_its_lowered_thresholds_at_zero():
+    # one dent: mean 0.87 mm, sigma 2.83 mm; the schedule went on to -0.54 and -1.96 mm,
+    # and details.threshold could read -1.96 mm. It now ends at 0 (a lower threshold
+    # selects the same grasp regions; review_d D3: stopping before 0 lost grasps)
     t = np.linspace(0.0, 2.0 * np.pi, 400, endpoint=False)
     r = 50.0 - 15.0 * np.exp(-(((np.mod(t + np.pi, 2 * np.pi) - np.pi) / 0.15) ** 2))
     task = Task(_circle(50.0, 400), r[:, None] * np.column_stack([np.cos(t), np.sin(t)]))
     result = plan(task)
     distance = result.details.prepared.distance_target
     assert distance.mean() - 0.5 * distance.std() < 0.0
-    assert (
-        result.details.threshold == pytest.approx(distance.mean()) and result.details.threshold > 0
-    )
-    assert result.details.attempt == 0
+    schedule = ROBUST.thresholds(distance)
+    assert schedule == pytest.approx([distance.mean(), LOWEST_THRESHOLD])
+    # details.threshold is the threshold used: the one that gave the grasp, or the last
+    # one tried (no grasp here: every candidate has phi < 90 deg, with either threshold)
+    details = result.details
+    assert details.threshold == schedule[details.attempt] and details.threshold >= 0.0
+    assert result.best is not None or details.attempt == len(schedule) - 1
+    sigma = np.std([0.0, 0.0, 0.0, 10.0])
     assert ROBUST.thresholds(np.array([0.0, 0.0, 0.0, 10.0])) == pytest.approx(
-        [2.5, 2.5 - 0.5 * np.std([0.0, 0.0, 0.0, 10.0])]
+        [2.5, 2.5 - 0.5 * sigma, 0.0]
     )
+    assert 2.5 - sigma < 0.0
     assert ROBUST.thresholds(np.array([1.0, 2.0, 3.0]))[2] == pytest.approx(2.0 - np.sqrt(2 / 3))
 
 
@@ -307,7 +314,7 @@ def test_p10_an_empty_schedule_ends_the_run_with_a_reason():
     result = pipeline.run(Task(_circle(50.0), _circle(1.0, scale=(60.0, 30.0))), BarrettHand())
     assert result.best is None and result.failed_stage is Stage.REGIONS
     assert result.reason == f"regions: {NO_THRESHOLD}"
-    assert ROBUST.thresholds(np.zeros(5)) == []
+    assert ROBUST.thresholds(np.zeros(5)) == [LOWEST_THRESHOLD]  # never empty
 
 
 # --------------------------------------------------------------------------- defect 11
