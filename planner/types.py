@@ -225,7 +225,10 @@ class PlanDetails:
     variant : str or None
         The cascade's variant (``"robust"`` or ``"literal"``); None for the baseline.
     threshold : float or None
-        Region distance threshold that gave the result, mm.
+        Region distance threshold of the attempt that gave the result (the last one
+        tried when none gave a grasp), mm, >= 0: the robust schedule may end at 0
+        (:data:`planner.heuristic.variants.LOWEST_THRESHOLD`), though a user-given
+        threshold must be > 0.
     attempt : int
         Index of that threshold in the schedule (0: the paper's mean distance).
     pruned_triples : int
