@@ -28,7 +28,11 @@ Region models (``region_model``):
 - ``"gaussian"`` (the default): the paper's, one Gaussian colour model per region, the
   Fisher speed above, in both stages; tracking re-segments the previous contour's
   neighbourhood. On rendered scenes it is as accurate as the mixture and three to four
-  times faster, and the task definition and the experiments rest on it;
+  times faster, and the task definition and the experiments rest on it. Given a
+  ``depth`` image, detection reads it for one check only: a region whose seed's part is
+  enclosed by another colour at an edge all round, with the rest lying behind it (a grey
+  sponge on the grey palm, which one Gaussian of both explains better than the table),
+  is split and the part returned (:func:`_nested_part`); the colour model is unchanged;
 - ``"mixture"``: the same two stages, then the level set runs again, in up to three
   rounds (and a second one at full resolution while the first moves the contour by a
   pixel or more), with the log ratio of colour-and-texture Gaussian mixtures refitted each round
