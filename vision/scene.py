@@ -279,10 +279,23 @@ def random_blob(
     return np.column_stack([r * np.cos(t), r * np.sin(t)])
 
 
-#: Least share of a silhouette image's border pixels that are white for it to be read as
-#: a black object on white: below it the object is white on black, as it may touch the
-#: border (a mask cropped close to its object touches it on up to all four sides).
-FRAME_SHARE = 0.9
+#: Share of a region's outline on the image's border from which :func:`silhouette`
+#: takes the region for the background (the frame around the object) rather than the
+#: object: the white reading's largest region with half its outline or more on the
+#: border is the background of a black object, if the black reading's is not.
+FRAME_SHARE = 0.5
+
+
+def _largest_region(mask: np.ndarray) -> tuple[np.ndarray | None, float]:
+    """The outer pixel chain of the largest region of ``mask`` (uint8 0 / 1), (N, 2)
+    float, and the share of it on the image's border; ``(None, 0.0)`` for no region."""
+    found, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not found:
+        return None, 0.0
+    chain = max(found, key=cv2.contourArea)[:, 0, :].astype(np.float64)
+    h, w = mask.shape
+    x, y = chain[:, 0], chain[:, 1]
+    return chain, float(np.mean((x == 0) | (y == 0) | (x == w - 1) | (y == h - 1)))
 
 
 def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0.0) -> np.ndarray:
@@ -297,10 +310,12 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
         such a mask too). The object is white (true / 1) on black, and may touch or
         fill the image's border (a mask cropped close to it). The image is read as a
         black object on white (shape sets come in both polarities) only where the
-        white reading would be the frame itself: :data:`FRAME_SHARE` (90 %) or more
-        of the border pixels white, so that the white region's outline would run
-        along the image's border. A black object on white therefore needs a margin
-        of white over at least 90 % of the border.
+        white reading is the background: its largest region has :data:`FRAME_SHARE`
+        (half) or more of its outline on the image's border, and the black reading's
+        largest region has less (so a black object cut by the border, or beside a
+        dark strip along one edge, is read as black; where both readings lie along
+        the border, as for a white rounded rectangle filling the frame, white is
+        kept).
     size : float
         Length of the longer side of the shape's bounding box, in output units (mm),
         finite and > 0.
@@ -318,12 +333,8 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
         For a path that is not a file or an image that cannot be read, an image that
         is not a 2-D or (H, W, C) array of numbers, holds no object of at least 8
         boundary pixels (one value throughout, a mask that fills the frame included),
-        where neither reading gives a shape (the white region is the frame and the
-        largest black region lies along the border, half its outline or more on it,
-        as the corners left by a white object that fills the frame do), an object
-        without a simple outline once smoothed (parts about a pixel wide, such as
-        the white corners beside a black object that touches the border on all four
-        sides), a size that is not a finite number > 0 (0 gave all zeros, a negative
+        an object without a simple outline once smoothed (parts about a pixel wide),
+        a size that is not a finite number > 0 (0 gave all zeros, a negative
         size a mirrored shape), or an angle that is not finite.
     """
     size = _check_real("size", size)
@@ -347,34 +358,20 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     # a mask (bool, or 0 and 1 only) marks the object with 1: "> 127" would find none
     binary = image.dtype == bool or bool(np.isin(image, (0, 1)).all())
     mask = (image > 0 if binary else image > 127).astype(np.uint8)
-    border = np.concatenate([mask[0], mask[-1], mask[:, 0], mask[:, -1]])
-    white_share = float(border.mean())
-    inverted = white_share >= FRAME_SHARE  # the white region is the frame: black on white
-    if inverted:
-        mask = 1 - mask
-    found, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    if not found:
-        if inverted:
-            raise ValueError(
-                "the silhouette image holds no object: it is white (true / 1) throughout, "
-                "and a white frame is read as the background of a black object"
-            )
+    white, white_share = _largest_region(mask)
+    if white is None:
         rule = "no true / 1 pixel" if binary else "no pixel above 127"
         raise ValueError(f"the silhouette image holds no white object ({rule})")
-    chain = max(found, key=cv2.contourArea)[:, 0, :].astype(np.float64)
-    if inverted:
-        h, w = mask.shape
-        x, y = chain[:, 0], chain[:, 1]
-        on_border = float(np.mean((x == 0) | (y == 0) | (x == w - 1) | (y == h - 1)))
-        if on_border >= 0.5:
+    inverted = False
+    chain = white
+    if white_share >= FRAME_SHARE:  # the white region lies along the border: background?
+        black, black_share = _largest_region(1 - mask)
+        if black is None:
             raise ValueError(
-                f"neither reading of the silhouette image gives a shape: white takes "
-                f"{white_share:.0%} of its border (at least {FRAME_SHARE:.0%}: the frame, "
-                f"so the object would be black on white), but the largest black region "
-                f"lies along the border ({on_border:.0%} of its outline), as the corners "
-                f"left by a white object filling the image do; give the object a margin "
-                f"of background"
+                "the silhouette image holds no object: it is white (true / 1) throughout"
             )
+        if black_share < FRAME_SHARE:
+            inverted, chain = True, black  # a black object on white
     if chain.shape[0] < 8:
         raise ValueError(f"the silhouette is too small ({chain.shape[0]} boundary pixels)")
     # circular smoothing of the pixel chain (sigma 1 pixel) removes the staircase
@@ -386,11 +383,12 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     except ValueError as err:
         colour, other = ("black", "white") if inverted else ("white", "black")
         raise ValueError(
-            f"the silhouette's {colour} object (white takes {white_share:.0%} of the "
-            f"image's border; at least {FRAME_SHARE:.0%} reads it as black on white) has no "
-            f"simple outline once smoothed ({err}): it has parts about a pixel wide, as "
-            f"the {colour} corners beside a {other} object touching the border do; give "
-            f"the object a margin of background"
+            f"the silhouette's {colour} object (the white region has {white_share:.0%} of "
+            f"its outline on the image's border; {FRAME_SHARE:.0%} or more, with less for "
+            f"the black one, reads the image as black on white) has no simple outline "
+            f"once smoothed ({err}): it has parts about a pixel wide, as the {colour} "
+            f"corners beside a {other} object touching the border do; give the object a "
+            f"margin of background"
         ) from err
     c = c - contour_moments(c).centroid
     extent = float(np.ptp(c, axis=0).max())

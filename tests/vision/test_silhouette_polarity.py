@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from planner.geometry import signed_area
-from vision.scene import FRAME_SHARE, silhouette
+from vision.scene import silhouette
 
 KIMIA = Path(__file__).resolve().parents[2] / "experiments" / "data" / "kimia99"
 
@@ -93,10 +93,8 @@ def test_a_white_mask_cropped_close_to_its_object_is_the_object(image, extent):
 
 
 def test_a_black_object_on_a_white_frame_may_touch_the_border():
-    """White takes 99 % of the border: read as black on white, the same ellipse."""
+    """The white frame lies along the border, the black ellipse does not: black on white."""
     img = 255 - np.pad(_cropped_ellipse(), ((0, 0), (0, 1)))  # black ellipse, 1 px touch
-    border = np.concatenate([img[0], img[-1], img[:, 0], img[:, -1]]) > 127
-    assert border.mean() >= FRAME_SHARE
     c = silhouette(img, 100.0)
     np.testing.assert_allclose(np.ptp(c, axis=0), [100.0, 60.0], atol=0.1)
 
@@ -112,16 +110,41 @@ def test_an_object_spanning_the_image_border_to_border_is_white_on_black():
     assert abs(signed_area(c)) == pytest.approx(2 * 9 * 59 - 81, rel=0.03)
 
 
-def test_the_corners_of_a_white_object_filling_the_frame_are_refused():
-    """White takes 94 % of the border, the black is four 5 px corners: no shape either way."""
-    with pytest.raises(ValueError, match="neither reading .* gives a shape: white takes 94%"):
-        silhouette(_rounded_rectangle_image(r=5), 10.0)
+def test_a_white_object_filling_the_frame_is_kept_where_both_readings_lie_on_the_border():
+    """A white rounded rectangle with 5 px corners filling the frame: the black corners
+    lie along the border too, so white, the default, is kept."""
+    c = silhouette(_rounded_rectangle_image(r=5), 100.0)
+    np.testing.assert_allclose(np.ptp(c, axis=0), [100.0, 69.8], atol=0.2)
 
 
-def test_the_white_corners_beside_a_black_ellipse_touching_four_borders_are_refused():
-    """White takes 89 % of the border (under 90 %): read as white, slivers with no outline."""
-    with pytest.raises(ValueError, match="white object .* has no simple outline once smooth"):
-        silhouette(255 - _cropped_ellipse(), 10.0)
+def test_a_black_ellipse_touching_four_borders_is_the_ellipse():
+    """The white corners lie along the border, the black ellipse only touches it."""
+    c = silhouette(255 - _cropped_ellipse(), 100.0)
+    np.testing.assert_allclose(np.ptp(c, axis=0), [100.0, 60.0], atol=0.1)
+
+
+def _inverted_kimia():
+    image = cv2.imread(str(KIMIA / "trainimage1_1.png"), cv2.IMREAD_GRAYSCALE)
+    return 255 - image, silhouette(KIMIA / "trainimage1_1.png", 100.0)
+
+
+def test_a_black_object_beside_a_dark_strip_along_one_edge_is_the_object():
+    """Review E2: the white background then had 89 % of the border, under the old 90 %
+    rule, and came back as the shape (a 98 x 100 rectangle)."""
+    image, expected = _inverted_kimia()
+    image = image.copy()
+    image[:, :2] = 0  # a scanner's dark edge
+    np.testing.assert_allclose(silhouette(image, 100.0), expected, atol=1e-9)
+
+
+def test_a_black_object_cut_by_the_border_is_the_object():
+    """Review E2: a black disc on white cut by the left border came back as the frame."""
+    img = np.full((100, 100), 255, np.uint8)
+    cv2.circle(img, (20, 50), 40, 0, -1)
+    c = silhouette(img, 100.0)
+    extent = np.ptp(c, axis=0)
+    assert extent[1] == pytest.approx(100.0)
+    assert extent[0] == pytest.approx(100.0 * 60 / 80, abs=2.0)  # 60 of 80 px across
 
 
 def test_the_kimia_silhouettes_read_the_same_inverted_or_cropped_to_their_box():
