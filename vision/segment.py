@@ -292,6 +292,11 @@ def detect_contour(
     check_flags(outline=outline, subpixel=subpixel, return_details=return_details)
     if outline and mixture:
         raise ValueError("outline=True is for region_model='gaussian' (a target printed as a line)")
+    if outline and depth is not None:
+        raise ValueError(
+            "outline=True takes no depth: a target printed on a card is found by colour "
+            "(depth is read for an object on a support)"
+        )
     depth_mm = None if depth is None else check_depth(depth, img.shape)
     h, w = img.shape[:2]
     lp = LogPolar.covering(img.shape, seed, coarse_size)
@@ -587,9 +592,11 @@ def _check_mixture_only(mixture: bool, **options) -> None:
     rather than ignore them."""
     given = [name for name, value in options.items() if value is not None]
     if given and not mixture:
+        verb = "needs" if len(given) == 1 else "need"
         raise ValueError(
-            f"{', '.join(given)} need region_model='mixture' (the single-Gaussian model "
-            f"of the paper uses colour only)"
+            f"{', '.join(given)} {verb} region_model='mixture' (the paper's single-Gaussian "
+            f"model tracks by colour only; with it only detect_contour reads depth, to "
+            f"check an object on a support)"
         )
 
 
@@ -831,6 +838,13 @@ def _nearer_first(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
 #: on a 60 x 80 px sponge: 6 %).
 NESTED_SHARE = 0.25
 
+#: Least depth step, mm, between the medians of the readings of the rest of a region and
+#: of the seed's part for :func:`_nested_part` to take the part for an object on a
+#: support: a label printed on a sponge lies at 0 mm, a sponge cloth on the palm 6 mm
+#: up; a median over hundreds of readings varies by a fraction of one reading's noise
+#: (about 2.4 mm for a Kinect at 0.6 m).
+NESTED_DEPTH_STEP = 3.0
+
 #: Most pixels :func:`_nested_part` fits its two colours on.
 NESTED_SAMPLES = 1000
 
@@ -859,11 +873,11 @@ def _nested_part(feats, mask, local, min_separation, depth):
       part's border, its pixels and the rest's within ``FRONT_SPAN_PX`` differ by half
       the two parts' contrast;
     - the depth map (``depth``, the crop's, mm, NaN unknown) says the rest lies behind
-      the part (:func:`vision.depthcue.behind_seed`, 12 mm): half or more of the rest's
-      readings, and under half of the part's (whose 2-means edge may take in some of
-      the support). Colour cannot tell a sponge on a palm
-      from a label printed on a sponge (an enclosed patch of another shade with an edge
-      all round, a quarter of it); depth can, as the label lies at the sponge's depth.
+      the part: the median of the rest's readings is :data:`NESTED_DEPTH_STEP` or more
+      deeper than the median of the part's (10 or more readings each). Colour cannot
+      tell a sponge on a palm from a label printed on a sponge (an enclosed patch of
+      another shade with an edge all round, a quarter of it); depth can, as the label
+      lies at the sponge's depth.
 
     The level set then runs again within the region from that part, the rest of the
     region as its outside, and its result must separate by ``min_separation`` too.
@@ -934,11 +948,11 @@ def _nested_part(feats, mask, local, min_separation, depth):
     if np.count_nonzero(across >= 0.5 * contrast) < 0.9 * np.count_nonzero(at):
         return None
     # on a support: the rest lies behind the part (a label on a sponge lies at its depth)
-    behind = behind_seed(depth, local)
     known = known_depth(depth)
-    if not (known & rest).any() or not (known & part).any():
+    if np.count_nonzero(known & rest) < 10 or np.count_nonzero(known & part) < 10:
         return None
-    if behind[rest & known].mean() < 0.5 or behind[part & known].mean() >= 0.5:
+    step = float(np.median(depth[rest & known]) - np.median(depth[part & known]))
+    if step < NESTED_DEPTH_STEP:
         return None
     inner = fast_level_set(feats, part, valid=mask, max_iter=400)
     found = component_at(inner.inside, local, connectivity=8)

@@ -25,10 +25,14 @@ differs where the literal reading is too coarse:
   distance map, Fig. 6b), floored at 0 (:data:`LOWEST_THRESHOLD`), where the schedule
   stops. The grasp regions are the target points farther than the threshold from the
   object (III-D); the distance map is never negative, so at 0 they are every target
-  point the object must move to reach, and a threshold below 0 would add only the
-  points lying exactly on the object. A skewed distance map (a few local dents on an
-  otherwise matching target) often gets there, and its grasps are found there: the
-  Barrett equal-angle constraint rarely fits the dents alone. ``details.threshold``
+  point off the object, down to those off by the resampling's error alone (on a
+  target with one dent, nearly the whole contour), and a threshold below 0 would add
+  only the points lying exactly on the object. A skewed distance map (a few local
+  dents on an otherwise matching target) often gets there, and its grasps are found
+  there: the Barrett equal-angle constraint rarely fits the dents alone. Such a grasp
+  may put fingers where the target needs no motion (its contacts' distances to the
+  target say so); before the floor, the same schedule went below 0 with the same
+  result. ``details.threshold``
   reports the threshold used (0 in that case). A user-given threshold must still be
   > 0 (:class:`planner.heuristic.options.HeuristicOptions`).
 
@@ -66,8 +70,8 @@ __all__ = [
 
 
 #: The robust schedule's lowest region threshold, mm: every target point off the initial
-#: contour is then a grasp region (a threshold below it would add only the points lying
-#: exactly on the object).
+#: contour, by the resampling's error included, is then a grasp region (a threshold below
+#: it would add only the points lying exactly on the object).
 LOWEST_THRESHOLD = 0.0
 
 

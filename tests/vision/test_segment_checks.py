@@ -16,8 +16,8 @@ def demo():
 @pytest.mark.parametrize(
     ("options", "match"),
     [
-        ({"band": -1.0}, "band need region_model='mixture'"),
-        ({"band": 5.0}, "band need region_model='mixture'"),
+        ({"band": -1.0}, "band needs region_model='mixture'"),
+        ({"band": 5.0}, "band needs region_model='mixture'"),
         ({"shape_weight": np.nan}, "shape_weight"),
         ({"update_rate": 5.0}, "update_rate"),
         ({"predict_motion": "no"}, "predict_motion"),
@@ -34,3 +34,17 @@ def test_a_boolean_seed_is_refused(demo):
     frame, _ = demo
     with pytest.raises(ValueError, match="numeric"):
         detect_contour(frame.rgb, (True, 240))  # was read as x = 1
+
+
+def test_an_outline_target_takes_no_depth(demo):
+    # review E5: the depth was checked, then ignored
+    frame, _ = demo
+    with pytest.raises(ValueError, match="outline=True takes no depth"):
+        detect_contour(frame.rgb, frame.target_seed, outline=True, depth=frame.depth)
+
+
+def test_tracking_with_the_single_gaussian_says_only_detection_reads_depth(demo):
+    # review E4: the message said the single Gaussian uses colour only
+    frame, contour = demo
+    with pytest.raises(ValueError, match="depth needs region_model='mixture'.*detect_contour"):
+        track_contour(frame.rgb, contour, depth=frame.depth)

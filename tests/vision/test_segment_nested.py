@@ -103,3 +103,26 @@ def test_a_label_printed_on_a_sponge_is_not_split_off():
     for depth in (None, frame.depth):
         mask = fill_contour(detect_contour(rgb, frame.object_seed, depth=depth), frame.shape)
         assert (mask & truth).sum() / (mask | truth).sum() >= 0.97
+
+
+@pytest.mark.parametrize("thickness", [6.0, 10.0])
+def test_a_thin_grey_sponge_on_the_palm_is_the_sponge(thickness):
+    # review E1: the check read 12 mm steps below the seed's surface (behind_seed), so a
+    # sponge cloth 6-12 mm thick came back as the palm disc; the medians of the two
+    # parts' readings differ by its thickness
+    layout = replace(DEMO_LAYOUT, colour=(160, 160, 160), clutter=False)
+    layout = replace(layout, palm_depth=layout.object_depth + thickness)
+    frame = render_scene(rounded_rectangle(100, 70, 5), heart(88), layout=layout)
+    extent = np.ptp(define_task(frame).initial, axis=0)
+    assert np.all(np.abs(extent - [100.0, 70.0]) < 3.0), extent
+
+
+def test_no_reading_near_the_seed_does_not_keep_the_palm():
+    # review E1: a 60 px hole of depth around the seed left the palm disc (IoU 0.50)
+    frame = _frame((90, 90, 90))
+    depth = frame.depth.astype(np.float32).copy()
+    x, y = (int(round(v)) for v in frame.object_seed)
+    depth[y - 30 : y + 30, x - 30 : x + 30] = np.nan
+    mask = fill_contour(detect_contour(frame.rgb, frame.object_seed, depth=depth), frame.shape)
+    truth = frame.object_mask
+    assert (mask & truth).sum() / (mask | truth).sum() >= 0.95
