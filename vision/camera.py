@@ -16,7 +16,7 @@ import numpy as np
 
 from planner.validation import as_real_array, check_array
 
-__all__ = ["KinectCamera", "PalmView", "check_frame_camera", "check_points"]
+__all__ = ["KinectCamera", "PalmView", "check_frame_camera", "check_pixel", "check_points"]
 
 
 @dataclass(frozen=True)
@@ -309,6 +309,38 @@ def check_points(points: object, dim: int, name: str) -> np.ndarray:
     if arr.ndim == 3 and arr.shape[1] == 1:  # OpenCV's layout: one point per row
         arr = arr[:, 0, :]
     return check_array(name, arr, ("N", dim))
+
+
+def check_pixel(value: object, name: str) -> tuple[float, float]:
+    """A finite ``(x, y)`` pixel pair of numbers (a seed, the palm centre).
+
+    Parameters
+    ----------
+    value : array_like
+        The pair (any shape holding two values).
+    name : str
+        Name of the argument, for the message.
+
+    Returns
+    -------
+    tuple of float
+
+    Raises
+    ------
+    ValueError
+        For booleans or strings (NumPy reads ``True`` as 1 and parses digits), another
+        number of values, or a NaN or infinite one.
+    """
+    try:  # as objects, each value is checked (a (True, 240) tuple would read as ints)
+        p = as_real_array(name, np.asarray(value, dtype=object)).reshape(-1)
+    except ValueError:
+        p = np.full(0, np.nan)
+    if p.shape != (2,) or not np.all(np.isfinite(p)):
+        raise ValueError(
+            f"{name} must be a finite (x, y) pair (numeric, not booleans or strings), "
+            f"received {value!r}"
+        )
+    return float(p[0]), float(p[1])
 
 
 def check_frame_camera(frame_camera: KinectCamera, camera: object, what: str) -> None:

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vision.camera import KinectCamera
+from vision.camera import KinectCamera, check_pixel
 
 __all__ = ["Frame"]
 
@@ -69,16 +69,7 @@ class Frame:
         for name in ("palm_centre_px", "object_seed", "target_seed"):
             value = getattr(self, name)
             if value is not None:
-                items = np.ravel(np.asarray(value, dtype=object))
-                try:  # a boolean reads as 0 or 1, a string fails to convert
-                    if any(isinstance(v, (bool, np.bool_, str)) for v in items):
-                        raise TypeError
-                    p = np.asarray(value, dtype=np.float64)
-                except (TypeError, ValueError):
-                    p = np.full(0, np.nan)
-                if p.shape != (2,) or not np.all(np.isfinite(p)):
-                    raise ValueError(f"{name} must be a finite (x, y) pair, received {value!r}")
-                object.__setattr__(self, name, (float(p[0]), float(p[1])))
+                object.__setattr__(self, name, check_pixel(value, name))
         for name in ("object_mask", "target_mask"):
             value = getattr(self, name)
             if value is not None:

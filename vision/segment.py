@@ -69,6 +69,7 @@ from scipy.special import ndtr
 from planner.geometry import signed_area
 from planner.validation import check_flags, check_positive
 from vision.appearance import appearance_features, check_region_model, colour_features
+from vision.camera import check_pixel
 from vision.depthcue import behind_seed, check_depth, known_depth
 from vision.levelset import (
     _CROSS,
@@ -176,17 +177,7 @@ def check_image(image: np.ndarray, *, name: str = "image") -> np.ndarray:
 
 
 def _check_seed(seed_xy, shape: tuple[int, ...]) -> tuple[float, float]:
-    try:
-        if any(isinstance(v, (bool, np.bool_)) for v in np.asarray(seed_xy, dtype=object).flat):
-            raise ValueError(f"seed_xy must be a numeric (x, y) pair, received {seed_xy!r}")
-    except TypeError:
-        pass  # not iterable: refused below
-    try:
-        seed = np.asarray(seed_xy, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f"seed_xy must be an (x, y) pair, received {seed_xy!r}") from None
-    if seed.shape != (2,) or not np.all(np.isfinite(seed)):
-        raise ValueError(f"seed_xy must be a finite (x, y) pair, received {seed_xy!r}")
+    seed = check_pixel(seed_xy, "seed_xy")
     h, w = shape[:2]
     if not (0.0 <= seed[0] <= w - 1 and 0.0 <= seed[1] <= h - 1):
         raise ValueError(
