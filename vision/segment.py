@@ -903,6 +903,14 @@ def _nested_part(feats, mask, local, min_separation, depth):
         return None
     if _extent(part) < SEED_STRUCTURE_SHARE * _extent(mask):
         return None
+    rest = mask & ~part
+    # on a support: the rest lies behind the part (a label on a sponge lies at its depth)
+    known = known_depth(depth)
+    if np.count_nonzero(known & rest) < 10 or np.count_nonzero(known & part) < 10:
+        return None
+    lift = float(np.median(depth[rest & known]) - np.median(depth[part & known]))
+    if lift < NESTED_DEPTH_STEP:
+        return None
     # surrounded: its border lies in the region beyond the region's mixed edge pixels
     # (FRONT_SPAN_PX, a blurred edge's width, in from it)
     span = 2 * round(FRONT_SPAN_PX) + 1
@@ -918,12 +926,9 @@ def _nested_part(feats, mask, local, min_separation, depth):
     # contrast along the line between their means (a sponge lit brighter at its middle
     # changes gradually; a patch of a painted vase or a fold of a shirt meets other
     # colours on some sides)
-    rest = mask & ~part
     step = feats[part].mean(axis=0) - feats[rest].mean(axis=0)
     contrast = float(np.linalg.norm(step))
-    proj = (feats.astype(np.float32) @ (step / max(contrast, 1e-9)).astype(np.float32)).astype(
-        np.float32
-    )
+    proj = feats.astype(np.float32) @ (step / max(contrast, 1e-9)).astype(np.float32)
     box_size = (span, span)
     inside = part.astype(np.float32)
     outside = rest.astype(np.float32)
@@ -937,13 +942,6 @@ def _nested_part(feats, mask, local, min_separation, depth):
         ok, s_in[at] / np.maximum(n_in[at], 1) - s_out[at] / np.maximum(n_out[at], 1), 0
     )
     if np.count_nonzero(across >= 0.5 * contrast) < 0.9 * np.count_nonzero(at):
-        return None
-    # on a support: the rest lies behind the part (a label on a sponge lies at its depth)
-    known = known_depth(depth)
-    if np.count_nonzero(known & rest) < 10 or np.count_nonzero(known & part) < 10:
-        return None
-    step = float(np.median(depth[rest & known]) - np.median(depth[part & known]))
-    if step < NESTED_DEPTH_STEP:
         return None
     inner = fast_level_set(feats, part, valid=mask, max_iter=400)
     found = component_at(inner.inside, local, connectivity=8)
