@@ -1089,15 +1089,17 @@ def _outline_shape(img, feats, fine, dark, mask, box, local):
     Returns ``(mask, box, feats, dark)``, the crop possibly grown to hold the line.
     """
     shape = _enclosed_part(dark, mask, local)
-    if shape is mask:  # no closed line on the background's side: one in coloured ink?
-        shape = _enclosed_part(_line_side(feats, dark, mask), mask, local)
+    if shape is not mask:
+        return shape, box, feats, dark
+    line = _line_side(feats, dark, mask)  # no closed line on the background's side: ink?
+    shape = _enclosed_part(line, mask, local)
     if shape is not mask:
         return shape, box, feats, dark
     ringed = _ringed_region(img, fine, mask, box, feats, dark)
     if ringed is not None:
         return ringed
     crop = img[box[1] : box[3], box[0] : box[2]]
-    _check_beside_print(_line_side(feats, dark, mask), mask, cv2.cvtColor(crop, cv2.COLOR_BGR2GRAY))
+    _check_beside_print(line, mask, cv2.cvtColor(crop, cv2.COLOR_BGR2GRAY))
     return mask, box, feats, dark
 
 
