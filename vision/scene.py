@@ -33,7 +33,7 @@ from scipy.special import ndtri
 
 from planner.geometry import check_contour, resample, rotate
 from planner.validation import check_flags
-from vision.camera import KinectCamera, PalmView
+from vision.camera import KinectCamera, PalmView, check_pixel
 from vision.depthcue import MAX_DEPTH_MM
 from vision.effects import (
     SCOURING_COLOUR,
@@ -122,16 +122,8 @@ def _check_points(name: str, value: object, least: int = 3) -> int:
 
 
 def _check_pixel(name: str, value: object) -> tuple[float, float] | None:
-    """An optional finite ``(x, y)`` pixel pair."""
-    if value is None:
-        return None
-    try:
-        p = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        p = np.full(0, np.nan)
-    if p.shape != (2,) or not np.all(np.isfinite(p)):
-        raise ValueError(f"{name} must be a finite (x, y) pixel pair or None, received {value!r}")
-    return (float(p[0]), float(p[1]))
+    """An optional finite ``(x, y)`` pixel pair (:func:`vision.camera.check_pixel`)."""
+    return None if value is None else check_pixel(value, name)
 
 
 def _check_bgr(name: str, value: object) -> tuple[float, float, float]:

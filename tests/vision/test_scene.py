@@ -226,3 +226,15 @@ def test_palm_view_round_trip_and_matches_the_rendered_object():
         PalmView(f.camera, (np.nan, 1.0), 600.0)
     with pytest.raises(ValueError, match="depth"):
         PalmView(f.camera, (1.0, 1.0), -1.0)
+
+
+@pytest.mark.parametrize(
+    "bad", [(True, 240.0), (320.0, "240"), "32", (1.0, 2.0, 3.0), (np.inf, 1.0)]
+)
+def test_layout_pixel_pairs_refuse_booleans_strings_and_other_shapes(bad):
+    # the layout's pixel pairs share vision.camera.check_pixel with the seeds and Frame
+    for name in ("palm_centre_px", "target_centre_px"):
+        with pytest.raises(ValueError, match=name):
+            SceneLayout(**{name: bad})
+    assert SceneLayout(palm_centre_px=(np.int64(300), 250.5)).palm_centre_px == (300.0, 250.5)
+    assert SceneLayout(target_centre_px=None).target_centre_px is None
