@@ -55,9 +55,10 @@ class TaskDetails:
     turn_margin : float
         How much better the kept turn of the target fits than the other one (the mean
         contour distances of the two turns, mm, subtracted; see :func:`align_target`).
-        Near 0 the target's main axis fits the object about as well both ways round,
-        and sensor noise can pick either: a grasp planned for such a task may turn by
-        half a turn between frames of the same scene.
+        Within :data:`TURN_TIE` (1 %) of the kept turn's distance the two turns tie and
+        the smaller turn is kept (the target the way up it was drawn), so sensor noise
+        does not flip the target between frames of the same scene; the margin is then
+        the other turn's distance less the smaller turn's, and may be negative.
     """
 
     object_px: np.ndarray
@@ -155,7 +156,10 @@ def align_target(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, f
     aligned : ndarray, shape (M, 2)
         The target translated onto the object's centroid and turned so that its main
         axis lies along the object's; of the two turns ``theta`` and ``theta + pi``, the
-        one with the smaller mean contour distance to the object.
+        one with the smaller mean contour distance to the object. Where the two distances
+        differ by no more than :data:`TURN_TIE` (1 %) of the smaller, as for an object
+        symmetric under a half turn (a rectangle), they tie and the smaller turn is kept,
+        so the target stays the way up it was drawn and sensor noise cannot flip it.
     rotation : float
         The turn applied, radians in ``(-pi, pi]``.
     """
@@ -163,9 +167,15 @@ def align_target(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, f
     return aligned, rotation
 
 
+#: Relative difference of the two turns' mean contour distances below which they tie
+#: (:func:`align_target`): sensor noise moves it by about 0.3 % on the demo's scene, whose
+#: rectangular sponge fits a heart equally well upright and upside down.
+TURN_TIE = 0.01
+
+
 def _align(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, float, float]:
     """:func:`align_target`, and how much smaller the kept turn's mean contour distance
-    is than the other turn's (mm, >= 0)."""
+    is than the other turn's (mm; negative where a tie kept the smaller turn)."""
     initial = check_points(initial, 2, "initial")
     target = check_points(target, 2, "target")
     mo = contour_moments(initial)
@@ -178,6 +188,8 @@ def _align(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, float, 
         dist = _mean_distance(candidate, initial)
         fits.append((dist, candidate, math.remainder(turn, 2.0 * math.pi)))
     best, other = (fits[0], fits[1]) if fits[0][0] <= fits[1][0] else (fits[1], fits[0])
+    if other[0] - best[0] <= TURN_TIE * best[0] and abs(other[2]) < abs(best[2]):
+        best, other = other, best  # a tie (a symmetric object): the target as drawn
     return best[1], best[2], other[0] - best[0]
 
 

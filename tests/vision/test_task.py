@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from planner.geometry import nearest_on_contour
+from experiments.scenarios import demo_frame, heart
+from planner.geometry import nearest_on_contour, rotate
 from planner.types import Task
 from vision import (
     Frame,
@@ -218,3 +219,33 @@ def test_only_a_shape_that_reaches_the_border_counts_as_cut(gap, cut):
                 check_in_view(contour, image.shape, "object")
         else:
             check_in_view(contour, image.shape, "object")
+
+
+def test_a_half_turn_tie_keeps_the_target_the_way_it_was_drawn():
+    # a rectangle fits a heart equally well both ways up: the smaller turn is kept
+    rect = rounded_rectangle(100.0, 70.0, 5.0)
+    target = heart(88.0)
+    rng = np.random.default_rng(3)
+    for drawn in np.radians([-170.0, -100.0, -30.0, 20.0, 80.0, 160.0]):
+        shown = rotate(target, drawn) + (200.0, -40.0)
+        _, rotation = align_target(rect, shown)
+        assert abs(rotation) <= math.pi / 2 + 1e-9
+        for _ in range(3):  # a slightly different view of the same card cannot flip it
+            other = rotate(shown, rng.normal(0.0, 0.002)) * rng.uniform(0.995, 1.005)
+            wobbly = rect * (1.0 + rng.uniform(-0.003, 0.003, 2))
+            _, jittered = align_target(wobbly, other)
+            assert abs(math.remainder(jittered - rotation, 2 * math.pi)) < np.radians(1.0)
+    # not a tie: an asymmetric object still decides by distance, whatever the size of turn
+    blob = random_blob(40.0, seed=5, roughness=0.3) @ np.diag([1.4, 0.9])
+    c, s = math.cos(3.0), math.sin(3.0)
+    aligned, rotation = align_target(blob, blob @ np.array([[c, s], [-s, c]]))
+    assert abs(math.remainder(rotation + 3.0, 2 * math.pi)) < 1e-6
+
+
+def test_the_demo_scene_turns_its_target_the_same_way_in_every_noise_draw():
+    turns = []
+    for seed in range(4):
+        _, details = define_task(demo_frame(seed), return_details=True)
+        turns.append(details.rotation)
+    assert np.ptp(turns) < np.radians(1.0)
+    assert abs(np.degrees(turns[0]) + 30.0) < 1.0  # the card's 30 degree turn undone
