@@ -99,10 +99,12 @@ def rotate(points: np.ndarray, angle: float, centre: Any = None) -> np.ndarray:
 # --------------------------------------------------------------------------- validation
 
 
-#: Largest absolute coordinate of a contour or palm centre, mm (a million km): beyond it
-#: squared distances and areas would lose the planner's millimetre accuracy long before
-#: they overflow (near 1e154 mm), so larger values are refused in one line.
-MAX_COORDINATE = 1e12
+#: Largest absolute coordinate of a contour or palm centre, mm (100 km). Squared
+#: distances and areas lose digits as the coordinates grow: a task moved 1e8 mm from the
+#: origin plans the moved grasp to 1e-8 mm, but at 1e10 mm the heuristic lost its grasp
+#: and at 5e11 mm the object's area read zero, long before anything overflows (near 1e154
+#: mm). Larger values are refused in one line.
+MAX_COORDINATE = 1e8
 
 
 def check_magnitude(name: str, arr: np.ndarray) -> None:
@@ -167,7 +169,7 @@ def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
     ------
     ValueError
         When the input is not numeric, has the wrong shape, holds NaN or infinite
-        values or coordinates beyond :data:`MAX_COORDINATE` (``1e12`` mm), has fewer
+        values or coordinates beyond :data:`MAX_COORDINATE` (``1e8`` mm), has fewer
         than 3 distinct points, zero area, or intersects itself.
     """
     arr = as_real_array(f"{name} (an (N, 2) array)", contour, copy=True)

@@ -150,12 +150,12 @@ def test_p3_the_reach_note_names_the_fingers_that_cannot_touch_part_of_the_objec
 # --------------------------------------------------------------------------- defect 4
 
 
-@pytest.mark.parametrize("scale", [1e11, 1e154, 1e160, 1e300])
+@pytest.mark.parametrize("scale", [1e7, 1e11, 1e154, 1e160, 1e300])
 def test_p4_huge_finite_contours_are_refused_in_one_line(scale):
     # pytest turns warnings into errors: the overflow RuntimeWarning of the shoelace area
     # (from 1e154) would fail here, and plan() ended in IndexError or cKDTree's ValueError
     ellipse = _circle(1.0, scale=(40.0, 25.0))
-    with pytest.raises(PlannerError, match=r"initial has a coordinate of .* beyond the 1e\+12 mm"):
+    with pytest.raises(PlannerError, match=r"initial has a coordinate of .* beyond the 1e\+08 mm"):
         Task(ellipse * scale, ellipse * 0.8 * scale)
     with pytest.raises(PlannerError, match="centre has a coordinate"):
         Task(ellipse, ellipse * 0.8, centre=(0.0, -100.0 * scale))
@@ -163,8 +163,20 @@ def test_p4_huge_finite_contours_are_refused_in_one_line(scale):
 
 def test_p4_large_contours_below_the_bound_get_the_reach_reason():
     ellipse = _circle(1.0, scale=(40.0, 25.0))
-    result = plan(Task(ellipse * 2e10, ellipse * 1.6e10))
+    result = plan(Task(ellipse * 2e6, ellipse * 1.6e6))
     assert result.best is None and "beyond the hand's reach" in result.reason
+
+
+@pytest.mark.parametrize("offset", [1e6, -9.9e7, 9.9e7])
+def test_p4_a_task_moved_up_to_the_bound_plans_the_moved_grasp(offset):
+    # at 1e10 mm the heuristic lost the grasp of the same task (the old bound was 1e12)
+    from experiments.scenarios import heart, rounded_rectangle
+
+    obj, target = rounded_rectangle(100.0, 70.0, 5.0), heart(88.0)
+    here = plan(Task(obj, target)).best
+    moved = plan(Task(obj + offset, target + offset, (offset, offset))).best
+    assert moved is not None
+    assert np.abs(moved.contacts - offset - here.contacts).max() < 1e-6
 
 
 # --------------------------------------------------------------------------- defect 6
