@@ -14,33 +14,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from experiments.scenarios import kimia_contour, kimia_names
 from planner import Stage, Task, plan
 from planner.geometry import cast_finger_paths
 from planner.heuristic import search
 from planner.heuristic.ranking import PATHS_BLOCKED
 from planner.heuristic.variants import ROBUST
 from planner.prepared import prepare_task
-
-
-def _dented_kimia(seed: int) -> Task:
-    """A Kimia object of radius 30-90 mm, its target the object with 1-5 Gaussian dents
-    (depth 3 mm to 30 % of the radius, seeded by ``[3, seed]``)."""
-    names = kimia_names()
-    rng = np.random.default_rng([3, seed])
-    r = float(rng.uniform(30, 90))
-    obj = kimia_contour(names[seed % len(names)], 2 * r)
-    c = obj.mean(0)
-    rad = obj - c
-    ang = np.arctan2(rad[:, 1], rad[:, 0])
-    k = rng.integers(1, 6)
-    dent = sum(
-        rng.uniform(3, 0.3 * r)
-        * np.exp(-(np.angle(np.exp(1j * (ang - a))) ** 2) / rng.uniform(0.05, 0.5))
-        for a in rng.uniform(0, 2 * np.pi, k)
-    )
-    tgt = c + rad * (1 - dent / np.maximum(np.linalg.norm(rad, axis=1), 1e-9))[:, None]
-    return Task(obj, tgt)
+from tests.planner.gaps_tasks import dented_kimia
 
 
 def _schedule(task: Task) -> list[float]:
@@ -62,7 +42,7 @@ def rest_calls(monkeypatch):
 
 
 def test_the_pruned_triples_give_the_grasp_when_every_held_one_is_blocked(rest_calls):
-    task = _dented_kimia(17962)
+    task = dented_kimia(17962)
     result = plan(task, threshold=_schedule(task)[1])
     assert result.best is not None, result.reason
     # the fallback ran once, after a branch and bound that had held grasps and had
@@ -80,7 +60,7 @@ def test_the_pruned_triples_give_the_grasp_when_every_held_one_is_blocked(rest_c
 
 
 def test_every_path_blocked_fails_at_the_ranking_with_paths_blocked(rest_calls):
-    task = _dented_kimia(3835)
+    task = dented_kimia(3835)
     result = plan(task, threshold=_schedule(task)[0])
     assert result.best is None
     assert result.failed_stage is Stage.RANKING
