@@ -157,9 +157,13 @@ def plot_regions(result: PlanResult, path: str | Path) -> Path:
     prep: PreparedTask = result.details.prepared
     regions: Regions = result.details.regions
     cmap = plt.get_cmap("tab20")
-    fig = plt.figure(figsize=(11, 4.8))
+    fig = plt.figure(figsize=(11, 4.8), layout="constrained")
     a = fig.add_subplot(1, 2, 1, projection="polar")
     b = fig.add_subplot(1, 2, 2)
+    # the angles of the image's y-down frame: 0 at the right, +90 deg (+y) at the
+    # bottom, so the shapes stand the same way up as in panel (d) and the other figures
+    a.set_theta_zero_location("E")
+    a.set_theta_direction(-1)
     centre = prep.centre
     ri = np.hypot(*(prep.initial - centre).T)
     rt = np.hypot(*(prep.target - centre).T)
@@ -219,7 +223,9 @@ def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None
     """
     plt = pyplot()
     prep: PreparedTask = result.details.prepared
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    # constrained layout leaves room for the legend beside the axes (tight_layout
+    # clipped it and the y label: "F1 beta=36 de")
+    fig, ax = plt.subplots(figsize=(7.5, 5.5), layout="constrained")
     ax.plot(*closed_polygon(prep.initial).T, color=INITIAL, lw=2, label="initial")
     ax.plot(*closed_polygon(prep.target).T, color=TARGET, lw=2, label="target")
     ax.plot(*prep.centre, "k+", ms=10, label="palm centre")
@@ -248,13 +254,19 @@ def plot_grasp(result: PlanResult, path: str | Path, *, title: str | None = None
 
 def save_figure(fig, path: str | Path) -> Path:
     """Write ``fig`` as a PNG at ``path`` (folders created), close it (also when the
-    write fails), return the path."""
+    write fails), return the path.
+
+    A figure made without a layout engine is laid out by ``tight_layout`` first; one
+    made with its own (``layout="constrained"``, which also makes room for legends
+    beside the axes) keeps it.
+    """
     import matplotlib.pyplot as plt
 
     out = Path(path)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        fig.tight_layout()
+        if fig.get_layout_engine() is None:
+            fig.tight_layout()
         fig.savefig(out, dpi=110)
     finally:  # a failed write (a folder in the way, a full disk) leaves no figure open
         plt.close(fig)

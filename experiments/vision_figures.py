@@ -27,11 +27,11 @@ _BLUE = "#1f5fbf"
 _GOLD = "#d4a017"
 
 
-def _figure(width: float, height: float):
+def _figure(width: float, height: float, layout: str | None = None):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, height), dpi=120)
+    fig = Figure(figsize=(width, height), dpi=120, layout=layout)
     FigureCanvasAgg(fig)
     return fig
 
@@ -127,7 +127,7 @@ def plot_aligned_task(task: Task, path: str | Path, *, title: str | None = None)
     Path
         The written file.
     """
-    fig = _figure(5.5, 5.0)
+    fig = _figure(5.5, 5.4, layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
     ax.plot(*closed_polygon(task.initial).T, "-", color=_BLUE, lw=2.0, label="initial contour")
     ax.plot(*closed_polygon(task.target).T, "-", color=_GOLD, lw=2.0, label="target contour")
@@ -137,9 +137,10 @@ def plot_aligned_task(task: Task, path: str | Path, *, title: str | None = None)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.grid(True, lw=0.3)
-    ax.legend(loc="best", fontsize=8)
+    # below the axes: inside, "best" put it on the palm-centre marker (the contours
+    # leave their middle free, and the single marker did not keep it away)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8)
     ax.set_title(title or "reshaping task (palm frame)")
-    fig.tight_layout()
     out = Path(path)
     fig.savefig(out)
     return out
