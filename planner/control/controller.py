@@ -51,7 +51,7 @@ from planner.control.step import QP_SOLVERS, StepQP, normal_equations, solve_ste
 from planner.convex.reshaping import DEFAULT_REG_RATIO, default_stiffness
 from planner.geometry import nearest_on_contour
 from planner.types import Grasp, Task
-from planner.validation import check_choice, check_count, check_flags
+from planner.validation import check_choice, check_count, check_flags, check_positive
 
 PARTS = ("tracking", "correspondence", "jacobian", "qp", "hand", "frame")
 """Timed parts of a step. ``hand`` is the driver's move (a simulator's solve) and
@@ -160,25 +160,21 @@ class ControlOptions:
         for name in ("max_steps", "patience", "features"):
             check_count(name, getattr(self, name), 1)
         check_flags(retract=self.retract, trust_region=self.trust_region)
-        positive = ("tolerance", "gain", "max_step", "min_command")
-        for name in positive:
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be > 0, received {value!r}")
+        # check_positive refuses strings, None, booleans and arrays with one clear message
+        for name in ("tolerance", "gain", "max_step", "min_command", "broyden_gain"):
+            check_positive(name, getattr(self, name))
         for name in ("min_improvement", "mask_margin"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be >= 0, received {value!r}")
+            check_positive(name, getattr(self, name), allow_zero=True)
         if self.gain > 1.0:
             raise ValueError(f"gain must lie in (0, 1], received {self.gain!r}")
-        if not (0.0 < self.broyden_gain <= 1.0):
+        if self.broyden_gain > 1.0:
             raise ValueError(f"broyden_gain must lie in (0, 1], received {self.broyden_gain!r}")
         check_choice("correspondence", self.correspondence, CORRESPONDENCES)
         check_choice("qp", self.qp, QP_SOLVERS)
-        if self.k is not None and not (np.isfinite(self.k) and self.k > 0):
-            raise ValueError(f"k must be > 0 (1/mm), received {self.k!r}")
-        if self.reg is not None and not (np.isfinite(self.reg) and self.reg >= 0):
-            raise ValueError(f"reg must be >= 0 (mm), received {self.reg!r}")
+        if self.k is not None:
+            check_positive("k (1/mm)", self.k)
+        if self.reg is not None:
+            check_positive("reg (mm)", self.reg, allow_zero=True)
         if self.qp == "cvxpy" and self.reg == 0:
             raise ValueError("the cvxpy step needs reg > 0 (a Cholesky factor of the Hessian)")
         feature_angles(self.features)

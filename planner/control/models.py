@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.control.jacobian import DEFAULT_BROYDEN_GAIN, broyden_update, dr_jacobian
+from planner.validation import check_positive
 
 
 class DiminishingRigidity:
@@ -78,7 +79,7 @@ class Adaptive(DiminishingRigidity):
 
     def __init__(self, k: float, gain: float = DEFAULT_BROYDEN_GAIN) -> None:
         super().__init__(k)
-        if not (0.0 < gain <= 1.0):
+        if check_positive("broyden_gain", gain) > 1.0:
             raise ValueError(f"broyden_gain must lie in (0, 1], received {gain!r}")
         self.gain = float(gain)
         self.model: np.ndarray | None = None
