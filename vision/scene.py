@@ -290,19 +290,70 @@ def _largest_region(mask: np.ndarray) -> tuple[np.ndarray | None, float]:
     return chain, float(np.mean((x == 0) | (y == 0) | (x == w - 1) | (y == h - 1)))
 
 
+def _shape_pixels(values: np.ndarray, channel: str = "") -> tuple[np.ndarray, str, str]:
+    """The shape pixels of one channel of a silhouette image, by its format.
+
+    ``values`` (H, W) of numbers: a mask (bool, or 0 and 1 only) marks the shape with
+    true / 1, floats all in [0, 1] (a soft mask) from above 0.5, anything else from above
+    127 (8-bit). Returns the uint8 0 / 1 mask, the refusal when it holds nothing, and the
+    rule in short; ``channel`` ("alpha") names the channel read in both."""
+    on, pre = (f"with {channel} ", f"{channel} ") if channel else ("", "")
+    if values.dtype == bool or bool(np.isin(values, (0, 1)).all()):
+        if channel:
+            found, rule = f"no pixel {on}1, {channel} of 0 and 1 only", f"{pre}1"
+        else:
+            found, rule = "no true / 1 pixel", "true / 1"
+        return (values > 0).astype(np.uint8), found, rule
+    if values.dtype.kind == "f" and bool(((values >= 0.0) & (values <= 1.0)).all()):
+        found = f"no pixel {on}above 0.5, the split of a float mask in [0, 1]"
+        return (values > 0.5).astype(np.uint8), found, f"{pre}above 0.5"
+    return (values > 127).astype(np.uint8), f"no pixel {on}above 127", f"{pre}above 127"
+
+
+def _alpha_reason(image: np.ndarray) -> str | None:
+    """Why the alpha of an (H, W, 4) image is its shape, or None to read its colour.
+
+    The alpha is read where it is not one value throughout (an opaque image keeps the
+    colour rule) and the colour does not draw the shape: the three colour channels are
+    one value throughout, or some pixels are fully transparent (alpha 0: a cut-out)."""
+    alpha, colour = image[..., 3], image[..., :3]
+    if bool((alpha == alpha.flat[0]).all()):
+        return None
+    if bool((colour == colour[:1, :1]).all()):
+        return "its colour is one value throughout"
+    if bool((alpha == 0).any()):
+        return "it has fully transparent pixels"
+    return None
+
+
 def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0.0) -> np.ndarray:
     """The outer contour of a binary silhouette (e.g. Kimia-99), scaled and centred.
 
     Parameters
     ----------
     source : str, Path or ndarray
-        Path of a binary image, or the image itself: 8-bit grey or colour (split at
-        127 in the first channel), or a mask, boolean or of 0 and 1 only (split into
-        true / 1 and false / 0 pixels; an image file holding only 0 and 1 counts as
-        such a mask too). The object is white (true / 1) on black, and may touch or
-        fill the image's border (a mask cropped close to it). The image is read as a
-        black object on white (shape sets come in both polarities) only where the
-        white reading is the background: its largest region has :data:`FRAME_SHARE`
+        Path of an image file, or the image itself, shape (H, W) or (H, W, C). The
+        shape's pixels are found by the format of the channel read:
+
+        - a mask, boolean or of 0 and 1 only: its true / 1 pixels (an image file
+          holding only 0 and 1 counts as such a mask too);
+        - floats all in [0, 1] (a soft or anti-aliased mask): the values above 0.5
+          (an exact 0 / 1 float mask is a mask as above, with the same pixels);
+        - anything else (8-bit grey or colour, floats beyond [0, 1]): above 127.
+
+        A colour array is read in its first channel, a colour file in its grey
+        conversion, except an RGBA image (C = 4; a PNG file with transparency is read
+        with its alpha, a 16-bit one at 8 bits) whose alpha draws the shape: its
+        alpha, not one value throughout, is read by the same rules (alpha above 127
+        in 8 bits) where its colour channels are one value throughout or some pixels
+        are fully transparent (alpha 0, a cut-out on a transparent background). An
+        opaque RGBA image (alpha one value throughout), or a translucent one with no
+        transparent pixel and a varying colour, is read by its colour as above.
+
+        The object is white (the pixels found) on black, and may touch or fill the
+        image's border (a mask cropped close to it). The image is read as a black
+        object on white (shape sets come in both polarities) only where the white
+        reading is the background: its largest region has :data:`FRAME_SHARE`
         (half) or more of its outline on the image's border, and the black reading's
         largest region has less (so a black object cut by the border, or beside a
         dark strip along one edge, is read as black; where both readings lie along
@@ -324,43 +375,51 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     ValueError
         For a path that is not a file or an image that cannot be read, an image that
         is not a 2-D or (H, W, C) array of numbers, holds no object of at least 8
-        boundary pixels (one value throughout, a mask that fills the frame included),
-        an object without a simple outline once smoothed (parts about a pixel wide),
-        a size that is not a finite number > 0 (0 gave all zeros, a negative
-        size a mirrored shape), or an angle that is not finite.
+        boundary pixels (one value throughout, a mask that fills the frame included;
+        the message names the rule that found nothing), an object without a simple
+        outline once smoothed (parts about a pixel wide), a size that is not a finite
+        number > 0 (0 gave all zeros, a negative size a mirrored shape), or an angle
+        that is not finite.
     """
     size = _check_real("size", size)
     angle = _check_real("angle", angle, least=None)
+    reason = None
     if isinstance(source, (str, Path)):
         path = Path(source)
         if not path.is_file():  # before OpenCV, which prints its own warning first
             raise ValueError(f"cannot read a silhouette image from {path}: no such file")
-        image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)  # with its alpha, if any
         if image is None:
             raise ValueError(f"cannot read a silhouette image from {path}")
+        if image.ndim == 3 and image.shape[2] == 4:
+            if image.dtype == np.uint16:  # at 8 bits, as the grey reading of files
+                image = (image >> 8).astype(np.uint8)
+            reason = _alpha_reason(image)
+        if reason is None:  # the grey conversion of the file, as it always was
+            image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     else:
         image = np.asarray(source)
-        if image.ndim == 3:
-            image = image[..., 0]
-    if image.ndim != 2 or image.size == 0 or image.dtype.kind not in "biuf":
+    if image.ndim not in (2, 3) or image.size == 0 or image.dtype.kind not in "biuf":
         raise ValueError(
             f"the silhouette image must be a non-empty 2-D or (H, W, C) array of numbers, "
             f"received {image.dtype} with shape {np.shape(source)}"
         )
-    # a mask (bool, or 0 and 1 only) marks the object with 1: "> 127" would find none
-    binary = image.dtype == bool or bool(np.isin(image, (0, 1)).all())
-    mask = (image > 0 if binary else image > 127).astype(np.uint8)
+    if image.ndim == 3:
+        if reason is None and image.shape[2] == 4:
+            reason = _alpha_reason(image)
+        image = image[..., 3] if reason is not None else image[..., 0]
+    mask, none_found, rule = _shape_pixels(image, "" if reason is None else "alpha")
     white, white_share = _largest_region(mask)
     if white is None:
-        rule = "no true / 1 pixel" if binary else "no pixel above 127"
-        raise ValueError(f"the silhouette image holds no white object ({rule})")
+        why = "" if reason is None else f"; the RGBA image's alpha is read since {reason}"
+        raise ValueError(f"the silhouette image holds no white object ({none_found}{why})")
     inverted = False
     chain = white
     if white_share >= FRAME_SHARE:  # the white region lies along the border: background?
         black, black_share = _largest_region(1 - mask)
         if black is None:
             raise ValueError(
-                "the silhouette image holds no object: it is white (true / 1) throughout"
+                f"the silhouette image holds no object: it is white ({rule}) throughout"
             )
         if black_share < FRAME_SHARE:
             inverted, chain = True, black  # a black object on white
