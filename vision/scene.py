@@ -389,14 +389,14 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
         if not path.is_file():  # before OpenCV, which prints its own warning first
             raise ValueError(f"cannot read a silhouette image from {path}: no such file")
         image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)  # with its alpha, if any
-        if image is None:
-            raise ValueError(f"cannot read a silhouette image from {path}")
-        if image.ndim == 3 and image.shape[2] == 4:
+        if image is not None and image.ndim == 3 and image.shape[2] == 4:
             if image.dtype == np.uint16:  # at 8 bits, as the grey reading of files
                 image = (image >> 8).astype(np.uint8)
             reason = _alpha_reason(image)
-        if reason is None:  # the grey conversion of the file, as it always was
+        if image is not None and reason is None:  # the file's grey reading, as always
             image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        if image is None:
+            raise ValueError(f"cannot read a silhouette image from {path}")
     else:
         image = np.asarray(source)
     if image.ndim not in (2, 3) or image.size == 0 or image.dtype.kind not in "biuf":
