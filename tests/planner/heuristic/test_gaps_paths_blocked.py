@@ -70,3 +70,15 @@ def test_every_path_blocked_fails_at_the_ranking_with_paths_blocked(rest_calls):
     assert len(rest_calls) == 1 and result.details.pruned_triples == 0
     # the same task plans with the next threshold of the schedule (the default run)
     assert plan(task).best is not None
+
+
+@pytest.mark.parametrize("method", ["heuristic", "convex"])
+def test_blocked_paths_at_the_last_threshold_end_the_schedule_with_paths_blocked(method):
+    # the convex planner ranks the cascade's accurate grasps and drops blocked paths too
+    task = dented_kimia(16142)
+    result = plan(task, method=method)
+    assert result.best is None
+    assert result.failed_stage is Stage.RANKING
+    assert result.details.attempt == len(_schedule(task)) - 1
+    assert f"(also with lowered thresholds: {Stage.RANKING}: {PATHS_BLOCKED})" in result.reason
+    assert result.funnel[Stage.FORCE_CLOSURE_HAND] > 0 and result.funnel[Stage.RANKING] == 0
