@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner.geometry import check_contour, check_magnitude, rotation_matrix
+from planner.geometry import check_contour, check_magnitude, perimeter, rotation_matrix
 from planner.validation import PlannerError, as_real_array, check_real
 
 if TYPE_CHECKING:
@@ -33,6 +33,21 @@ def _check_pair(centre: Any, name: str = "centre") -> np.ndarray:
     return arr
 
 
+#: Largest ratio of the target's perimeter to the object's, either way round (:class:`Task`).
+MAX_SIZE_RATIO = 5.0
+
+
+def _check_size_ratio(initial: np.ndarray, target: np.ndarray) -> None:
+    """Refuse a target more than :data:`MAX_SIZE_RATIO` times longer or shorter in
+    perimeter than the object (contours in different units)."""
+    ratio = perimeter(target) / perimeter(initial)
+    if not 1.0 / MAX_SIZE_RATIO <= ratio <= MAX_SIZE_RATIO:
+        raise PlannerError(
+            f"the target's perimeter is {ratio:.3g} times the object's (allowed "
+            f"1/{MAX_SIZE_RATIO:g} to {MAX_SIZE_RATIO:g}): are both contours in mm?"
+        )
+
+
 @dataclass(frozen=True, eq=False)
 class Task:
     """A 2D reshaping task (paper III-C).
@@ -48,6 +63,12 @@ class Task:
 
     Both contours are validated by :func:`planner.geometry.check_contour` and stored as
     clean counter-clockwise float64 copies. Tasks compare by identity (they hold arrays).
+
+    A target whose perimeter is more than :data:`MAX_SIZE_RATIO` (5) times the object's,
+    or less than a fifth of it, is refused: no sponge is squeezed or stretched that far,
+    and such a ratio is the mark of contours in different units (a target in cm, inches
+    or metres beside an object in mm was planned as a target a fraction of a mm across).
+    A thin target beside a plump object keeps a perimeter near the object's.
     """
 
     initial: np.ndarray
@@ -58,6 +79,7 @@ class Task:
         object.__setattr__(self, "initial", check_contour(self.initial, name="initial"))
         object.__setattr__(self, "target", check_contour(self.target, name="target"))
         object.__setattr__(self, "centre", _check_pair(self.centre))
+        _check_size_ratio(self.initial, self.target)
 
     def transformed(self, rotation: float = 0.0, translation: Any = (0.0, 0.0)) -> Task:
         """The same task rotated by ``rotation`` rad about the origin, then translated.

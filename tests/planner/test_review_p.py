@@ -170,7 +170,7 @@ def test_p4_large_contours_below_the_bound_get_the_reach_reason():
 @pytest.mark.parametrize("offset", [1e6, -9.9e7, 9.9e7])
 def test_p4_a_task_moved_up_to_the_bound_plans_the_moved_grasp(offset):
     # at 1e10 mm the heuristic lost the grasp of the same task (the old bound was 1e12)
-    from experiments.scenarios import heart, rounded_rectangle
+    from experiments.scenarios import rounded_rectangle
 
     obj, target = rounded_rectangle(100.0, 70.0, 5.0), heart(88.0)
     here = plan(Task(obj, target)).best
@@ -369,3 +369,17 @@ def test_p11_accurate_grasps_in_batches_of_triples_are_the_grasps_of_one_call(ta
     for name in ("contacts", "phi", "theta_c", "convergence", "distance", "regions"):
         assert np.array_equal(getattr(batched, name), getattr(one, name)), name
     assert [b.size for b in triple_batches(triples, samples, most=1)] == [1] * len(triples)
+
+
+@pytest.mark.parametrize("factor", [1e-3, 1 / 25.4, 0.1, 10.0, 25.4, 1e3])
+def test_a_target_in_another_unit_than_the_object_is_refused(factor):
+    # the three planners returned grasps for a heart 0.088 mm across on a 100 mm sponge
+    from experiments.scenarios import rounded_rectangle
+
+    obj, target = rounded_rectangle(100.0, 70.0, 5.0), heart(88.0)
+    with pytest.raises(PlannerError, match=r"target's perimeter is .* are both contours in mm"):
+        Task(obj, target * factor)
+    with pytest.raises(PlannerError, match="perimeter"):
+        Task(obj * factor, target)
+    Task(obj, target * 0.3)  # within a fifth: kept
+    Task(obj, _circle(1.0, scale=(60.0, 4.0)))  # thin target, plump object: kept
