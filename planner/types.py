@@ -151,7 +151,12 @@ class Grasp:
     regions : tuple of int
         Indices of the regions holding F1, F2, F3 (-1 where the method has no regions).
     score : float
-        The method's own score (higher is better); ``distance`` for the heuristic.
+        The method's own score (higher is better); ``distance`` for the heuristic and
+        the exhaustive baseline. It is not their ranking key: they compare the distance
+        in steps of the contour spacing (``floor(distance / spacing)``) and then the
+        friction angles (:func:`planner.heuristic.ranking.lexicographic_order`), so a
+        grasp within the same step may rank above one of a slightly higher score.
+        ``PlanResult.grasps`` is in ranking order.
     extras : dict
         Method-specific values (force-closure margins, achievable fraction, ...).
     """

@@ -27,6 +27,7 @@ worse than its best observation, it first returns to that observation's travels.
 
 from __future__ import annotations
 
+import inspect
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
@@ -333,6 +334,28 @@ def _contact_report(
     )
 
 
+def _check_observer(observer: object) -> None:
+    """Refuse an observer that is not callable, or whose signature cannot take the two
+    arguments ``(fingertips, radius)``: a frame source (``Workcell.render``, a camera's
+    grab) passed in its place failed only at the first step, with a TypeError."""
+    if not callable(observer):
+        raise ValueError("observer must be callable: observer(fingertips, radius) -> contour")
+    try:
+        signature = inspect.signature(observer)
+    except (TypeError, ValueError):  # a builtin without one: taken on trust
+        return
+    try:
+        signature.bind(np.zeros((3, 2)), 1.0)
+    except TypeError:
+        raise ValueError(
+            f"observer must take (fingertips (3, 2) mm, radius mm) and return the contour "
+            f"in mm; {getattr(observer, '__qualname__', type(observer).__name__)}"
+            f"{signature} cannot. A frame source (such as Workcell.render) is wrapped by "
+            f"vision.ContourObserver(source, view, task.initial), which tracks the contour "
+            f"in its frames"
+        ) from None
+
+
 class ShapeController:
     """Closed-loop shape control of a grasped object (paper Fig. 4, phase 3).
 
@@ -358,7 +381,8 @@ class ShapeController:
     ------
     ValueError
         For an unknown controller or option, a driver without the
-        :class:`hand.HandDriver` calls, an observer that is not callable, a task or
+        :class:`hand.HandDriver` calls, an observer that is not callable or cannot
+        take ``(fingertips, radius)`` (a frame source in its place), a task or
         grasp of the wrong type, or a grasp whose contacts are not on the task's object
         (:func:`planner.contacts.check_grasp_on_object`).
     """
@@ -384,8 +408,7 @@ class ShapeController:
             raise ValueError(
                 f"hand_driver must implement hand.HandDriver, received {type(hand_driver).__name__}"
             )
-        if not callable(observer):
-            raise ValueError("observer must be callable: observer(fingertips, radius) -> contour")
+        _check_observer(observer)
         if not isinstance(task, Task) or not isinstance(grasp, Grasp):
             raise ValueError(
                 f"task and grasp must be planner.Task and planner.Grasp, received "
