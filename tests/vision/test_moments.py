@@ -71,7 +71,7 @@ def test_degenerate_input_is_refused():
         fill_contour(np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 0.0]]), (5, 5))
 
 
-@pytest.mark.parametrize("scale", [1e-9, 1e-4, 3.0, 1e9])
+@pytest.mark.parametrize("scale", [1e-9, 1e-4, 3.0, 1e6])  # 1e6: up to MAX_COORDINATE
 def test_contour_moments_at_any_scale(scale):
     """A silhouette of size 1e-9 read zero area (OpenCV's float32 moments); the moments
     scale as they should, exactly for the powers of two they are taken at."""
