@@ -612,7 +612,8 @@ class ShapeController:
         target = trace.travels[kept]
         where = f"the travels of step {kept}"
         left = float(np.abs(target - trace.travels[-1]).max())
-        for _ in range(int(np.ceil(left / opt.max_step)) + 2):
+        moves = int(np.ceil(left / opt.max_step)) + 2
+        for _ in range(moves):
             command = np.clip(target - trace.travels[-1], -opt.max_step, opt.max_step)
             ended = trace.advance(command, {"jacobian": 0.0, "qp": 0.0}, returning=True)
             trace.record_limit(opt.max_step)
@@ -625,11 +626,14 @@ class ShapeController:
             if now < opt.min_command:
                 return stop, f"{reason}; returned to {where}, error now {trace.errors[-1]:.3f} mm"
             if now > left - opt.min_command:
+                why = "(the hand did not come closer)"
                 break
             left = now
+        else:  # every move came closer, none got there
+            why = f"after {moves} return moves, the most it makes"
         return stop, (
-            f"{reason}; the return to {where} stopped {left:.3g} mm short (the hand did not "
-            f"come closer), error now {trace.errors[-1]:.3f} mm"
+            f"{reason}; the return to {where} stopped {left:.3g} mm short {why}, error now "
+            f"{trace.errors[-1]:.3f} mm"
         )
 
 
