@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from tests.planner.control.fakes import LinearHand
-from tests.planner.control.test_controller import K, _heart, _run
+from tests.planner.control.test_controller import _run, _StuckHand, _worsening
 
 
 class _SluggishHand(LinearHand):
@@ -21,22 +21,6 @@ class _SluggishHand(LinearHand):
     def move(self, displacements):
         d = np.array(displacements, float)
         super().move(np.where(d < 0.0, 0.5 * d, d))
-
-
-class _BlockedHand(LinearHand):
-    """F1 silently refuses to move back."""
-
-    def move(self, displacements):
-        d = np.array(displacements, float)
-        d[0] = max(d[0], 0.0)
-        super().move(d)
-
-
-def _worsening(cls):
-    task, grasp = _heart()
-    hand = cls(task, grasp, K)
-    hand.A *= -1.0  # every push makes the error grow; the fixed model keeps pushing
-    return hand
 
 
 def test_a_return_that_runs_out_of_moves_while_coming_closer_says_so():
@@ -52,5 +36,5 @@ def test_a_return_that_runs_out_of_moves_while_coming_closer_says_so():
 
 
 def test_a_blocked_finger_still_reads_as_coming_no_closer():
-    result = _run(_worsening(_BlockedHand), "diminishing-rigidity", patience=4)
+    result = _run(_worsening(_StuckHand), "diminishing-rigidity", patience=4)
     assert result.stop == "stalled" and "(the hand did not come closer)" in result.reason
