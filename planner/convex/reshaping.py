@@ -103,10 +103,14 @@ def default_stiffness(finger_width: float = 23.0) -> float:
     -------
     float
         ``ln 2 / finger_width``: the influence halves one finger width from the contact.
+
+    Raises
+    ------
+    PlannerError
+        When ``finger_width`` is not a finite number > 0 (booleans and strings refused).
     """
-    if not (np.isfinite(finger_width) and finger_width > 0):
-        raise PlannerError(f"finger_width must be > 0 mm, received {finger_width!r}")
-    return float(np.log(2.0) / finger_width)
+    width = check_positive("finger_width (mm)", finger_width)  # strings, None, booleans too
+    return float(np.log(2.0) / width)
 
 
 def arc_weights(contour: np.ndarray) -> np.ndarray:
