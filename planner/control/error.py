@@ -12,6 +12,7 @@ import numpy as np
 
 from planner.convex.reshaping import arc_weights
 from planner.geometry import check_contour, nearest_on_contour
+from planner.validation import check_positive
 
 
 def _mean_distance_to(points: np.ndarray, polyline: np.ndarray) -> float:
@@ -67,11 +68,9 @@ def error_reduction(e_initial: float, e_final: float) -> float:
     Raises
     ------
     ValueError
-        When ``e_initial`` is not positive or either value is not finite.
+        When ``e_initial`` is not positive, ``e_final`` is negative, or either is not a
+        finite number (strings, None and booleans are refused).
     """
-    e0, e1 = float(e_initial), float(e_final)
-    if not (np.isfinite(e0) and e0 > 0.0):
-        raise ValueError(f"e_initial must be a positive finite error (mm), received {e_initial!r}")
-    if not (np.isfinite(e1) and e1 >= 0.0):
-        raise ValueError(f"e_final must be a finite error >= 0 (mm), received {e_final!r}")
+    e0 = check_positive("e_initial (mm)", e_initial)  # strings, None, booleans refused
+    e1 = check_positive("e_final (mm)", e_final, allow_zero=True)
     return 1.0 - e1 / e0
