@@ -36,6 +36,7 @@ from planner.pipeline import (
     StageLog,
     check_reach,
     check_work_to_do,
+    pushing_grasps,
     with_size_note,
     within_reach,
 )
@@ -224,7 +225,7 @@ def plan_exhaustive(
     log.lap(Stage.PREPARE)
     details = PlanDetails(prepared=prep)
     try:
-        grasps = _sample_and_rank(prep, hand, opt, log)
+        grasps = pushing_grasps(prep, _sample_and_rank(prep, hand, opt, log), log)
     except StageFailure as failure:
         return with_size_note(log.result("exhaustive", details, failure), prep, hand)
     return log.result("exhaustive", details, None, grasps)

@@ -11,6 +11,8 @@ independent path (nearest point of the target contour), not the planner's distan
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from planner import plan
@@ -50,19 +52,33 @@ def test_the_exhaustive_baseline_pushes_a_dent_on_tasks_planned_at_the_floor(see
     assert _pushes_a_dent(task, result.best, heuristic.details.prepared)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect, reported: at the floor the heuristic and convex planners return "
-    "grasps whose three contacts all lie within 0.05 mm of the target (total distance "
-    "0.05-0.12 mm, under one 0.7-0.9 mm sampling step) where the exhaustive baseline "
-    "pushes a 6.5-7.7 mm dent; about 45 % of their floor grasps on 400 seeded dented "
-    "tasks are of that kind",
-)
 @pytest.mark.parametrize("method", ["heuristic", "convex"])
 @pytest.mark.parametrize("seed", [104, 119])
 def test_a_grasp_planned_at_the_floor_pushes_where_the_target_differs(seed, method):
+    # these grasps touched within 0.05 mm of the target (total distance 0.05-0.12 mm)
+    # where the exhaustive baseline pushes a 6.5-7.7 mm dent: no grasp is the honest plan
     task = dented_kimia(seed)
     result = plan(task, method=method)
     assert result.details.threshold == LOWEST_THRESHOLD
-    # a grasp that pushes nowhere the target differs should not be returned as a plan
-    assert result.best is None or _pushes_a_dent(task, result.best, result.details.prepared)
+    assert result.best is None and result.funnel["ranking"] == 0
+    assert "none pushes where the target differs" in result.reason
+    assert result.failed_stage == "ranking"
+
+
+def test_only_the_grasps_that_push_nowhere_are_dropped():
+    # the order of the others is kept, and tasks whose grasps push are unchanged
+    from experiments.scenarios import canonical_tasks
+    from planner.pipeline import StageLog, pushing_grasps
+
+    task = canonical_tasks()["sponge-heart"]
+    result = plan(task)
+    prepared = result.details.prepared
+    useless = dataclasses.replace(result.grasps[1], contacts=prepared.target[[0, 120, 240]])
+    useless = dataclasses.replace(
+        useless, contacts=nearest_on_contour(useless.contacts, task.target)[1]
+    )
+    mixed = [result.grasps[0], useless, *result.grasps[2:]]
+    log = StageLog()
+    kept = pushing_grasps(prepared, mixed, log)
+    assert kept == [result.grasps[0], *result.grasps[2:]]
+    assert log.funnel["ranking"] == len(kept)
