@@ -314,15 +314,16 @@ def _alpha_reason(image: np.ndarray) -> str | None:
     """Why the alpha of an (H, W, 4) image is its shape, or None to read its colour.
 
     The alpha is read where it is not one value throughout (an opaque image keeps the
-    colour rule) and the colour does not draw the shape: the three colour channels are
-    one value throughout, or some pixels are fully transparent (alpha 0: a cut-out)."""
+    colour rule) and the colour draws nothing: the three colour channels are one value
+    throughout the pixels that are not fully transparent (alpha > 0). Where the colour
+    varies there, it is read, as for an image without alpha: a shape drawn in colour on a
+    transparent margin was read as the margin's opaque frame."""
     alpha, colour = image[..., 3], image[..., :3]
     if bool((alpha == alpha.flat[0]).all()):
         return None
-    if bool((colour == colour[:1, :1]).all()):
-        return "its colour is one value throughout"
-    if bool((alpha == 0).any()):
-        return "it has fully transparent pixels"
+    shown = colour[alpha > 0]
+    if bool((shown == shown[:1]).all()):
+        return "its colour is one value wherever it is not fully transparent"
     return None
 
 
@@ -343,12 +344,15 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
 
         A colour array is read in its first channel, a colour file in its grey
         conversion, except an RGBA image (C = 4; a PNG file with transparency is read
-        with its alpha, a 16-bit one at 8 bits) whose alpha draws the shape: its
-        alpha, not one value throughout, is read by the same rules (alpha above 127
-        in 8 bits) where its colour channels are one value throughout or some pixels
-        are fully transparent (alpha 0, a cut-out on a transparent background). An
-        opaque RGBA image (alpha one value throughout), or a translucent one with no
-        transparent pixel and a varying colour, is read by its colour as above.
+        with its alpha; a 16-bit one, file or array, at 8 bits) whose alpha draws the
+        shape: its alpha, not one value throughout, is read by the same rules (alpha
+        above 127 in 8 bits) where its colour channels are one value throughout the
+        pixels that are not fully transparent (a shape exported as alpha). An opaque
+        RGBA image (alpha one value throughout), or one whose colour varies where it
+        is not transparent (a shape drawn in colour, with or without a transparent
+        margin; a cut-out photograph), is read by its colour as above; to read a
+        cut-out photograph by its alpha, pass the alpha channel alone
+        (``image[..., 3]``).
 
         The object is white (the pixels found) on black, and may touch or fill the
         image's border (a mask cropped close to it). The image is read as a black
@@ -399,6 +403,8 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
             raise ValueError(f"cannot read a silhouette image from {path}")
     else:
         image = np.asarray(source)
+        if image.ndim == 3 and image.shape[2] == 4 and image.dtype == np.uint16:
+            image = (image >> 8).astype(np.uint8)  # at 8 bits, as a 16-bit file is read
     if image.ndim not in (2, 3) or image.size == 0 or image.dtype.kind not in "biuf":
         raise ValueError(
             f"the silhouette image must be a non-empty 2-D or (H, W, C) array of numbers, "

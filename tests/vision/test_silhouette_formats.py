@@ -101,15 +101,36 @@ def test_an_rgba_png_file_uses_its_alpha(tmp_path, reference):
     np.testing.assert_array_equal(silhouette(path16, 100.0), reference)
 
 
-def test_a_cut_out_with_colour_and_a_transparent_background_uses_its_alpha(reference):
-    """A textured object on a fully transparent background of another colour."""
+def test_a_colour_drawn_shape_on_a_transparent_margin_reads_its_colour(reference, tmp_path):
+    """A black ellipse drawn on white, opaque, in a frame with a fully transparent 5 px
+    margin: the colour draws the shape (reading the alpha gave the opaque frame)."""
+    colour = np.dstack([255 - _ellipse()] * 3)
+    alpha = np.full((H, W), 255)
+    alpha[:5], alpha[-5:], alpha[:, :5], alpha[:, -5:] = 0, 0, 0, 0
+    rgba = _rgba(colour, alpha)
+    _same_shape(silhouette(rgba, 100.0), reference)
+    path = tmp_path / "margin.png"
+    assert cv2.imwrite(str(path), rgba)
+    _same_shape(silhouette(path, 100.0), reference)
+
+
+def test_a_cut_out_photograph_reads_its_alpha_when_given_alone(reference):
+    """A textured object on a transparent background: its colour varies, so an RGBA
+    reading takes the colour; the alpha channel alone gives the shape."""
     rng = np.random.default_rng(7)
     colour = rng.integers(0, 256, (H, W, 3))  # noise everywhere, under the alpha too
     alpha = _ellipse().astype(np.float64)
     alpha = cv2.GaussianBlur(alpha, (5, 5), 1).round()  # anti-aliased edge, 0 outside
-    assert (alpha == 0).any() and np.unique(alpha).size > 2
-    c = silhouette(_rgba(colour, alpha), 100.0)
-    _same_shape(c, reference)
+    _same_shape(silhouette(_rgba(colour, alpha)[..., 3], 100.0), reference)
+
+
+def test_a_16_bit_rgba_array_reads_as_its_png_file(tmp_path):
+    """Soft 16-bit alpha: the array was split above 127 of 65535, the file at 8 bits."""
+    soft = cv2.GaussianBlur(_ellipse(np.float32, 1.0), (0, 0), 4)
+    rgba = np.dstack([np.zeros((H, W, 3)), soft * 65535]).round().astype(np.uint16)
+    path = tmp_path / "soft16.png"
+    assert cv2.imwrite(str(path), rgba)
+    np.testing.assert_array_equal(silhouette(rgba, 100.0), silhouette(path, 100.0))
 
 
 def test_an_alpha_of_0_1_is_a_mask_and_a_float_alpha_is_split_at_one_half(reference):
