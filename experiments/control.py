@@ -177,7 +177,8 @@ def poor_grasp(task: Task) -> Grasp:
     """A grasp built to do badly: contacts where the target needs the least pushing.
 
     The exhaustive baseline's last-ranked grasp: it passes every Barrett, curvature,
-    friction-cone and push-only constraint of the planner, but its contacts have the
+    friction-cone and push-only constraint of the planner and pushes somewhere the target
+    differs (:func:`planner.heuristic.ranking.pushes_target`), but its contacts have the
     smallest summed distance to the target of all such grasps.
 
     Parameters

@@ -28,6 +28,7 @@ from planner.heuristic.ranking import (
     held_by_hand,
     interpolate_on_contour,
     rank_and_build,
+    ranking_reason,
     separated,
 )
 from planner.pipeline import (
@@ -36,7 +37,6 @@ from planner.pipeline import (
     StageLog,
     check_reach,
     check_work_to_do,
-    pushing_grasps,
     with_size_note,
     within_reach,
 )
@@ -225,7 +225,7 @@ def plan_exhaustive(
     log.lap(Stage.PREPARE)
     details = PlanDetails(prepared=prep)
     try:
-        grasps = pushing_grasps(prep, _sample_and_rank(prep, hand, opt, log), log)
+        grasps = _sample_and_rank(prep, hand, opt, log)
     except StageFailure as failure:
         return with_size_note(log.result("exhaustive", details, failure), prep, hand)
     return log.result("exhaustive", details, None, grasps)
@@ -262,5 +262,5 @@ def _sample_and_rank(
     log.count(Stage.RANKING, len(grasps))
     log.lap(Stage.RANKING)
     if not grasps:
-        raise StageFailure(Stage.RANKING, "no sampled grasp survived")
+        raise StageFailure(Stage.RANKING, ranking_reason(prep, arrays, "no sampled grasp survived"))
     return grasps

@@ -27,7 +27,6 @@ from scipy.spatial import ConvexHull
 from scipy.spatial.distance import pdist
 
 from hand import BarrettHand
-from planner.geometry import nearest_on_contour
 from planner.prepared import PreparedTask, prepare_task
 from planner.types import Grasp, PlanDetails, PlanResult, Task
 
@@ -266,57 +265,10 @@ class Pipeline:
         )
         try:
             candidates = self.front.run(prep, hand, threshold, log, details)
-            ranked = self.back.run(prep, hand, candidates, log, details)
-            grasps = pushing_grasps(prep, ranked, log)
+            grasps = self.back.run(prep, hand, candidates, log, details)
         except StageFailure as failure:
             return log.result(self.method, details, failure)
         return log.result(self.method, details, None, grasps)
-
-
-#: The reason when every ranked grasp touches the object only where the target matches it.
-NO_PUSH = (
-    "every grasp left touches the object only where the target already matches it (each "
-    "contact within one sampling step, {tolerance:.2f} mm, of the target): none pushes "
-    "where the target differs"
-)
-
-
-def pushing_grasps(prep: PreparedTask, grasps: list[Grasp], log: StageLog) -> list[Grasp]:
-    """The grasps that push somewhere the target differs from the object.
-
-    A grasp whose three contacts all lie within :attr:`PreparedTask.match_tolerance` (one
-    sampling step) of the target contour pushes nowhere the target asks for motion: at
-    the robust schedule's last threshold (0 mm) every target point off the object is a
-    grasp region, and on dented targets about 45 % of the grasps planned there touched
-    only where the target already matched while the dent went untouched. Such grasps are
-    dropped, the order of the others kept.
-
-    Parameters
-    ----------
-    prep : PreparedTask
-    grasps : list of Grasp
-        Ranked, best first (at least one).
-    log : StageLog
-        Its :attr:`Stage.RANKING` count becomes the number kept.
-
-    Returns
-    -------
-    list of Grasp
-
-    Raises
-    ------
-    StageFailure
-        At :attr:`Stage.RANKING` (:data:`NO_PUSH`) when none is kept.
-    """
-    if not grasps:  # the back stages raise before (they rank at least one)
-        return []
-    contacts = np.concatenate([g.contacts for g in grasps])
-    gaps = nearest_on_contour(contacts, prep.target)[0].reshape(len(grasps), 3)
-    kept = [g for g, gap in zip(grasps, gaps, strict=True) if gap.max() > prep.match_tolerance]
-    log.count(Stage.RANKING, len(kept))
-    if not kept:
-        raise StageFailure(Stage.RANKING, NO_PUSH.format(tolerance=prep.match_tolerance))
-    return kept
 
 
 def check_work_to_do(prep: PreparedTask) -> None:

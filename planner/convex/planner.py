@@ -27,7 +27,7 @@ from planner.convex.evaluate import DEFAULT_MARGIN_WEIGHT, EVALUATION_METHODS, e
 from planner.heuristic.accurate import NO_ACCURATE, RegionSamples, triple_batches
 from planner.heuristic.front import CascadeCandidates, CascadeFront
 from planner.heuristic.options import HeuristicOptions
-from planner.heuristic.ranking import PATHS_BLOCKED, build_in_order, unique_grasps
+from planner.heuristic.ranking import build_in_order, ranking_reason, unique_grasps
 from planner.heuristic.search import cascade_thresholds
 from planner.heuristic.variants import variant_named
 from planner.pipeline import Pipeline, Stage, StageFailure, StageLog
@@ -171,7 +171,7 @@ class ConvexEvaluationStages:
         log.count(Stage.RANKING, len(grasps))
         log.lap(Stage.RANKING)
         if not grasps:
-            raise StageFailure(Stage.RANKING, PATHS_BLOCKED)
+            raise StageFailure(Stage.RANKING, ranking_reason(prep, arrays))
         return grasps
 
 

@@ -28,13 +28,17 @@ __all__ = [
     "DUPLICATE_MM",
     "NOT_HELD",
     "PATHS_BLOCKED",
+    "NO_PUSH",
+    "PUSHES_BLOCKED",
     "build_in_order",
     "friction_angles",
     "held_by_hand",
     "interpolate_on_contour",
     "lexicographic_order",
     "on_input_contour",
+    "pushes_target",
     "rank_and_build",
+    "ranking_reason",
     "separated",
     "target_contacts",
     "target_on_input_contour",
@@ -45,6 +49,20 @@ __all__ = [
 DUPLICATE_MM = 0.01  # contacts closer than this make the same grasp
 #: The ranking's reason when every grasp is dropped because a finger meets the contour early.
 PATHS_BLOCKED = "every finger path meets the contour before its contact"
+#: The reason when no candidate pushes where the target differs (:func:`pushes_target`).
+NO_PUSH = (
+    "every grasp left touches the object only where the target already matches it (each "
+    "contact within one sampling step, {tolerance:.2f} mm, of the target): none pushes "
+    "where the target differs (where it differs only outside the object, it asks for "
+    "pulling, which the fingers cannot do)"
+)
+#: The reason when the candidates that push (:func:`pushes_target`) are all blocked and
+#: the others push nowhere the target differs.
+PUSHES_BLOCKED = (
+    "every grasp that pushes where the target differs has a finger path that meets the "
+    "contour before its contact, and the others touch only where the target already "
+    "matches the object"
+)
 #: The reason when no candidate passes :func:`held_by_hand`.
 NOT_HELD = (
     "no grasp is held by the hand's own pushes (at phi = 90 deg F1 and F2 push head-on "
@@ -223,7 +241,8 @@ def build_in_order(
     """Grasps from candidates taken in a given order, dropping blocked finger paths.
 
     A finger closing along its path must meet the initial contour first at its contact
-    (within ``contact_tolerance`` mm); candidates whose paths are blocked are dropped.
+    (within ``contact_tolerance`` mm); candidates whose paths are blocked are dropped,
+    and so are those that push nowhere the target differs (:func:`pushes_target`).
     Repeated grasps are expected to be removed beforehand (:func:`unique_grasps`).
 
     Parameters
@@ -263,7 +282,8 @@ def build_in_order(
             tpts, tbeta = target_contacts(prep, sub, hand)
         else:
             tpts, tbeta = target[0][idx], target[1][idx]
-        ok = _paths_meet_contacts(prep, sub, hand, contact_tolerance)
+        meet = _paths_meet_contacts(prep, sub, hand, contact_tolerance)
+        ok = meet & pushes_target(prep, sub)
         exact = on_input_contour(prep, sub, hand)
         tpts = target_on_input_contour(prep, sub, hand, tpts)
         for j in np.flatnonzero(ok):
@@ -281,8 +301,49 @@ def build_in_order(
                     {name: v[i] for name, v in (extras or {}).items()},
                 )
             )
-        rejected += int((~ok).sum())
+        rejected += int((~meet).sum())
     return grasps, rejected
+
+
+def pushes_target(prep: PreparedTask, arrays: GraspArrays) -> np.ndarray:
+    """Which candidates push somewhere the target differs from the object.
+
+    A candidate whose three contacts all lie within :attr:`PreparedTask.match_tolerance`
+    (one sampling step) of the target contour pushes nowhere the target asks for motion:
+    at the robust schedule's last threshold (0 mm) every target point off the object is
+    a grasp region, and on dented targets about 45 % of the heuristic's and the convex
+    planner's grasps there touched only where the target already matched while the dent
+    went untouched. :func:`build_in_order` skips such candidates, as it skips blocked
+    paths, so every planner returns up to ``max_grasps`` grasps that push.
+
+    Parameters
+    ----------
+    prep : PreparedTask
+    arrays : GraspArrays
+
+    Returns
+    -------
+    ndarray of bool, shape (K,)
+    """
+    if len(arrays) == 0:
+        return np.zeros(0, dtype=bool)
+    gap = nearest_on_contour(arrays.contacts.reshape(-1, 2), prep.target)[0]
+    return gap.reshape(len(arrays), 3).max(axis=1) > prep.match_tolerance
+
+
+def ranking_reason(prep: PreparedTask, arrays: GraspArrays, otherwise: str = PATHS_BLOCKED) -> str:
+    """Why :func:`build_in_order` built no grasp from the candidates ``arrays``.
+
+    :data:`NO_PUSH` when none of them pushes where the target differs
+    (:func:`pushes_target`); :data:`PUSHES_BLOCKED` when some do (their paths were then
+    all blocked) and the others do not; ``otherwise`` (every path blocked) when all do.
+    """
+    push = pushes_target(prep, arrays)
+    if push.size and not push.any():
+        return NO_PUSH.format(tolerance=prep.match_tolerance)
+    if not push.all():
+        return PUSHES_BLOCKED
+    return otherwise
 
 
 def rank_and_build(

@@ -35,7 +35,7 @@ from planner.heuristic.accurate import NO_ACCURATE, RegionSamples
 from planner.heuristic.algorithm1 import Triples
 from planner.heuristic.front import CascadeCandidates, CascadeFront
 from planner.heuristic.options import HeuristicOptions
-from planner.heuristic.ranking import NOT_HELD, PATHS_BLOCKED, held_by_hand, rank_and_build
+from planner.heuristic.ranking import NOT_HELD, held_by_hand, rank_and_build, ranking_reason
 from planner.heuristic.variants import variant_named
 from planner.pipeline import Pipeline, Stage, StageFailure, StageLog
 from planner.prepared import PreparedTask
@@ -172,7 +172,8 @@ class BranchAndBound:
             raise StageFailure(Stage.FORCE_CLOSURE_HAND, NOT_HELD)
         log.count(Stage.RANKING, len(grasps))
         if not grasps:
-            raise StageFailure(Stage.RANKING, PATHS_BLOCKED)
+            stable = GraspArrays.concatenate(search.stable)
+            raise StageFailure(Stage.RANKING, ranking_reason(prep, stable))
         return grasps
 
     def _search(

@@ -11,8 +11,7 @@ independent path (nearest point of the target contour), not the planner's distan
 
 from __future__ import annotations
 
-import dataclasses
-
+import numpy as np
 import pytest
 
 from planner import plan
@@ -61,24 +60,50 @@ def test_a_grasp_planned_at_the_floor_pushes_where_the_target_differs(seed, meth
     result = plan(task, method=method)
     assert result.details.threshold == LOWEST_THRESHOLD
     assert result.best is None and result.funnel["ranking"] == 0
-    assert "none pushes where the target differs" in result.reason
+    assert "where the target already matches" in result.reason
     assert result.failed_stage == "ranking"
 
 
-def test_only_the_grasps_that_push_nowhere_are_dropped():
-    # the order of the others is kept, and tasks whose grasps push are unchanged
+def test_only_the_grasps_that_push_nowhere_are_dropped_and_before_the_cut():
+    # the convex planner ranked non-pushing grasps first on this task: with the filter
+    # after the max_grasps cut, max_grasps=1 and 2 returned no grasp though 2 push
+    task = _dented_tasks(39)[6]
+    full = plan(task, method="convex", max_grasps=50)
+    assert full.best is not None
+    for most in (1, 2, 3):
+        result = plan(task, method="convex", max_grasps=most)
+        assert len(result.grasps) == min(most, len(full.grasps))
+        assert [g.contacts.tolist() for g in result.grasps] == [
+            g.contacts.tolist() for g in full.grasps[:most]
+        ]
+        for g in result.grasps:
+            assert _pushes_a_dent(task, g, result.details.prepared)
+
+
+def test_pushes_target_against_an_independent_measure():
     from experiments.scenarios import canonical_tasks
-    from planner.pipeline import StageLog, pushing_grasps
+    from planner.heuristic.ranking import pushes_target
+    from planner.types import GraspArrays
 
     task = canonical_tasks()["sponge-heart"]
     result = plan(task)
     prepared = result.details.prepared
-    useless = dataclasses.replace(result.grasps[1], contacts=prepared.target[[0, 120, 240]])
-    useless = dataclasses.replace(
-        useless, contacts=nearest_on_contour(useless.contacts, task.target)[1]
+    on_target = nearest_on_contour(prepared.target[[0, 120, 240]], task.target)[1]
+    contacts = np.stack([result.best.contacts, on_target])
+    gaps = nearest_on_contour(contacts.reshape(-1, 2), task.target)[0].reshape(2, 3)
+    assert (gaps.max(axis=1) > prepared.match_tolerance).tolist() == [True, False]
+    k = len(contacts)
+    arrays = GraspArrays(
+        theta_c=np.zeros(k),
+        phi=np.zeros(k),
+        convergence=np.zeros((k, 2)),
+        contacts=contacts,
+        normals=np.zeros((k, 3, 2)),
+        beta=np.zeros((k, 3)),
+        distance=np.zeros(k),
+        curvature=np.zeros(k),
+        centre_offset=np.zeros(k),
+        regions=np.zeros((k, 3), dtype=int),
     )
-    mixed = [result.grasps[0], useless, *result.grasps[2:]]
-    log = StageLog()
-    kept = pushing_grasps(prepared, mixed, log)
-    assert kept == [result.grasps[0], *result.grasps[2:]]
-    assert log.funnel["ranking"] == len(kept)
+    assert pushes_target(prepared, arrays).tolist() == [True, False]
+    assert pushes_target(prepared, arrays.subset(np.zeros(k, dtype=bool))).size == 0
