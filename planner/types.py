@@ -44,7 +44,8 @@ def _check_size_ratio(initial: np.ndarray, target: np.ndarray) -> None:
     if not 1.0 / MAX_SIZE_RATIO <= ratio <= MAX_SIZE_RATIO:
         raise PlannerError(
             f"the target's perimeter is {ratio:.3g} times the object's (allowed "
-            f"1/{MAX_SIZE_RATIO:g} to {MAX_SIZE_RATIO:g}): are both contours in mm?"
+            f"1/{MAX_SIZE_RATIO:g} to {MAX_SIZE_RATIO:g}: no sponge is squeezed or stretched "
+            f"that far): are both contours in mm, and the target of the size meant?"
         )
 
 

@@ -57,7 +57,8 @@ class TaskDetails:
         contour distances of the two turns, mm, subtracted; see :func:`align_target`).
         Within :data:`TURN_TIE` (1 %) of the kept turn's distance the two turns tie and
         the smaller turn is kept (the target the way up it was drawn), so sensor noise
-        does not flip the target between frames of the same scene; the margin is then
+        does not flip the target between frames of the same scene (except for turns
+        near +-90 deg, where the smaller turn changes sides); the margin is then
         the other turn's distance less the smaller turn's, and may be negative.
     """
 
@@ -159,7 +160,8 @@ def align_target(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, f
         one with the smaller mean contour distance to the object. Where the two distances
         differ by no more than :data:`TURN_TIE` (1 %) of the smaller, as for an object
         symmetric under a half turn (a rectangle), they tie and the smaller turn is kept,
-        so the target stays the way up it was drawn and sensor noise cannot flip it.
+        so the target stays the way up it was drawn and sensor noise cannot flip it,
+        except for turns near +-90 deg, where the smaller of the two changes sides.
     rotation : float
         The turn applied, radians in ``(-pi, pi]``.
     """
@@ -169,7 +171,8 @@ def align_target(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, f
 
 #: Relative difference of the two turns' mean contour distances below which they tie
 #: (:func:`align_target`): sensor noise moves it by about 0.3 % on the demo's scene, whose
-#: rectangular sponge fits a heart equally well upright and upside down.
+#: rectangular sponge fits a heart equally well upright and upside down. Near +-90 deg
+#: the smaller turn changes sides, so there noise can still flip a tied target.
 TURN_TIE = 0.01
 
 
