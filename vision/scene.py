@@ -310,21 +310,46 @@ def _shape_pixels(values: np.ndarray, channel: str = "") -> tuple[np.ndarray, st
     return (values > 127).astype(np.uint8), f"no pixel {on}above 127", f"{pre}above 127"
 
 
+#: Share of its bounding box above which an alpha's opaque region is a canvas (a frame
+#: with a transparent margin or rounded corners), not a shape (:func:`_alpha_reason`).
+CANVAS_FILL = 0.98
+
+
 def _alpha_reason(image: np.ndarray) -> str | None:
     """Why the alpha of an (H, W, 4) image is its shape, or None to read its colour.
 
     The alpha is read where it is not one value throughout (an opaque image keeps the
-    colour rule) and the colour draws nothing: the three colour channels are one value
-    throughout the pixels that are not fully transparent (alpha > 0). Where the colour
-    varies there, it is read, as for an image without alpha: a shape drawn in colour on a
-    transparent margin was read as the margin's opaque frame."""
+    colour rule) and either the colour draws nothing (the three colour channels are one
+    value over the pixels that are not fully transparent) or some pixels are fully
+    transparent (alpha 0: clip-art, an icon, a cut-out photograph) and the opaque region
+    is a shape, not a canvas. A canvas (the opaque pixels fill :data:`CANVAS_FILL` or
+    more of their bounding box: a frame with a transparent margin or rounded corners)
+    whose colour draws a shape, both dark and light pixels covering 1 % or more of it,
+    is read by its colour: reading its alpha gave the frame."""
     alpha, colour = image[..., 3], image[..., :3]
     if bool((alpha == alpha.flat[0]).all()):
         return None
-    shown = colour[alpha > 0]
+    opaque = alpha > 0
+    shown = colour[opaque]
     if bool((shown == shown[:1]).all()):
         return "its colour is one value wherever it is not fully transparent"
-    return None
+    if not bool((~opaque).any()):
+        return None  # translucent throughout, the colour varying: the colour draws
+    ys, xs = np.nonzero(opaque)
+    box = (int(ys.max()) - int(ys.min()) + 1) * (int(xs.max()) - int(xs.min()) + 1)
+    if opaque.sum() >= CANVAS_FILL * box:
+        light = float((shown[:, 0] > 127).mean()) if shown.dtype != bool else 0.0
+        if 0.01 <= light <= 0.99:
+            return None  # a canvas with a shape drawn in colour
+    return "it has fully transparent pixels around an opaque shape"
+
+
+def _to_8_bits(image: np.ndarray) -> np.ndarray:
+    """A 16-bit image whose values exceed 255 at 8 bits (``>> 8``); others unchanged (a
+    0 / 1 or 8-bit range held in uint16 keeps its values)."""
+    if image.dtype == np.uint16 and int(image.max()) > 255:
+        return (image >> 8).astype(np.uint8)
+    return image
 
 
 def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0.0) -> np.ndarray:
@@ -344,15 +369,17 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
 
         A colour array is read in its first channel, a colour file in its grey
         conversion, except an RGBA image (C = 4; a PNG file with transparency is read
-        with its alpha; a 16-bit one, file or array, at 8 bits) whose alpha draws the
-        shape: its alpha, not one value throughout, is read by the same rules (alpha
-        above 127 in 8 bits) where its colour channels are one value throughout the
-        pixels that are not fully transparent (a shape exported as alpha). An opaque
-        RGBA image (alpha one value throughout), or one whose colour varies where it
-        is not transparent (a shape drawn in colour, with or without a transparent
-        margin; a cut-out photograph), is read by its colour as above; to read a
-        cut-out photograph by its alpha, pass the alpha channel alone
-        (``image[..., 3]``).
+        with its alpha; a 16-bit one, file or array, whose values exceed 255 at 8
+        bits) whose alpha draws the shape: its alpha, not one value throughout, is
+        read by the same rules (alpha above 127 in 8 bits) where its colour channels
+        are one value over the pixels that are not fully transparent (a shape
+        exported as alpha), or where some pixels are fully transparent around an
+        opaque shape (clip-art, an icon, a cut-out photograph). An opaque RGBA image
+        (alpha one value throughout), a translucent one with no transparent pixel
+        and a varying colour, and a canvas (opaque pixels filling
+        :data:`CANVAS_FILL` of their bounding box, as a frame with a transparent
+        margin) on which the colour draws a shape, are read by their colour as
+        above.
 
         The object is white (the pixels found) on black, and may touch or fill the
         image's border (a mask cropped close to it). The image is read as a black
@@ -394,8 +421,7 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
             raise ValueError(f"cannot read a silhouette image from {path}: no such file")
         image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)  # with its alpha, if any
         if image is not None and image.ndim == 3 and image.shape[2] == 4:
-            if image.dtype == np.uint16:  # at 8 bits, as the grey reading of files
-                image = (image >> 8).astype(np.uint8)
+            image = _to_8_bits(image)  # at 8 bits, as the grey reading of files
             reason = _alpha_reason(image)
         if image is not None and reason is None:  # the file's grey reading, as always
             image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
@@ -403,8 +429,8 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
             raise ValueError(f"cannot read a silhouette image from {path}")
     else:
         image = np.asarray(source)
-        if image.ndim == 3 and image.shape[2] == 4 and image.dtype == np.uint16:
-            image = (image >> 8).astype(np.uint8)  # at 8 bits, as a 16-bit file is read
+        if image.ndim == 3 and image.shape[2] == 4:
+            image = _to_8_bits(image)  # as a 16-bit file is read
     if image.ndim not in (2, 3) or image.size == 0 or image.dtype.kind not in "biuf":
         raise ValueError(
             f"the silhouette image must be a non-empty 2-D or (H, W, C) array of numbers, "

@@ -114,23 +114,48 @@ def test_a_colour_drawn_shape_on_a_transparent_margin_reads_its_colour(reference
     _same_shape(silhouette(path, 100.0), reference)
 
 
-def test_a_cut_out_photograph_reads_its_alpha_when_given_alone(reference):
-    """A textured object on a transparent background: its colour varies, so an RGBA
-    reading takes the colour; the alpha channel alone gives the shape."""
+def test_a_cut_out_with_colour_and_a_transparent_background_uses_its_alpha(reference):
+    """A textured object on a fully transparent background of another colour."""
     rng = np.random.default_rng(7)
     colour = rng.integers(0, 256, (H, W, 3))  # noise everywhere, under the alpha too
     alpha = _ellipse().astype(np.float64)
     alpha = cv2.GaussianBlur(alpha, (5, 5), 1).round()  # anti-aliased edge, 0 outside
+    _same_shape(silhouette(_rgba(colour, alpha), 100.0), reference)
     _same_shape(silhouette(_rgba(colour, alpha)[..., 3], 100.0), reference)
 
 
-def test_a_16_bit_rgba_array_reads_as_its_png_file(tmp_path):
-    """Soft 16-bit alpha: the array was split above 127 of 65535, the file at 8 bits."""
+def test_clip_art_and_premultiplied_images_use_their_alpha(reference, tmp_path):
+    """A blue fill with a black outline on a transparent background, and premultiplied
+    blue with an anti-aliased edge: the colour varies, the alpha is the shape."""
+    inside = _ellipse(bool, True)
+    ring = inside & ~cv2.erode(inside.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+    colour = np.zeros((H, W, 3), np.uint8)
+    colour[inside & ~ring] = (255, 0, 0)
+    clip = _rgba(colour, inside.astype(np.uint8) * 255)
+    _same_shape(silhouette(clip, 100.0), reference)
+    path = tmp_path / "clip.png"
+    assert cv2.imwrite(str(path), clip)
+    _same_shape(silhouette(path, 100.0), reference)
+    soft = cv2.GaussianBlur(_ellipse(np.float32, 1.0), (5, 5), 1)
+    blue = (soft * 255).round().astype(np.uint8)
+    zero = np.zeros_like(blue)
+    _same_shape(silhouette(np.dstack([blue, zero, zero, blue]), 100.0), reference)
+
+
+def test_a_16_bit_rgba_array_reads_as_its_png_file(tmp_path, reference):
+    """Soft 16-bit alpha: the array was split above 127 of 65535, the file at 8 bits;
+    a 0 / 1 or 8-bit range held in uint16 keeps its values."""
     soft = cv2.GaussianBlur(_ellipse(np.float32, 1.0), (0, 0), 4)
     rgba = np.dstack([np.zeros((H, W, 3)), soft * 65535]).round().astype(np.uint16)
     path = tmp_path / "soft16.png"
     assert cv2.imwrite(str(path), rgba)
     np.testing.assert_array_equal(silhouette(rgba, 100.0), silhouette(path, 100.0))
+    mask = _ellipse(np.uint16, 1)
+    for value in (1, 255):
+        rgba = np.dstack([np.zeros((H, W, 3), np.uint16), mask * value])
+        np.testing.assert_array_equal(silhouette(rgba, 100.0), reference)
+    opaque = np.dstack([mask] * 3 + [np.ones((H, W), np.uint16)])
+    np.testing.assert_array_equal(silhouette(opaque, 100.0), reference)
 
 
 def test_an_alpha_of_0_1_is_a_mask_and_a_float_alpha_is_split_at_one_half(reference):
