@@ -165,13 +165,14 @@ class ConvexEvaluationStages:
             "fraction": ev.fraction,
             "delta": ev.delta,
         }
+        order = ev.order()
         grasps, _ = build_in_order(
-            prep, arrays, hand, ev.order(), max_grasps=opt.max_grasps, score=ev.score, extras=extras
+            prep, arrays, hand, order, max_grasps=opt.max_grasps, score=ev.score, extras=extras
         )
         log.count(Stage.RANKING, len(grasps))
         log.lap(Stage.RANKING)
         if not grasps:
-            raise StageFailure(Stage.RANKING, ranking_reason(prep, arrays))
+            raise StageFailure(Stage.RANKING, ranking_reason(prep, arrays.subset(order)))
         return grasps
 
 

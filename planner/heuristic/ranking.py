@@ -29,6 +29,7 @@ __all__ = [
     "NOT_HELD",
     "PATHS_BLOCKED",
     "NO_PUSH",
+    "ONLY_PULLING",
     "PUSHES_BLOCKED",
     "build_in_order",
     "friction_angles",
@@ -53,9 +54,10 @@ PATHS_BLOCKED = "every finger path meets the contour before its contact"
 NO_PUSH = (
     "every grasp left touches the object only where the target already matches it (each "
     "contact within one sampling step, {tolerance:.2f} mm, of the target): none pushes "
-    "where the target differs (where it differs only outside the object, it asks for "
-    "pulling, which the fingers cannot do)"
+    "where the target differs"
 )
+#: Added to :data:`NO_PUSH` when every target point off the object lies outside it.
+ONLY_PULLING = "; the target differs only outside the object, which asks for pulling"
 #: The reason when the candidates that push (:func:`pushes_target`) are all blocked and
 #: the others push nowhere the target differs.
 PUSHES_BLOCKED = (
@@ -335,12 +337,16 @@ def ranking_reason(prep: PreparedTask, arrays: GraspArrays, otherwise: str = PAT
     """Why :func:`build_in_order` built no grasp from the candidates ``arrays``.
 
     :data:`NO_PUSH` when none of them pushes where the target differs
-    (:func:`pushes_target`); :data:`PUSHES_BLOCKED` when some do (their paths were then
+    (:func:`pushes_target`; with :data:`ONLY_PULLING` when every target point off the
+    object lies outside it); :data:`PUSHES_BLOCKED` when some do (their paths were then
     all blocked) and the others do not; ``otherwise`` (every path blocked) when all do.
+    ``arrays`` must be the candidates :func:`build_in_order` was given.
     """
     push = pushes_target(prep, arrays)
     if push.size and not push.any():
-        return NO_PUSH.format(tolerance=prep.match_tolerance)
+        off = prep.distance_target > prep.match_tolerance
+        pulling = bool(off.any() and prep.pull_target[off].all())
+        return NO_PUSH.format(tolerance=prep.match_tolerance) + (ONLY_PULLING if pulling else "")
     if not push.all():
         return PUSHES_BLOCKED
     return otherwise

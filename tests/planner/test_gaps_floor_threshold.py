@@ -60,7 +60,8 @@ def test_a_grasp_planned_at_the_floor_pushes_where_the_target_differs(seed, meth
     result = plan(task, method=method)
     assert result.details.threshold == LOWEST_THRESHOLD
     assert result.best is None and result.funnel["ranking"] == 0
-    assert "where the target already matches" in result.reason
+    assert "none pushes where the target differs" in result.reason
+    assert "pulling" not in result.reason  # the exhaustive baseline pushes its dent
     assert result.failed_stage == "ranking"
 
 
@@ -82,7 +83,12 @@ def test_only_the_grasps_that_push_nowhere_are_dropped_and_before_the_cut():
 
 def test_pushes_target_against_an_independent_measure():
     from experiments.scenarios import canonical_tasks
-    from planner.heuristic.ranking import pushes_target
+    from planner.heuristic.ranking import (
+        PATHS_BLOCKED,
+        PUSHES_BLOCKED,
+        pushes_target,
+        ranking_reason,
+    )
     from planner.types import GraspArrays
 
     task = canonical_tasks()["sponge-heart"]
@@ -107,3 +113,22 @@ def test_pushes_target_against_an_independent_measure():
     )
     assert pushes_target(prepared, arrays).tolist() == [True, False]
     assert pushes_target(prepared, arrays.subset(np.zeros(k, dtype=bool))).size == 0
+    # why nothing was built from them: some push (all blocked, then), none, or all
+    assert ranking_reason(prepared, arrays) == PUSHES_BLOCKED
+    assert ranking_reason(prepared, arrays.subset([1])).startswith("every grasp left")
+    assert ranking_reason(prepared, arrays.subset([0])) == PATHS_BLOCKED
+
+
+def test_a_target_that_differs_only_outside_says_it_asks_for_pulling():
+    # a disc whose target bulges outward at 90 deg: the sampled grasps touch only where
+    # the target matches, and the only difference asks for pulling
+    from planner import Task
+
+    t = np.linspace(0.0, 2 * np.pi, 240, endpoint=False)
+    d = np.angle(np.exp(1j * (t - np.pi / 2)))
+    disc = 40.0 * np.column_stack([np.cos(t), np.sin(t)])
+    bulge = disc * (1.0 + 0.2 * np.exp(-((d / 0.3) ** 2)))[:, None]
+    result = plan_exhaustive(Task(disc, bulge))
+    assert result.best is None
+    assert "none pushes where the target differs" in result.reason
+    assert "asks for pulling" in result.reason
