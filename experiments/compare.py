@@ -6,7 +6,8 @@ methods
 * ``heuristic``, ``convex``, ``exhaustive``: :func:`planner.plan`'s planners;
 * ``random``: one seeded random grasp of the exhaustive baseline's valid set (every
   grasp that passes the Barrett constraints and the cascade's curvature, friction-cone
-  and push-only tests);
+  and push-only tests, and pushes somewhere the target differs,
+  :func:`planner.heuristic.ranking.pushes_target`);
 * ``best-sampled``: the best closed-loop outcome over ``samples`` seeded grasps of
   that same set, the empirical upper reference,
 
