@@ -340,8 +340,11 @@ def _check_observer(observer: object) -> None:
     grab) passed in its place failed only at the first step, with a TypeError."""
     if not callable(observer):
         raise ValueError("observer must be callable: observer(fingertips, radius) -> contour")
-    try:
-        signature = inspect.signature(observer)
+    call = inspect.getattr_static(type(observer), "__call__", None)
+    static = isinstance(call, (staticmethod, classmethod))
+    target = type(observer).__call__ if static else observer
+    try:  # a static or class __call__ takes no self: inspect's view of the instance drops one
+        signature = inspect.signature(target)
     except (TypeError, ValueError):  # a builtin without one: taken on trust
         return
     try:

@@ -37,12 +37,24 @@ def test_observers_that_take_two_arguments_in_any_form_are_accepted():
         def __call__(self, fingertips, radius, *, extra=None):
             return hand.observer(fingertips, radius)
 
+    class Static:  # inspect reports (radius) for the instance: refused before
+        @staticmethod
+        def __call__(fingertips, radius):
+            return hand.observer(fingertips, radius)
+
+    class ClassCall:
+        @classmethod
+        def __call__(cls, fingertips, radius):
+            return hand.observer(fingertips, radius)
+
     def anything(*args, **kwargs):
         return hand.observer(*args)
 
     for observer in (
         hand.observer,
         Observer(),
+        Static(),
+        ClassCall(),
         anything,
         functools.partial(lambda scale, tips, radius: hand.observer(tips, radius), 1.0),
     ):
