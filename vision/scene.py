@@ -32,7 +32,7 @@ import numpy as np
 from scipy.special import ndtri
 
 from planner.geometry import check_contour, resample, rotate
-from planner.validation import check_flags
+from planner.validation import check_choice, check_flags
 from vision.camera import KinectCamera, PalmView, check_pixel
 from vision.depthcue import MAX_DEPTH_MM
 from vision.effects import (
@@ -310,49 +310,49 @@ def _shape_pixels(values: np.ndarray, channel: str = "") -> tuple[np.ndarray, st
     return (values > 127).astype(np.uint8), f"no pixel {on}above 127", f"{pre}above 127"
 
 
-#: Share of its bounding box above which an alpha's opaque region is a canvas (a frame
-#: with a transparent margin or rounded corners), not a shape (:func:`_alpha_reason`).
-CANVAS_FILL = 0.98
+#: What :func:`silhouette` reads of an RGBA image: decided by the image, its alpha, or
+#: its colour.
+SILHOUETTE_CHANNELS = ("auto", "alpha", "colour")
 
 
-def _alpha_reason(image: np.ndarray) -> str | None:
+def _alpha_reason(image: np.ndarray, channel: str) -> str | None:
     """Why the alpha of an (H, W, 4) image is its shape, or None to read its colour.
 
-    The alpha is read where it is not one value throughout (an opaque image keeps the
-    colour rule) and either the colour draws nothing (the three colour channels are one
-    value over the pixels that are not fully transparent) or some pixels are fully
-    transparent (alpha 0: clip-art, an icon, a cut-out photograph) and the opaque region
-    is a shape, not a canvas. A canvas (the opaque pixels fill :data:`CANVAS_FILL` or
-    more of their bounding box: a frame with a transparent margin or rounded corners)
-    whose colour draws a shape, both dark and light pixels covering 1 % or more of it,
-    is read by its colour: reading its alpha gave the frame."""
+    With ``channel="auto"`` the alpha is read only where it is not one value throughout
+    (an opaque image keeps the colour rule) and the colour draws nothing: the three
+    colour channels are one value over the pixels that are not fully transparent (a
+    shape exported as alpha). Where both vary, the image does not say which draws the
+    shape (a drawing on a canvas with a transparent margin, and a cut-out photograph,
+    look alike: rules that guessed returned the canvas's frame or the photograph's
+    texture without an error), so the colour is read, as for any colour image, and the
+    caller may say ``channel="alpha"``."""
+    if channel == "alpha":
+        return "channel='alpha' was given"
+    if channel == "colour":
+        return None
     alpha, colour = image[..., 3], image[..., :3]
     if bool((alpha == alpha.flat[0]).all()):
         return None
-    opaque = alpha > 0
-    shown = colour[opaque]
-    if bool((shown == shown[:1]).all()):
+    shown = colour[alpha > 0]
+    if shown.size and bool((shown == shown[:1]).all()):
         return "its colour is one value wherever it is not fully transparent"
-    if not bool((~opaque).any()):
-        return None  # translucent throughout, the colour varying: the colour draws
-    ys, xs = np.nonzero(opaque)
-    box = (int(ys.max()) - int(ys.min()) + 1) * (int(xs.max()) - int(xs.min()) + 1)
-    if opaque.sum() >= CANVAS_FILL * box:
-        light = float((shown[:, 0] > 127).mean()) if shown.dtype != bool else 0.0
-        if 0.01 <= light <= 0.99:
-            return None  # a canvas with a shape drawn in colour
-    return "it has fully transparent pixels around an opaque shape"
+    return None
 
 
 def _to_8_bits(image: np.ndarray) -> np.ndarray:
-    """A 16-bit image whose values exceed 255 at 8 bits (``>> 8``); others unchanged (a
-    0 / 1 or 8-bit range held in uint16 keeps its values)."""
-    if image.dtype == np.uint16 and int(image.max()) > 255:
-        return (image >> 8).astype(np.uint8)
-    return image
+    """A uint16 RGBA image at 8 bits, its colour and its alpha each shifted (``>> 8``)
+    where their values exceed 255 (a 0 / 1 or 8-bit range held in uint16 keeps its
+    values, and a 16-bit photograph keeps an 8-bit alpha); other images unchanged."""
+    if image.dtype != np.uint16:
+        return image
+    parts = [image[..., :3], image[..., 3:]]
+    parts = [(p >> 8) if int(p.max()) > 255 else p for p in parts]
+    return np.concatenate(parts, axis=2).astype(np.uint8)
 
 
-def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0.0) -> np.ndarray:
+def silhouette(
+    source: str | Path | np.ndarray, size: float, *, angle: float = 0.0, channel: str = "auto"
+) -> np.ndarray:
     """The outer contour of a binary silhouette (e.g. Kimia-99), scaled and centred.
 
     Parameters
@@ -369,17 +369,14 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
 
         A colour array is read in its first channel, a colour file in its grey
         conversion, except an RGBA image (C = 4; a PNG file with transparency is read
-        with its alpha; a 16-bit one, file or array, whose values exceed 255 at 8
-        bits) whose alpha draws the shape: its alpha, not one value throughout, is
-        read by the same rules (alpha above 127 in 8 bits) where its colour channels
-        are one value over the pixels that are not fully transparent (a shape
-        exported as alpha), or where some pixels are fully transparent around an
-        opaque shape (clip-art, an icon, a cut-out photograph). An opaque RGBA image
-        (alpha one value throughout), a translucent one with no transparent pixel
-        and a varying colour, and a canvas (opaque pixels filling
-        :data:`CANVAS_FILL` of their bounding box, as a frame with a transparent
-        margin) on which the colour draws a shape, are read by their colour as
-        above.
+        with its alpha; a uint16 one, file or array, at 8 bits where its values exceed
+        255) whose alpha draws the shape: its alpha is read by the same rules (alpha
+        above 127 in 8 bits) where it is not one value throughout and the colour
+        channels are one value over the pixels that are not fully transparent (a
+        shape exported as alpha), or always with ``channel="alpha"``. Where both the
+        alpha and the colour vary (clip-art, a cut-out photograph, a drawing on a
+        canvas with a transparent margin), the image itself does not say which draws
+        the shape: the colour is read unless ``channel="alpha"`` is given.
 
         The object is white (the pixels found) on black, and may touch or fill the
         image's border (a mask cropped close to it). The image is read as a black
@@ -395,6 +392,9 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
         finite and > 0.
     angle : float
         Rotation in radians, from +x toward +y, about the centroid.
+    channel : {"auto", "alpha", "colour"}
+        What of an RGBA image draws the shape (ignored for other images): decided as
+        above, its alpha, or its colour.
 
     Returns
     -------
@@ -414,6 +414,7 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
     """
     size = _check_real("size", size)
     angle = _check_real("angle", angle, least=None)
+    check_choice("channel", channel, SILHOUETTE_CHANNELS)
     reason = None
     if isinstance(source, (str, Path)):
         path = Path(source)
@@ -422,7 +423,7 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
         image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)  # with its alpha, if any
         if image is not None and image.ndim == 3 and image.shape[2] == 4:
             image = _to_8_bits(image)  # at 8 bits, as the grey reading of files
-            reason = _alpha_reason(image)
+            reason = _alpha_reason(image, channel)
         if image is not None and reason is None:  # the file's grey reading, as always
             image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
         if image is None:
@@ -438,7 +439,7 @@ def silhouette(source: str | Path | np.ndarray, size: float, *, angle: float = 0
         )
     if image.ndim == 3:
         if reason is None and image.shape[2] == 4:
-            reason = _alpha_reason(image)
+            reason = _alpha_reason(image, channel)
         image = image[..., 3] if reason is not None else image[..., 0]
     mask, none_found, rule = _shape_pixels(image, "" if reason is None else "alpha")
     white, white_share = _largest_region(mask)

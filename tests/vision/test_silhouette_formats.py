@@ -114,32 +114,41 @@ def test_a_colour_drawn_shape_on_a_transparent_margin_reads_its_colour(reference
     _same_shape(silhouette(path, 100.0), reference)
 
 
-def test_a_cut_out_with_colour_and_a_transparent_background_uses_its_alpha(reference):
-    """A textured object on a fully transparent background of another colour."""
+def test_a_cut_out_with_colour_and_a_transparent_background_reads_its_alpha_when_told(reference):
+    """A textured object on a fully transparent background: its colour varies, so the
+    caller says the alpha draws it (``channel="alpha"``), or passes the alpha alone."""
     rng = np.random.default_rng(7)
     colour = rng.integers(0, 256, (H, W, 3))  # noise everywhere, under the alpha too
     alpha = _ellipse().astype(np.float64)
     alpha = cv2.GaussianBlur(alpha, (5, 5), 1).round()  # anti-aliased edge, 0 outside
-    _same_shape(silhouette(_rgba(colour, alpha), 100.0), reference)
+    _same_shape(silhouette(_rgba(colour, alpha), 100.0, channel="alpha"), reference)
     _same_shape(silhouette(_rgba(colour, alpha)[..., 3], 100.0), reference)
 
 
-def test_clip_art_and_premultiplied_images_use_their_alpha(reference, tmp_path):
+def test_clip_art_and_premultiplied_images_read_their_alpha_when_told(reference, tmp_path):
     """A blue fill with a black outline on a transparent background, and premultiplied
-    blue with an anti-aliased edge: the colour varies, the alpha is the shape."""
+    blue with an anti-aliased edge: the colour varies, the alpha is the shape when the
+    caller says so; ``channel="colour"`` forces the colour even where auto reads alpha."""
     inside = _ellipse(bool, True)
     ring = inside & ~cv2.erode(inside.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
     colour = np.zeros((H, W, 3), np.uint8)
     colour[inside & ~ring] = (255, 0, 0)
     clip = _rgba(colour, inside.astype(np.uint8) * 255)
-    _same_shape(silhouette(clip, 100.0), reference)
+    _same_shape(silhouette(clip, 100.0, channel="alpha"), reference)
     path = tmp_path / "clip.png"
     assert cv2.imwrite(str(path), clip)
-    _same_shape(silhouette(path, 100.0), reference)
+    _same_shape(silhouette(path, 100.0, channel="alpha"), reference)
     soft = cv2.GaussianBlur(_ellipse(np.float32, 1.0), (5, 5), 1)
     blue = (soft * 255).round().astype(np.uint8)
     zero = np.zeros_like(blue)
-    _same_shape(silhouette(np.dstack([blue, zero, zero, blue]), 100.0), reference)
+    _same_shape(silhouette(np.dstack([blue, zero, zero, blue]), 100.0, channel="alpha"), reference)
+    # black with the shape in alpha: auto reads the alpha; "colour" reads the (empty) colour
+    black = _rgba(np.zeros((H, W, 3)), _ellipse())
+    _same_shape(silhouette(black, 100.0), reference)
+    with pytest.raises(ValueError, match="no white object"):
+        silhouette(black, 100.0, channel="colour")
+    with pytest.raises(ValueError, match="channel"):
+        silhouette(black, 100.0, channel="rgb")
 
 
 def test_a_16_bit_rgba_array_reads_as_its_png_file(tmp_path, reference):
