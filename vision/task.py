@@ -22,7 +22,7 @@ from planner.geometry import nearest_on_contour, rotate
 from planner.types import Task
 from planner.validation import check_flags, check_positive
 from vision.appearance import check_region_model
-from vision.camera import KinectCamera, PalmView, check_frame_camera, check_points
+from vision.camera import KinectCamera, PalmView, check_frame_camera, check_pixel, check_points
 from vision.depthcue import MIN_DEPTH_MM, check_depth
 from vision.frame import Frame
 from vision.moments import ShapeMoments, contour_moments, fill_contour
@@ -197,15 +197,11 @@ def _align(initial: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, float, 
 
 
 def _check_palm(palm: object, shape: tuple[int, ...]) -> tuple[float, float]:
-    """A finite (x, y) pixel inside the image, or ValueError."""
-    try:
-        x, y = (float(v) for v in palm)  # type: ignore[union-attr]
-    except (TypeError, ValueError):
-        raise ValueError(
-            f"palm_centre_px must be an (x, y) pixel pair, received {palm!r}"
-        ) from None
+    """A finite (x, y) pixel pair (:func:`vision.camera.check_pixel`) inside the image,
+    or ValueError."""
+    x, y = check_pixel(palm, "palm_centre_px")
     h, w = shape[:2]
-    if not (np.isfinite(x) and np.isfinite(y) and 0 <= x < w and 0 <= y < h):
+    if not (0 <= x < w and 0 <= y < h):
         raise ValueError(f"palm_centre_px {palm!r} lies outside the {w} x {h} image")
     return (x, y)
 

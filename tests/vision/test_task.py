@@ -114,7 +114,7 @@ def test_define_task_refuses_one_shape_for_both_seeds():
         define_task(frame, frame.object_seed, frame.object_seed)
 
 
-@pytest.mark.parametrize("palm", [(5000.0, 5000.0), "ab", (np.nan, 1.0)])
+@pytest.mark.parametrize("palm", [(5000.0, 5000.0), "ab", (np.nan, 1.0), (True, 240.0)])
 def test_define_task_checks_the_palm_centre(palm):
     from experiments.scenarios import demo_frame
 
