@@ -29,11 +29,11 @@ differs where the literal reading is too coarse:
   target with one dent, nearly the whole contour), and a threshold below 0 would add
   only the points lying exactly on the object. A skewed distance map (a few local
   dents on an otherwise matching target) often gets there, and its grasps are found
-  there: the Barrett equal-angle constraint rarely fits the dents alone. Such a grasp
-  may put fingers where the target needs no motion (its contacts' distances to the
-  target say so); before the floor, the same schedule went below 0 with the same
-  result. ``details.threshold``
-  reports the threshold used (0 in that case). A user-given threshold must still be
+  there: the Barrett equal-angle constraint rarely fits the dents alone. A grasp
+  found there whose contacts all lie where the target needs no motion is dropped
+  (:func:`planner.heuristic.ranking.pushes_target`); before the floor, the same
+  schedule went below 0 with the same result. ``details.threshold`` reports the
+  threshold used (0 in that case). A user-given threshold must still be
   > 0 (:class:`planner.heuristic.options.HeuristicOptions`).
 
 Each variant holds its subdivision, triple finding, curvature and normal rules and its
