@@ -424,8 +424,9 @@ def silhouette(
         if image is not None and image.ndim == 3 and image.shape[2] == 4:
             image = _to_8_bits(image)  # at 8 bits, as the grey reading of files
             reason = _alpha_reason(image, channel)
-        if image is not None and reason is None:  # the file's grey reading, as always
-            image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        single = image is not None and image.ndim == 2 and image.dtype == np.uint8
+        if image is not None and reason is None and not single:
+            image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)  # the file's grey reading
         if image is None:
             raise ValueError(f"cannot read a silhouette image from {path}")
     else:
