@@ -44,7 +44,7 @@ from planner.control.correspondence import (
     polar_features,
     polar_residuals,
 )
-from planner.control.error import contour_error, error_reduction
+from planner.control.error import FixedContour, contour_error, error_reduction
 from planner.control.jacobian import DEFAULT_BROYDEN_GAIN, contacts_on_contour
 from planner.control.models import CONTROLLERS
 from planner.control.occlusion import hidden_by_fingertips
@@ -474,6 +474,15 @@ class ShapeController:
         self.push = grasp.push_directions
         self._qp = StepQP() if opt.qp == "cvxpy" else None
         self.step_limit = opt.max_step
+        self._target = FixedContour(task.target)
+
+    def fixed_target(self) -> FixedContour:
+        """The task's target as a :class:`planner.control.error.FixedContour`: what the
+        error and the correspondence need of it alone, computed once per loop (prepared
+        again when the task's target no longer has the same points)."""
+        if not self._target.holds(self.task.target):
+            self._target = FixedContour(self.task.target)
+        return self._target
 
     def feature_note(self) -> str:
         """A sentence for the stopping reason when the object is not star-shaped about
@@ -540,7 +549,7 @@ class ShapeController:
         jac = self.model.jacobian(features, contacts_on_contour(contour, tips), self.push)
         t1 = time.perf_counter()
         residuals = (
-            closest_point_residuals(features, self.task.target)
+            closest_point_residuals(features, self.fixed_target())
             if opt.correspondence == "closest"
             else polar_residuals(features, self.goal)
         )
@@ -689,7 +698,7 @@ class _Trace:
         self.contour = ctrl._observe(self.tips)
         self.features = polar_features(self.contour, ctrl.task.centre, ctrl.angles)
         status, normal, tangential, self.lost, self.why = _contact_report(driver)
-        self.errors = [contour_error(self.contour, ctrl.task.target)]
+        self.errors = [contour_error(self.contour, ctrl.fixed_target())]
         self.travels = [np.asarray(driver.positions(), dtype=np.float64)]
         self.contours, self.fingertips = [self.contour], [self.tips]
         self.status, self.normal, self.tangential = [status], [normal], [tangential]
@@ -726,7 +735,7 @@ class _Trace:
         try:  # the observation and its error: a contour the error refuses is none
             contour = ctrl._observe(new_tips)
             t2 = time.perf_counter()
-            error = contour_error(contour, ctrl.task.target)
+            error = contour_error(contour, ctrl.fixed_target())
         except (ValueError, RuntimeError) as exc:  # no frame, or the tracking failed
             self.lost, self.why = _contact_report(driver)[3:]
             if self.lost:

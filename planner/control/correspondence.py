@@ -30,9 +30,9 @@ from typing import Any
 
 import numpy as np
 
-from planner.control.error import error_spacing
+from planner.control.error import FixedContour, SplitPolygon, error_spacing
 from planner.convex.reshaping import arc_weights
-from planner.geometry import nearest_on_contour, radial_hits, subdivide
+from planner.geometry import radial_hits
 
 
 def feature_angles(count: int) -> np.ndarray:
@@ -199,8 +199,9 @@ def closest_point_residuals(features: np.ndarray, target: np.ndarray) -> Residua
     ----------
     features : ndarray, shape (M, 2)
         Current feature points, in order along the contour, mm.
-    target : ndarray, shape (N, 2)
-        Target contour, mm.
+    target : ndarray, shape (N, 2), or FixedContour
+        Target contour, mm; a :class:`planner.control.error.FixedContour` of it gives
+        the same rows, with what depends on the target alone computed once.
 
     Returns
     -------
@@ -208,13 +209,13 @@ def closest_point_residuals(features: np.ndarray, target: np.ndarray) -> Residua
         ``M + N'`` rows, ``N'`` >= ``N`` the target's points.
     """
     x = np.asarray(features, dtype=np.float64)
-    y = np.asarray(target, dtype=np.float64)
-    y = subdivide(y, error_spacing(x, y))
+    fixed = target if isinstance(target, FixedContour) else FixedContour(target)
+    y, wy = fixed.subdivided(error_spacing(x, fixed))
     m = x.shape[0]
-    wx, wy = arc_weights(x), arc_weights(y)
+    wx = arc_weights(x)
     perimeter = float(wx.sum())
-    _, to_target, _, _ = nearest_on_contour(x, y)
-    _, from_target, edge, t = nearest_on_contour(y, x)
+    _, to_target, _, _ = fixed.nearest(x)  # the target's polygon, whatever its subdivision
+    _, from_target, edge, t = SplitPolygon(x).nearest(y)
     index = np.arange(m)
     return Residuals(
         first=np.concatenate([index, edge]),

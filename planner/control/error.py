@@ -24,17 +24,202 @@ from planner.validation import check_positive
 ERROR_SPACING = 1.0 / 128.0
 
 
-def error_spacing(a: np.ndarray, b: np.ndarray) -> float:
+def error_spacing(a: np.ndarray | FixedContour, b: np.ndarray | FixedContour) -> float:
     """Longest edge :func:`contour_error` measures along, for contours ``a`` and ``b``:
     :data:`ERROR_SPACING` times the longer perimeter (2.6 mm on the canonical 100 x 70 mm
-    sponge with rounded corners)."""
-    return ERROR_SPACING * max(perimeter(a), perimeter(b))
+    sponge with rounded corners). Either contour may be a :class:`FixedContour`, whose
+    perimeter is then not measured again."""
+
+    def length(c: np.ndarray | FixedContour) -> float:
+        return c.perimeter if isinstance(c, FixedContour) else perimeter(c)
+
+    return ERROR_SPACING * max(length(a), length(b))
 
 
-def _mean_distance_to(points: np.ndarray, polyline: np.ndarray) -> float:
-    """Arc-length weighted mean distance from a contour's vertices to another polygon."""
-    w = arc_weights(points)
-    return float(np.dot(w, nearest_on_contour(points, polyline)[0]) / w.sum())
+def _pieces(lengths: np.ndarray, max_edge: float) -> np.ndarray:
+    """Pieces of each edge in :func:`planner.geometry.subdivide` (``ceil(l / max_edge)``)."""
+    return np.maximum(1, np.ceil(lengths / max_edge)).astype(np.intp)
+
+
+def _edge_lengths(contour: np.ndarray) -> np.ndarray:
+    """Length of every edge of a closed contour, the closing edge last (as ``subdivide``)."""
+    return np.linalg.norm(np.roll(contour, -1, axis=0) - contour, axis=1)
+
+
+class SplitPolygon:
+    """A closed polygon for closest-point queries: its long edges split, answers on its own.
+
+    :func:`planner.geometry.nearest_on_contour` proves its k-d tree candidates exact by a
+    bound on the polygon's longest edge; one long edge (a tracked contour's straight run
+    along a fingertip, a feature polygon's jump across a concavity) fails the proof for
+    almost every point, which are then solved against every edge. Here the queries go to
+    the same polygon with every edge longer than the mean edge (perimeter over vertex
+    count) split evenly into pieces no longer than that (at most twice the vertices in
+    all): the same set of points, so the same closest points, and the answers are given
+    on the polygon's own edges.
+
+    Parameters
+    ----------
+    polygon : ndarray, shape (N, 2)
+        Closed polygon (not validated; as for ``nearest_on_contour``).
+    """
+
+    def __init__(self, polygon: np.ndarray) -> None:
+        self.polygon = np.asarray(polygon, dtype=np.float64)
+        self._fine, self._owner = self.polygon, None
+        lengths = _edge_lengths(self.polygon)
+        limit = float(lengths.sum()) / max(lengths.size, 1)
+        if not 0.0 < limit < np.inf:  # a polygon of one point: nothing to split
+            return
+        pieces = _pieces(lengths, limit)
+        if np.all(pieces == 1):
+            return
+        self._fine = subdivide(self.polygon, limit)
+        self._owner = np.repeat(np.arange(lengths.size), pieces)
+        self._first = (np.cumsum(pieces) - pieces)[self._owner]  # first piece of the owner
+        self._count = pieces[self._owner].astype(np.float64)
+
+    def nearest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Closest point of the polygon to each query point.
+
+        Parameters
+        ----------
+        points : ndarray, shape (M, 2)
+            Query points.
+
+        Returns
+        -------
+        distance : ndarray, shape (M,)
+            Euclidean distance to the polygon.
+        closest : ndarray, shape (M, 2)
+            Closest point on the polygon.
+        edge : ndarray of int, shape (M,)
+            Edge of :attr:`polygon` holding it (edge ``i`` runs from vertex ``i`` to
+            ``i + 1``).
+        t : ndarray, shape (M,)
+            Its position on that edge, in [0, 1].
+        """
+        distance, closest, piece, t = nearest_on_contour(points, self._fine)
+        if self._owner is None:
+            return distance, closest, piece, t
+        return (
+            distance,
+            closest,
+            self._owner[piece],
+            (piece - self._first[piece] + t) / self._count[piece],
+        )
+
+
+class FixedContour:
+    """A contour measured against again and again (a control loop's target), with what
+    depends on it alone computed once: its perimeter, its validated copy, its
+    subdivisions with their arc weights, its split polygon for closest points.
+
+    :func:`contour_error`, :func:`error_spacing` and
+    :func:`planner.control.correspondence.closest_point_residuals` take one in place of
+    the contour's array and give what they give for the array. Its points are a
+    read-only copy, so what is derived from them cannot go stale; :meth:`holds` says
+    whether it still stands for a given array (the controller prepares a new one when
+    its task's target changes).
+
+    Parameters
+    ----------
+    contour : array_like, shape (N, 2)
+        Closed contour, used as given (:meth:`checked` is the validated one).
+
+    Raises
+    ------
+    ValueError
+        When ``contour`` is not an (N, 2) array of numbers.
+    """
+
+    #: Subdivisions kept (a loop's spacing changes only with the longer perimeter).
+    KEPT = 4
+
+    def __init__(self, contour: Any) -> None:
+        try:
+            points = np.array(contour, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError("a fixed contour must be an (N, 2) array of numbers") from None
+        if points.ndim != 2 or points.shape[1] != 2:
+            raise ValueError(f"a fixed contour must have shape (N, 2), received {points.shape}")
+        points.setflags(write=False)
+        self.points = points
+        self.perimeter = perimeter(points)
+        self._lengths = _edge_lengths(points)
+        self._checked: FixedContour | None = None
+        self._split: SplitPolygon | None = None
+        self._subdivisions: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def holds(self, contour: Any) -> bool:
+        """Whether ``contour`` has exactly these points (same shape and values)."""
+        other = np.asarray(contour)
+        return other.shape == self.points.shape and bool(np.array_equal(other, self.points))
+
+    def checked(self) -> FixedContour:
+        """The contour validated as :func:`contour_error`'s ``b``
+        (:func:`planner.geometry.check_contour`, counter-clockwise), prepared once.
+
+        Raises
+        ------
+        ValueError
+            As :func:`planner.geometry.check_contour` for a malformed contour.
+        """
+        if self._checked is None:
+            clean = check_contour(self.points, name="b")
+            same = clean.shape == self.points.shape and np.array_equal(clean, self.points)
+            self._checked = self if same else FixedContour._of_checked(clean)
+        return self._checked
+
+    @classmethod
+    def _of_checked(cls, clean: np.ndarray) -> FixedContour:
+        """One for a contour that ``check_contour`` returned (its own :meth:`checked`)."""
+        fixed = cls(clean)
+        fixed._checked = fixed
+        return fixed
+
+    def subdivided(self, max_edge: float) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`planner.geometry.subdivide` of the contour, and its arc weights.
+
+        Parameters
+        ----------
+        max_edge : float
+            Longest edge wanted (> 0, finite).
+
+        Returns
+        -------
+        points : ndarray, shape (M, 2), M >= N
+            The same array as ``subdivide(points, max_edge)``; computed again only when
+            the number of pieces of some edge changes.
+        weights : ndarray, shape (M,)
+            :func:`planner.convex.reshaping.arc_weights` of ``points``.
+
+        Raises
+        ------
+        ValueError
+            When ``max_edge`` is not a positive finite number.
+        """
+        key = _pieces(self._lengths, check_positive("max_edge", max_edge)).tobytes()
+        found = self._subdivisions.get(key)
+        if found is None:
+            fine = subdivide(self.points, max_edge)
+            found = (fine, arc_weights(fine))
+            if len(self._subdivisions) >= self.KEPT:
+                self._subdivisions.pop(next(iter(self._subdivisions)))
+            self._subdivisions[key] = found
+        return found
+
+    def nearest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Closest point of the contour's polygon to each query point
+        (:meth:`SplitPolygon.nearest`, the split polygon prepared once)."""
+        if self._split is None:
+            self._split = SplitPolygon(self.points)
+        return self._split.nearest(points)
+
+
+def _mean_distance(weights: np.ndarray, distances: np.ndarray) -> float:
+    """Arc-length weighted mean of a contour's distances to another polygon."""
+    return float(np.dot(weights, distances) / weights.sum())
 
 
 def contour_error(a: Any, b: Any) -> float:
@@ -51,7 +236,9 @@ def contour_error(a: Any, b: Any) -> float:
     Parameters
     ----------
     a, b : array_like, shape (N, 2) and (M, 2)
-        Closed contours in the same units (mm, palm frame).
+        Closed contours in the same units (mm, palm frame). ``b`` may be a
+        :class:`FixedContour` (a loop's target): the same value, with what depends on
+        ``b`` alone computed once.
 
     Returns
     -------
@@ -65,10 +252,17 @@ def contour_error(a: Any, b: Any) -> float:
         When either contour is malformed (see :func:`planner.geometry.check_contour`).
     """
     ca = check_contour(a, name="a")
-    cb = check_contour(b, name="b")
-    h = error_spacing(ca, cb)
-    da, db = subdivide(ca, h), subdivide(cb, h)
-    return 0.5 * (_mean_distance_to(da, cb) + _mean_distance_to(db, ca))
+    if isinstance(b, FixedContour):
+        fb = b.checked()
+    else:
+        fb = FixedContour._of_checked(check_contour(b, name="b"))
+    h = error_spacing(ca, fb)
+    da = subdivide(ca, h)
+    db, wb = fb.subdivided(h)
+    return 0.5 * (
+        _mean_distance(arc_weights(da), fb.nearest(da)[0])
+        + _mean_distance(wb, SplitPolygon(ca).nearest(db)[0])
+    )
 
 
 def error_reduction(e_initial: float, e_final: float) -> float:
