@@ -29,6 +29,13 @@ tolerances are doubled for the rest of the increment, at most three times; a set
 still cycles is settled by the visited state of least violation if that is below
 ``cycle_tol`` N (see :class:`SolverOptions`).
 An increment that does not converge is halved and retried, down to ``min_increment``.
+Where the set still does not settle there, no equilibrium lies near the last one (a
+pair needs more friction than its cone holds, and slipping it moves against its own
+slip): the sponge slides to one farther away, which a pseudo-time relaxation follows
+(viscous steps, the set re-solved and the anchors return mapped at each) until the
+undamped problem is in equilibrium with a settled set (:meth:`SpongeSolver._relax`;
+counted in the log's ``relaxations``). Newton and line-search failures at
+``min_increment`` are reported as before.
 
 What does not change is built once: the mesh geometry and shape-function gradients,
 the sparsity pattern with its scatter map, the support, the contact penalties. The
@@ -101,6 +108,9 @@ class SolverOptions:
         Newton iterations per active set before the increment is cut.
     max_updates : int
         Active-set updates per increment before it is cut.
+    max_relax : int
+        Pseudo-time steps of the relaxation that follows a slide when the active set
+        does not settle at ``min_increment`` (see :meth:`SpongeSolver._relax`), 60.
     force_tol : float
         Convergence tolerance on the largest residual force component, N.
     contact_tol : float
@@ -128,6 +138,7 @@ class SolverOptions:
     min_increment: float = 1.0 / 16.0
     max_newton: int = 15
     max_updates: int = 12
+    max_relax: int = 60
     force_tol: float = 1e-6
     contact_tol: float = 1e-4
     cone_tol: float = 0.01
@@ -154,7 +165,7 @@ class SolverOptions:
             raise ValueError(
                 f"min_increment {self.min_increment} exceeds max_increment {self.max_increment}"
             )
-        for name in ("max_newton", "max_updates"):
+        for name in ("max_newton", "max_updates", "max_relax"):
             if int(getattr(self, name)) < 2:
                 raise ValueError(f"{name} must be at least 2, received {getattr(self, name)}")
 
@@ -182,6 +193,9 @@ class IncrementLog:
     """Statistics of the solver: increments, Newton iterations, cuts, LU reuse, seconds.
 
     ``seconds`` holds the wall time of each accepted increment (failed tries excluded).
+    ``relaxations`` counts the increments reached by :meth:`SpongeSolver._relax` (the
+    sponge slid to an equilibrium that Newton from the last one did not reach), and
+    ``relax_steps`` its settled pseudo-time steps.
     """
 
     increments: int = 0
@@ -192,6 +206,8 @@ class IncrementLog:
     reused: int = 0
     accepted_violation: float = 0.0
     seconds: list[float] = field(default_factory=list)
+    relaxations: int = 0
+    relax_steps: int = 0
 
 
 class SpongeSolver:
@@ -294,13 +310,23 @@ class SpongeSolver:
             direction,
         )
 
-    def _residual(self, u, centres, anchors, state, tangent: bool):
+    def _residual(self, u, centres, anchors, state, tangent: bool, damp=None):
+        """Residual (2n,), tangent (when ``tangent``) and contact of a frozen active set.
+
+        ``damp``, when given, is ``(c, base)``: the pseudo-time term ``c (u - base)`` of
+        :meth:`_relax` (``c`` (2n,) N/mm, ``base`` (2n,) mm) is added, and ``c`` to the
+        tangent's diagonal.
+        """
         _, f_int, K = self.kernel.assemble(u, tangent=tangent)
         con = self._contact(u, centres, anchors, *state)
         r = f_int + self.support * u
         r[self.bdofs] -= con.force.ravel()
+        if damp is not None:
+            r += damp[0] * (u - damp[1])
         if tangent:
             K.data[self.kernel.diag_index] += self.support
+            if damp is not None:
+                K.data[self.kernel.diag_index] += damp[0]
             blocks = self.kernel.block_index[self.mesh.boundary]
             K.data[blocks.ravel()] += con.stiffness.reshape(-1)
         return r, K, con
@@ -366,7 +392,7 @@ class SpongeSolver:
         trial[dofs] = moved - self.mesh.nodes[node]
         return trial
 
-    def _line_search(self, u, du, r, centres, anchors, state) -> np.ndarray:
+    def _line_search(self, u, du, r, centres, anchors, state, damp=None) -> np.ndarray:
         """The next Newton iterate along the step ``du`` from ``u`` (residual ``r``).
 
         The full step is taken when it lowers the residual norm. Otherwise, when ``du``
@@ -379,7 +405,8 @@ class SpongeSolver:
         contact) must move millimetres, the stiff penalty's part of the residual grows
         with the square of the move and, measured in the norm, stopped Newton at steps
         of a few thousandths. When neither applies, the residual norm is backtracked
-        (Armijo). Inverted elements are refused in every case.
+        (Armijo). Inverted elements are refused in every case. ``damp`` is passed on to
+        :meth:`_residual`.
 
         Returns
         -------
@@ -397,7 +424,7 @@ class SpongeSolver:
             trial = self._trial(u, du, alpha, centres, state[0])
             if self.area_ratios(trial).min() <= 0.0:
                 return trial, None
-            return trial, self._residual(trial, centres, anchors, state, False)[0]
+            return trial, self._residual(trial, centres, anchors, state, False, damp)[0]
 
         trial, rt = at(1.0)
         if rt is not None and np.linalg.norm(rt) <= (1.0 - 1e-4) * norm0:
@@ -438,16 +465,19 @@ class SpongeSolver:
             )
         raise SimulationError("the line search found no decrease")
 
-    def _newton(self, u, centres, anchors, state):
-        """Newton's method for a frozen active set; returns (u, contact, iterations)."""
+    def _newton(self, u, centres, anchors, state, damp=None):
+        """Newton's method for a frozen active set; returns (u, contact, iterations).
+
+        ``damp`` (see :meth:`_residual`) adds :meth:`_relax`'s pseudo-time term.
+        """
         opts = self.options
-        r, K, con = self._residual(u, centres, anchors, state, True)
+        r, K, con = self._residual(u, centres, anchors, state, True, damp)
         if np.abs(r).max() <= opts.force_tol:
             return u, con, 0
         for it in range(1, opts.max_newton + 1):
             du = self._linear_solve(K, -r)
-            u = self._line_search(u, du, r, centres, anchors, state)
-            r, K, con = self._residual(u, centres, anchors, state, True)
+            u = self._line_search(u, du, r, centres, anchors, state, damp)
+            r, K, con = self._residual(u, centres, anchors, state, True, damp)
             if np.abs(r).max() <= opts.force_tol:
                 return u, con, it
         raise SimulationError("Newton did not converge")
@@ -513,11 +543,23 @@ class SpongeSolver:
                 r1 = self._residual(guess, centres, anchors, state, False)[0]
                 if np.linalg.norm(r1) < np.linalg.norm(r0):
                     u = guess
+        return self._settle(u, centres, anchors, state)
+
+    def _settle(self, u, centres, anchors, state, damp=None):
+        """The active-set loop from ``u`` with the set ``state``; see :meth:`_solve_increment`.
+
+        ``anchors`` is updated in place for the pairs that join. ``damp`` (see
+        :meth:`_residual`) adds :meth:`_relax`'s pseudo-time term to every Newton solve.
+
+        Returns
+        -------
+        u, contact, iterations, anchors
+        """
         total = 0
         seen: set[bytes] = set()
         widen, best = 1.0, None
         for update in range(self.options.max_updates):
-            u, con, it = self._newton(u, centres, anchors, state)
+            u, con, it = self._newton(u, centres, anchors, state, damp)
             total += it
             key = np.packbits(np.concatenate([state[0].ravel(), state[1].ravel()])).tobytes()
             cycling = key in seen
@@ -537,14 +579,92 @@ class SpongeSolver:
                 return best[1], best[2], max(total, 1), best[3]
         raise SimulationError("the active set did not settle")
 
-    def _commit(self, u, con: ContactResult, centres: np.ndarray, anchors: np.ndarray) -> None:
-        """Accept an increment: state, and the return-mapped anchors of the contacts."""
+    def _relax(self, centres: np.ndarray):
+        """Equilibrium with the tips at ``centres`` by pseudo-time relaxation from the state.
+
+        Used when :meth:`_solve_increment` fails at the smallest increment. There the
+        quasi-static problem has no equilibrium near the last one: a pair that sticks
+        needs more friction than its cone holds, while slipping the way its trial force
+        points takes it to a root where it has moved against that slip (its friction
+        would have driven the motion) and the set cycles stick / slip; or a node opens
+        into a penetration and joins into a tensile slip. The sponge then slides (a
+        corner rolls off a tip onto its neighbour, a contact lets go) to an equilibrium
+        farther away, which Newton from the last state does not reach.
+
+        The slide is followed in pseudo-time (pseudo-transient continuation; Kelley &
+        Keyes, SIAM J. Numer. Anal. 35, 1998): each step solves the active-set problem
+        with the viscous term ``c (u - u_k)`` added, ``u_k`` the last step's state, so a
+        step moves the sponge only as far as ``c`` lets it and the stick / slip switches
+        see small, consistent moves. ``c`` per degree of freedom starts at the mean
+        tangential contact penalty times the node's area over the mean (a step moves a
+        node about as far as a sticking contact's elastic slip under the same force),
+        is halved after each settled step and quadrupled (retrying from the same state)
+        after one that fails. After each step the slipping pairs' anchors are return
+        mapped (friction works along the slide, as over an increment) and the step's
+        set is tried without the viscous term; the result is accepted only as a true
+        equilibrium: Newton's ``force_tol`` on the undamped residual and a set that
+        :meth:`_update_set` leaves unchanged (the same conditions as any increment).
+
+        Returns
+        -------
+        u, contact, iterations, anchors
+            As :meth:`_solve_increment`.
+
+        Raises
+        ------
+        SimulationError
+            When ``max_relax`` steps do not reach an equilibrium, or ``c`` has grown a
+            million-fold from its start (every step fails).
+        """
+        opts = self.options
+        weight = self.support / self.support.mean()  # nodal area over the mean, (2n,)
+        c0 = float(self.k_tangent.mean())
+        scale = 1.0
+        u, anchors, con = self.u.copy(), self.anchors.copy(), self.contact
+        state = (con.active, con.slip, con.direction)
+        total = 0
+        for _ in range(opts.max_relax):
+            damp = (scale * c0 * weight, u)
+            try:
+                u_k, con_k, it, anchors_k = self._settle(u, centres, anchors.copy(), state, damp)
+            except SimulationError:
+                scale *= 4.0
+                if scale > 1e6:
+                    break
+                continue
+            total += it
+            self.log.relax_steps += 1
+            state = (con_k.active, con_k.slip, con_k.direction)
+            try:  # the step's set without the viscous term: an equilibrium already?
+                u_s, con_s, it = self._newton(u_k, centres, anchors_k, state)
+                total += it
+                check = anchors_k.copy()
+                if not self._update_set(con_s, check)[1]:
+                    return u_s, con_s, max(total, 1), check
+            except SimulationError:
+                pass
+            u, anchors = u_k, self._return_map(con_k, anchors_k)
+            scale *= 0.5
+        raise SimulationError(
+            f"the active set did not settle, and the relaxation reached no equilibrium "
+            f"in {opts.max_relax} pseudo-time steps"
+        )
+
+    def _return_map(self, con: ContactResult, anchors: np.ndarray) -> np.ndarray:
+        """Anchors (b, K) after a converged state: slipping pairs' moved onto the cone's edge.
+
+        Inactive pairs get NaN (no anchor).
+        """
         with np.errstate(divide="ignore", invalid="ignore"):
             back = con.angle - con.direction * self.mu * np.maximum(con.normal, 0.0) / (
                 self.k_tangent[:, None] * self.radius
             )
         anchors = np.where(con.slip, wrap_angle(back), anchors)
-        self.anchors = np.where(con.active, anchors, np.nan)
+        return np.where(con.active, anchors, np.nan)
+
+    def _commit(self, u, con: ContactResult, centres: np.ndarray, anchors: np.ndarray) -> None:
+        """Accept an increment: state, and the return-mapped anchors of the contacts."""
+        self.anchors = self._return_map(con, anchors)
         self._last = (u - self.u, centres - self.centres)
         self.u, self.contact, self.centres = u, con, centres.copy()
 
@@ -574,21 +694,36 @@ class SpongeSolver:
             step = min(step, 1.0 - done)
             centres_next = start + (done + step) * (target - start)
             tic = time.perf_counter()
+            relaxed = False
             try:
                 u, con, it, anchors = self._solve_increment(centres_next)
             except SimulationError as err:
-                if step * total <= opts.min_increment * (1.0 + 1e-9):
-                    raise SimulationError(
-                        f"no equilibrium ({err}) at an increment of {step * total:.4f} mm, "
-                        f"after {done * total:.3f} of {total:.3f} mm"
-                    ) from None
-                step *= 0.5
-                self.log.cuts += 1
-                continue
+                if step * total > opts.min_increment * (1.0 + 1e-9):
+                    step *= 0.5
+                    self.log.cuts += 1
+                    continue
+                if "active set" not in str(err):
+                    raise self._no_equilibrium(err, step * total, done * total, total) from None
+                try:
+                    u, con, it, anchors = self._relax(centres_next)
+                except SimulationError as late:
+                    raise self._no_equilibrium(late, step * total, done * total, total) from None
+                relaxed = True
+                self.log.relaxations += 1
             self._commit(u, con, centres_next, anchors)
+            if relaxed:
+                self._last = None  # the slide is no predictor for the next increment
             self.log.seconds.append(time.perf_counter() - tic)
             self.log.increments += 1
             self.log.iterations.append(it)
             self.log.travel += step * total
             done += step
             step = min(2.0 * step, opts.max_increment / total)
+
+    @staticmethod
+    def _no_equilibrium(err, step: float, done: float, total: float) -> SimulationError:
+        """The error of a move stopped at the smallest increment (lengths in mm)."""
+        return SimulationError(
+            f"no equilibrium ({err}) at an increment of {step:.4f} mm, "
+            f"after {done:.3f} of {total:.3f} mm"
+        )
