@@ -34,8 +34,9 @@ pair needs more friction than its cone holds, and slipping it moves against its 
 slip): the sponge slides to one farther away, which a pseudo-time relaxation follows
 (viscous steps, the set re-solved and the anchors return mapped at each) until the
 undamped problem is in equilibrium with a settled set (:meth:`SpongeSolver._relax`;
-counted in the log's ``relaxations``). Newton and line-search failures at
-``min_increment`` are reported as before.
+counted in the log's ``relaxations``); so does a Newton solve that stalls there on a
+nearly singular tangent. A negative tangent along the Newton step (the sponge giving
+way, Hill's condition) is reported as before.
 
 What does not change is built once: the mesh geometry and shape-function gradients,
 the sparsity pattern with its scatter map, the support, the contact penalties. The
@@ -69,6 +70,10 @@ PENALTY_PER_STIFFNESS = 50.0
 
 class SimulationError(RuntimeError):
     """The solver could not reach equilibrium even at its smallest increment."""
+
+
+class _GivingWay(SimulationError):
+    """The tangent is negative along the Newton step: the state is unstable (Hill)."""
 
 
 @dataclass(frozen=True)
@@ -457,7 +462,7 @@ class SpongeSolver:
                 return trial
             alpha *= 0.5
         if slope0 >= 0.0:
-            raise SimulationError(
+            raise _GivingWay(
                 "the line search found no decrease; the tangent is not positive along the "
                 f"Newton step (du . K du = {-slope0:.3g} N mm < 0: Hill's stability condition "
                 "fails), so the squeeze has reached a state where the sponge gives way, turning "
@@ -582,12 +587,16 @@ class SpongeSolver:
     def _relax(self, centres: np.ndarray):
         """Equilibrium with the tips at ``centres`` by pseudo-time relaxation from the state.
 
-        Used when :meth:`_solve_increment` fails at the smallest increment. There the
-        quasi-static problem has no equilibrium near the last one: a pair that sticks
+        Used when :meth:`_solve_increment` fails at the smallest increment other than by
+        a negative tangent along the Newton step (that unstable state, the sponge giving
+        way, is reported as it is). There the quasi-static problem has no equilibrium
+        near the last one, or Newton cannot reach it: a pair that sticks
         needs more friction than its cone holds, while slipping the way its trial force
         points takes it to a root where it has moved against that slip (its friction
         would have driven the motion) and the set cycles stick / slip; or a node opens
-        into a penetration and joins into a tensile slip. The sponge then slides (a
+        into a penetration and joins into a tensile slip; or the tangent is nearly
+        singular along a soft mode, where Newton's steps grow while the line search
+        shrinks them to a few thousandths and the residual stalls. The sponge then slides (a
         corner rolls off a tip onto its neighbour, a contact lets go) to an equilibrium
         farther away, which Newton from the last state does not reach.
 
@@ -645,10 +654,7 @@ class SpongeSolver:
                 pass
             u, anchors = u_k, self._return_map(con_k, anchors_k)
             scale *= 0.5
-        raise SimulationError(
-            f"the active set did not settle, and the relaxation reached no equilibrium "
-            f"in {opts.max_relax} pseudo-time steps"
-        )
+        raise SimulationError(f"the relaxation reached no equilibrium in {opts.max_relax} steps")
 
     def _return_map(self, con: ContactResult, anchors: np.ndarray) -> np.ndarray:
         """Anchors (b, K) after a converged state: slipping pairs' moved onto the cone's edge.
@@ -702,12 +708,14 @@ class SpongeSolver:
                     step *= 0.5
                     self.log.cuts += 1
                     continue
-                if "active set" not in str(err):
+                if isinstance(err, _GivingWay):
                     raise self._no_equilibrium(err, step * total, done * total, total) from None
                 try:
                     u, con, it, anchors = self._relax(centres_next)
                 except SimulationError as late:
-                    raise self._no_equilibrium(late, step * total, done * total, total) from None
+                    raise self._no_equilibrium(
+                        f"{err}; {late}", step * total, done * total, total
+                    ) from None
                 relaxed = True
                 self.log.relaxations += 1
             self._commit(u, con, centres_next, anchors)

@@ -94,7 +94,9 @@ def test_a_cycling_set_relaxes_to_an_equilibrium_that_meets_its_contact_conditio
 def test_a_relaxation_out_of_steps_stops_at_the_last_equilibrium_and_says_so():
     cell = _narrower_cell(max_relax=2)
     cell.hand.move(TRAVEL)
-    with pytest.raises(SimulationError, match="relaxation reached no equilibrium in 2 pseudo"):
+    with pytest.raises(
+        SimulationError, match=r"did not settle; the relaxation reached no equilibrium in 2 steps\)"
+    ):
         cell.hand.move(TRAVEL)
     sv = cell.solver
     assert "active set did not settle" in cell.state.reason
