@@ -210,11 +210,11 @@ def closest_point_residuals(features: np.ndarray, target: np.ndarray) -> Residua
     """
     x = np.asarray(features, dtype=np.float64)
     fixed = target if isinstance(target, FixedContour) else FixedContour(target)
-    y, wy = fixed.subdivided(error_spacing(x, fixed))
+    y, wy, target_polygon = fixed.subdivided(error_spacing(x, fixed))
     m = x.shape[0]
     wx = arc_weights(x)
     perimeter = float(wx.sum())
-    _, to_target, _, _ = fixed.nearest(x)  # the target's polygon, whatever its subdivision
+    _, to_target, _, _ = target_polygon.nearest(x)
     _, from_target, edge, t = SplitPolygon(x).nearest(y)
     index = np.arange(m)
     return Residuals(

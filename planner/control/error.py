@@ -11,7 +11,13 @@ from typing import Any
 import numpy as np
 
 from planner.convex.reshaping import arc_weights
-from planner.geometry import check_contour, nearest_on_contour, perimeter, subdivide
+from planner.geometry import (  # the k-d tree pass of nearest_on_contour, as it is
+    _nearest_candidates,
+    check_contour,
+    nearest_on_contour,
+    perimeter,
+    subdivide,
+)
 from planner.validation import check_positive
 
 #: The contour error measures points at most this fraction of the longer contour's
@@ -47,40 +53,64 @@ def _edge_lengths(contour: np.ndarray) -> np.ndarray:
 
 
 class SplitPolygon:
-    """A closed polygon for closest-point queries: its long edges split, answers on its own.
+    """A closed polygon for closest-point queries, answered as
+    :func:`planner.geometry.nearest_on_contour` answers them, bit for bit, in less time.
 
-    :func:`planner.geometry.nearest_on_contour` proves its k-d tree candidates exact by a
-    bound on the polygon's longest edge; one long edge (a tracked contour's straight run
-    along a fingertip, a feature polygon's jump across a concavity) fails the proof for
-    almost every point, which are then solved against every edge. Here the queries go to
-    the same polygon with every edge longer than the mean edge (perimeter over vertex
-    count) split evenly into pieces no longer than that (at most twice the vertices in
-    all): the same set of points, so the same closest points, and the answers are given
-    on the polygon's own edges.
+    ``nearest_on_contour`` proves its k-d tree candidates exact by a bound on the
+    polygon's longest edge, and solves the points it cannot prove against every edge.
+    One long edge (a tracked contour's straight run along a fingertip, a feature
+    polygon's jump across a concavity) fails the proof for almost every point. Here
+    those points find their nearest edge on the same polygon with every edge longer than
+    the mean edge (perimeter over vertex count) split evenly into pieces no longer than
+    that (the same set of points, at most twice the vertices, so the proof holds there);
+    that edge and its two neighbours are then measured with the every-edge formula, the
+    first of equal distances kept as it keeps the first. The answers are those of
+    ``nearest_on_contour`` unless two edges that share no vertex lie at distances equal
+    to round-off from a point.
 
     Parameters
     ----------
     polygon : ndarray, shape (N, 2)
-        Closed polygon (not validated; as for ``nearest_on_contour``).
+        Closed polygon (not validated, as for ``nearest_on_contour``).
     """
 
     def __init__(self, polygon: np.ndarray) -> None:
         self.polygon = np.asarray(polygon, dtype=np.float64)
-        self._fine, self._owner = self.polygon, None
-        lengths = _edge_lengths(self.polygon)
-        limit = float(lengths.sum()) / max(lengths.size, 1)
-        if not 0.0 < limit < np.inf:  # a polygon of one point: nothing to split
-            return
-        pieces = _pieces(lengths, limit)
-        if np.all(pieces == 1):
-            return
-        self._fine = subdivide(self.polygon, limit)
-        self._owner = np.repeat(np.arange(lengths.size), pieces)
-        self._first = (np.cumsum(pieces) - pieces)[self._owner]  # first piece of the owner
-        self._count = pieces[self._owner].astype(np.float64)
+        self._fine: np.ndarray | None = None  # prepared on the first unproven point
+
+    def _prepare(self) -> None:
+        """The split polygon and its owners; the edges as the every-edge formula has them."""
+        c = self.polygon
+        lengths = _edge_lengths(c)
+        limit = float(lengths.sum()) / lengths.size
+        if 0.0 < limit < np.inf:
+            self._fine = subdivide(c, limit)
+            self._owner = np.repeat(np.arange(lengths.size), _pieces(lengths, limit))
+        else:  # every vertex the same point: nothing to split
+            self._fine, self._owner = c, np.arange(lengths.size)
+        self._ex, self._ey = np.roll(c[:, 0], -1) - c[:, 0], np.roll(c[:, 1], -1) - c[:, 1]
+        ee = self._ex * self._ex + self._ey * self._ey
+        self._inv = 1.0 / np.where(ee > 0, ee, 1.0)
+
+    def _unproven(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Squared distance, edge and position for points the k-d tree bound leaves open."""
+        if self._fine is None:
+            self._prepare()
+        n = self.polygon.shape[0]
+        near = self._owner[nearest_on_contour(pts, self._fine)[2]]
+        cand = np.sort((near[:, None] + np.arange(-1, 2)) % n, axis=1)  # in edge order
+        ax, ay = self.polygon[cand, 0], self.polygon[cand, 1]
+        ex, ey = self._ex[cand], self._ey[cand]
+        px, py = pts[:, 0, None] - ax, pts[:, 1, None] - ay
+        t = np.clip((px * ex + py * ey) * self._inv[cand], 0.0, 1.0)
+        dx, dy = px - t * ex, py - t * ey
+        d2 = dx * dx + dy * dy
+        j = np.argmin(d2, axis=1)
+        r = np.arange(pts.shape[0])
+        return d2[r, j], cand[r, j], t[r, j]
 
     def nearest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Closest point of the polygon to each query point.
+        """Closest point of the polygon to each query point (as ``nearest_on_contour``).
 
         Parameters
         ----------
@@ -94,20 +124,21 @@ class SplitPolygon:
         closest : ndarray, shape (M, 2)
             Closest point on the polygon.
         edge : ndarray of int, shape (M,)
-            Edge of :attr:`polygon` holding it (edge ``i`` runs from vertex ``i`` to
-            ``i + 1``).
+            Edge holding it (edge ``i`` runs from vertex ``i`` to ``i + 1``).
         t : ndarray, shape (M,)
             Its position on that edge, in [0, 1].
         """
-        distance, closest, piece, t = nearest_on_contour(points, self._fine)
-        if self._owner is None:
-            return distance, closest, piece, t
-        return (
-            distance,
-            closest,
-            self._owner[piece],
-            (piece - self._first[piece] + t) / self._count[piece],
-        )
+        c = self.polygon
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        k = min(4, c.shape[0])
+        if pts.shape[0] * c.shape[0] <= 4096 or k == c.shape[0]:
+            return nearest_on_contour(pts, c)  # every edge tested: nothing to prove
+        dist2, edge, tpar, exact = _nearest_candidates(pts, c, k)
+        if not exact.all():
+            rest = np.flatnonzero(~exact)
+            dist2[rest], edge[rest], tpar[rest] = self._unproven(pts[rest])
+        closest = c[edge] + tpar[:, None] * (np.roll(c, -1, axis=0) - c)[edge]
+        return np.sqrt(dist2), closest, edge, tpar
 
 
 class FixedContour:
@@ -147,9 +178,10 @@ class FixedContour:
         self.points = points
         self.perimeter = perimeter(points)
         self._lengths = _edge_lengths(points)
+        #: The contour's polygon, for closest points on it.
+        self.polygon = SplitPolygon(points)
         self._checked: FixedContour | None = None
-        self._split: SplitPolygon | None = None
-        self._subdivisions: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+        self._subdivisions: dict[bytes, tuple[np.ndarray, np.ndarray, SplitPolygon]] = {}
 
     def holds(self, contour: Any) -> bool:
         """Whether ``contour`` has exactly these points (same shape and values)."""
@@ -178,8 +210,8 @@ class FixedContour:
         fixed._checked = fixed
         return fixed
 
-    def subdivided(self, max_edge: float) -> tuple[np.ndarray, np.ndarray]:
-        """:func:`planner.geometry.subdivide` of the contour, and its arc weights.
+    def subdivided(self, max_edge: float) -> tuple[np.ndarray, np.ndarray, SplitPolygon]:
+        """:func:`planner.geometry.subdivide` of the contour, its arc weights and polygon.
 
         Parameters
         ----------
@@ -193,6 +225,8 @@ class FixedContour:
             the number of pieces of some edge changes.
         weights : ndarray, shape (M,)
             :func:`planner.convex.reshaping.arc_weights` of ``points``.
+        polygon : SplitPolygon
+            Of ``points``, for closest points on them.
 
         Raises
         ------
@@ -203,18 +237,12 @@ class FixedContour:
         found = self._subdivisions.get(key)
         if found is None:
             fine = subdivide(self.points, max_edge)
-            found = (fine, arc_weights(fine))
+            found = (fine, arc_weights(fine), SplitPolygon(fine))
             if len(self._subdivisions) >= self.KEPT:
                 self._subdivisions.pop(next(iter(self._subdivisions)))
             self._subdivisions[key] = found
         return found
 
-    def nearest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Closest point of the contour's polygon to each query point
-        (:meth:`SplitPolygon.nearest`, the split polygon prepared once)."""
-        if self._split is None:
-            self._split = SplitPolygon(self.points)
-        return self._split.nearest(points)
 
 
 def _mean_distance(weights: np.ndarray, distances: np.ndarray) -> float:
@@ -258,9 +286,9 @@ def contour_error(a: Any, b: Any) -> float:
         fb = FixedContour._of_checked(check_contour(b, name="b"))
     h = error_spacing(ca, fb)
     da = subdivide(ca, h)
-    db, wb = fb.subdivided(h)
+    db, wb, _ = fb.subdivided(h)
     return 0.5 * (
-        _mean_distance(arc_weights(da), fb.nearest(da)[0])
+        _mean_distance(arc_weights(da), fb.polygon.nearest(da)[0])
         + _mean_distance(wb, SplitPolygon(ca).nearest(db)[0])
     )
 
