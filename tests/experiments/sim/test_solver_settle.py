@@ -14,6 +14,7 @@ import pytest
 from experiments.sim import SimulationError, SolverOptions, Workcell
 from experiments.suites import scenario
 from planner import Grasp
+from tests.experiments.sim.helpers import box, solver
 
 TRAVEL = np.full(3, 2.0)  # the controller's first two moves, mm per finger
 
@@ -108,3 +109,23 @@ def test_a_relaxation_out_of_steps_stops_at_the_last_equilibrium_and_says_so():
 def test_max_relax_below_two_is_refused():
     with pytest.raises(ValueError, match="max_relax must be at least 2"):
         SolverOptions(max_relax=1)
+
+
+def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_more_steps():
+    # two tips squeeze a 40 x 20 mm box by 2 mm each; with two Newton iterations per
+    # set and no cutting (1 mm increments only) every increment stalls, and the
+    # relaxation must land on the equilibrium that plain Newton reaches (all sticking)
+    radius = 11.5
+    start = np.array([[-20.0 - radius - 0.01, 0.0], [20.0 + radius + 0.01, 0.0]])
+    move = start + np.array([[2.0, 0.0], [-2.0, 0.0]])
+    plain = solver(box(40.0, 20.0), 4.0, radius, start)
+    plain.advance(move)
+    assert plain.log.relaxations == 0
+    stalled = solver(box(40.0, 20.0), 4.0, radius, start, max_newton=2, min_increment=1.0)
+    stalled.advance(move)
+    assert stalled.log.relaxations == stalled.log.increments == 2
+    np.testing.assert_array_equal(stalled.contact.active, plain.contact.active)
+    np.testing.assert_array_equal(stalled.contact.slip, plain.contact.slip)
+    np.testing.assert_allclose(stalled.u, plain.u, rtol=0.0, atol=1e-5)
+    _assert_contact_conditions(stalled)
+
