@@ -118,11 +118,11 @@ def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_m
     radius = 11.5
     start = np.array([[-20.0 - radius - 0.01, 0.0], [20.0 + radius + 0.01, 0.0]])
     move = start + np.array([[2.0, 0.0], [-2.0, 0.0]])
+    stalled = solver(box(40.0, 20.0), 4.0, radius, start, max_newton=2, min_increment=1.0)
+    stalled.advance(move)  # without the relaxation: "Newton did not converge"
     plain = solver(box(40.0, 20.0), 4.0, radius, start)
     plain.advance(move)
     assert plain.log.relaxations == 0
-    stalled = solver(box(40.0, 20.0), 4.0, radius, start, max_newton=2, min_increment=1.0)
-    stalled.advance(move)
     assert stalled.log.relaxations == stalled.log.increments == 2
     np.testing.assert_array_equal(stalled.contact.active, plain.contact.active)
     np.testing.assert_array_equal(stalled.contact.slip, plain.contact.slip)
