@@ -200,7 +200,8 @@ class IncrementLog:
     ``seconds`` holds the wall time of each accepted increment (failed tries excluded).
     ``relaxations`` counts the increments reached by :meth:`SpongeSolver._relax` (the
     sponge slid to an equilibrium that Newton from the last one did not reach), and
-    ``relax_steps`` its settled pseudo-time steps.
+    ``relax_steps`` its settled pseudo-time steps; a relaxed increment's ``iterations``
+    count the Newton iterations of all its steps.
     """
 
     increments: int = 0
@@ -622,8 +623,8 @@ class SpongeSolver:
         Raises
         ------
         SimulationError
-            When ``max_relax`` steps do not reach an equilibrium, or ``c`` has grown a
-            million-fold from its start (every step fails).
+            When ``max_relax`` steps (settled or failed) do not reach an equilibrium, or
+            ``c`` has grown a million-fold from its start (the steps keep failing).
         """
         opts = self.options
         weight = self.support / self.support.mean()  # nodal area over the mean, (2n,)
@@ -631,8 +632,9 @@ class SpongeSolver:
         scale = 1.0
         u, anchors, con = self.u.copy(), self.anchors.copy(), self.contact
         state = (con.active, con.slip, con.direction)
-        total = 0
-        for _ in range(opts.max_relax):
+        total = tries = 0
+        while tries < opts.max_relax:
+            tries += 1
             damp = (scale * c0 * weight, u)
             try:
                 u_k, con_k, it, anchors_k = self._settle(u, centres, anchors.copy(), state, damp)
@@ -654,7 +656,10 @@ class SpongeSolver:
                 pass
             u, anchors = u_k, self._return_map(con_k, anchors_k)
             scale *= 0.5
-        raise SimulationError(f"the relaxation reached no equilibrium in {opts.max_relax} steps")
+        raise SimulationError(
+            f"the relaxation reached no equilibrium in {tries} steps (viscous term "
+            f"{scale:.3g} times its start)"
+        )
 
     def _return_map(self, con: ContactResult, anchors: np.ndarray) -> np.ndarray:
         """Anchors (b, K) after a converged state: slipping pairs' moved onto the cone's edge.

@@ -96,7 +96,8 @@ def test_a_relaxation_out_of_steps_stops_at_the_last_equilibrium_and_says_so():
     cell = _narrower_cell(max_relax=2)
     cell.hand.move(TRAVEL)
     with pytest.raises(
-        SimulationError, match=r"did not settle; the relaxation reached no equilibrium in 2 steps\)"
+        SimulationError,
+        match=r"did not settle; the relaxation reached no equilibrium in 2 steps \(viscous",
     ):
         cell.hand.move(TRAVEL)
     sv = cell.solver
@@ -128,4 +129,3 @@ def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_m
     np.testing.assert_array_equal(stalled.contact.slip, plain.contact.slip)
     np.testing.assert_allclose(stalled.u, plain.u, rtol=0.0, atol=1e-5)
     _assert_contact_conditions(stalled)
-
