@@ -697,6 +697,7 @@ class _Trace:
         self.tips = np.asarray(driver.fingertips(), dtype=np.float64)
         self.contour = ctrl._observe(self.tips)
         self.features = polar_features(self.contour, ctrl.task.centre, ctrl.angles)
+        self.hidden = self._hidden(self.features, self.tips)
         status, normal, tangential, self.lost, self.why = _contact_report(driver)
         self.errors = [contour_error(self.contour, ctrl.fixed_target())]
         self.travels = [np.asarray(driver.positions(), dtype=np.float64)]
@@ -722,7 +723,7 @@ class _Trace:
             ``(stop, reason)`` when the move failed or nothing could be observed after
             it, else None.
         """
-        ctrl, driver, opt = self.ctrl, self.ctrl.driver, self.ctrl.options
+        ctrl, driver = self.ctrl, self.ctrl.driver
         t0 = time.perf_counter()
         failure = None
         try:
@@ -747,15 +748,14 @@ class _Trace:
             )
         waited = float(getattr(ctrl.observer, "frame_seconds", 0.0))
         new_features = polar_features(contour, ctrl.task.centre, ctrl.angles, self.features)
-        seen = ~(
-            hidden_by_fingertips(self.features, self.tips, ctrl.radius, opt.mask_margin)
-            | hidden_by_fingertips(new_features, new_tips, ctrl.radius, opt.mask_margin)
-        )
+        new_hidden = self._hidden(new_features, new_tips)
+        seen = ~(self.hidden | new_hidden)
         moved = travel - self.travels[-1]  # what the hand did, not what was asked
         if np.abs(moved).max() > 0.0:
             ctrl.model.observe(new_features - self.features, moved, seen)
         t3 = time.perf_counter()
         self.features, self.tips, self.contour = new_features, new_tips, contour
+        self.hidden = new_hidden
         status, normal, tangential, self.lost, self.why = _contact_report(driver)
         self.commands.append(command)
         self.returning.append(returning)
@@ -778,6 +778,12 @@ class _Trace:
         if self.callback is not None:
             self.callback(ControlStep(len(self.commands), error, travel, command, status))
         return None if failure is None else ("hand-error", failure)
+
+    def _hidden(self, features: np.ndarray, tips: np.ndarray) -> np.ndarray:
+        """The features the fingertips hide (kept with them: a step's features are the
+        next step's previous ones)."""
+        ctrl = self.ctrl
+        return hidden_by_fingertips(features, tips, ctrl.radius, ctrl.options.mask_margin)
 
     def record_limit(self, limit: float) -> None:
         """The step limit after the last recorded step (none when the move was not observed)."""
