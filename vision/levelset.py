@@ -17,7 +17,11 @@ half-way between the two mean colours (where a blurred edge has its midpoint, so
 boundary does not drift toward the broader region). Cycle two smooths the curve by the
 sign of a Gaussian-filtered ``phi`` at the list points. The evolution stops when an
 iteration of cycle one finds no point to switch (Shi and Karl's stopping rule), after a
-last smoothing cycle, or after ``max_iter`` cycle-one iterations in all.
+last smoothing cycle, or after ``max_iter`` cycle-one iterations in all. An evolution that
+comes back to an earlier state never stops by the rule (the data and the smoothing take
+turns over a few boundary pixels); from its first repeat it is periodic, so the periods
+that would only repeat it again are skipped: the same result as ``max_iter`` iterations,
+at the cost of one period.
 
 Every switch of one cycle is applied to all list points at once (numpy), which is the
 parallel form of the sequential scan of the paper.
@@ -78,9 +82,11 @@ class LevelSetResult:
     lin, lout : ndarray of int, shape (K, 2)
         Inner and outer boundary lists as pixel ``(x, y) = (column, row)``.
     iterations : int
-        Cycle-one iterations run.
+        Cycle-one iterations run, counting those skipped as repeats of a limit cycle
+        (:func:`fast_level_set`): the count ``max_iter`` bounds.
     converged : bool
-        Whether the stopping rule was met before ``max_iter``.
+        Whether the stopping rule was met before ``max_iter`` (not for a limit cycle,
+        which runs to ``max_iter``).
     inside_model, outside_model : RegionModel or None
         Final colour models of the two regions (None when a fixed-speed run was asked
         for none, ``final_models=False``).
@@ -403,6 +409,31 @@ def _initial_phi(
     return phi
 
 
+def _skip_cycle(seen: dict[bytes, int], phi: np.ndarray, outer: int, left: int, n_data: int) -> int:
+    """Outer iterations that would only go round a limit cycle again, to be skipped.
+
+    The state of the evolution after an outer iteration (``n_data`` cycle-one and then
+    the cycle-two iterations) is ``phi`` alone: the lists are its cells of value -1 and 1,
+    a fixed speed is a function of the pixel and the Gaussian models are sums over its
+    interior. So when ``phi`` equals its value after an earlier outer iteration (the two
+    cycles fighting over a few boundary pixels: neither converges), the evolution is
+    periodic from there, of period ``p`` outer iterations. Of the ``q = left // n_data``
+    full outer iterations still to run (``left`` cycle-one iterations before
+    ``max_iter``), ``q - q mod p`` bring it back to this state: they are skipped, and the
+    curve ends where ``max_iter`` iterations would have left it (the Gaussian models up
+    to the round-off of the sums they skip). Returns that number (0 while no state
+    repeats), after recording this state as the ``outer``-th.
+    """
+    key = phi.tobytes()
+    first = seen.get(key)
+    if first is None:
+        seen[key] = outer
+        return 0
+    period = outer - first
+    q = left // n_data
+    return q - q % period
+
+
 def _cycle(
     ls: _FastLevelSet,
     regions: _Regions,
@@ -626,7 +657,17 @@ def fast_level_set(
 
     iterations = 0
     converged = False
+    seen: dict[bytes, int] | None = {}  # the state after each outer iteration: its index
+    outer = 0
     while iterations < max_iter and not converged:
+        if seen is not None:
+            skipped = _skip_cycle(seen, phi, outer, max_iter - iterations, n_data)
+            if skipped:
+                iterations += skipped * n_data
+                seen = None  # the rest runs as it would have
+                if iterations >= max_iter:
+                    break
+        outer += 1
         for _ in range(n_data):  # cycle one: the data speed
             iterations += 1
             moved = _cycle(
