@@ -244,7 +244,6 @@ class FixedContour:
         return found
 
 
-
 def _mean_distance(weights: np.ndarray, distances: np.ndarray) -> float:
     """Arc-length weighted mean of a contour's distances to another polygon."""
     return float(np.dot(weights, distances) / weights.sum())
