@@ -29,6 +29,7 @@ parallel form of the sequential scan of the paper.
 
 from __future__ import annotations
 
+import hashlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -36,7 +37,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from planner.validation import check_positive
+from planner.validation import check_count, check_positive
 
 __all__ = ["LevelSetResult", "RegionModel", "discriminant", "fast_level_set", "region_models"]
 
@@ -409,29 +410,43 @@ def _initial_phi(
     return phi
 
 
-def _skip_cycle(seen: dict[bytes, int], phi: np.ndarray, outer: int, left: int, n_data: int) -> int:
-    """Outer iterations that would only go round a limit cycle again, to be skipped.
+class _CycleWatch:
+    """Finds the outer iterations that would only go round a limit cycle again.
 
     The state of the evolution after an outer iteration (``n_data`` cycle-one and then
     the cycle-two iterations) is ``phi`` alone: the lists are its cells of value -1 and 1,
     a fixed speed is a function of the pixel and the Gaussian models are sums over its
     interior. So when ``phi`` equals its value after an earlier outer iteration (the two
     cycles fighting over a few boundary pixels: neither converges), the evolution is
-    periodic from there, of period ``p`` outer iterations. Of the ``q = left // n_data``
-    full outer iterations still to run (``left`` cycle-one iterations before
-    ``max_iter``), ``q - q mod p`` bring it back to this state: they are skipped, and the
-    curve ends where ``max_iter`` iterations would have left it (the Gaussian models up
-    to the round-off of the sums they skip). Returns that number (0 while no state
-    repeats), after recording this state as the ``outer``-th.
+    periodic from there, of period ``p`` outer iterations, and of the ``q`` full outer
+    iterations still to run, ``q - q mod p`` bring it back to this state.
+
+    States are compared in two steps, so that a curve that keeps moving costs only a look
+    at its lists: a fingerprint of the lists (their lengths and index sums), and only for
+    a state whose fingerprint was seen before, a 128-bit BLAKE2 digest of the whole of
+    ``phi`` (a match of digests is taken as equal states). A cycle is therefore found one
+    period after it starts (the first repeat of a fingerprint records the digest the
+    second repeat matches). Memory: a few dozen bytes per outer iteration.
     """
-    key = phi.tobytes()
-    first = seen.get(key)
-    if first is None:
-        seen[key] = outer
-        return 0
-    period = outer - first
-    q = left // n_data
-    return q - q % period
+
+    def __init__(self) -> None:
+        self.fingerprints: set[tuple[int, int, int, int]] = set()
+        self.digests: dict[bytes, int] = {}
+
+    def skip(self, ls: _FastLevelSet, outer: int, left: int, n_data: int) -> int:
+        """Outer iterations to skip after the ``outer``-th (0 while no state repeats),
+        ``left`` cycle-one iterations being left before ``max_iter``; records the state."""
+        lin, lout = ls.lin, ls.lout
+        mark = (lin.size, lout.size, int(lin.sum()), int(lout.sum()))
+        if mark not in self.fingerprints:
+            self.fingerprints.add(mark)
+            return 0
+        key = hashlib.blake2b(ls.phi, digest_size=16).digest()
+        first = self.digests.setdefault(key, outer)
+        if first == outer:
+            return 0
+        q = left // n_data
+        return q - q % (outer - first)
 
 
 def _cycle(
@@ -574,7 +589,8 @@ def fast_level_set(
     n_smooth : int
         Cycle-two iterations (smoothing) per outer iteration, ``N_g``.
     smooth_radius : int
-        Half-width of the Gaussian window of cycle two, in pixels (window ``2r + 1``).
+        Half-width of the Gaussian window of cycle two, in pixels (window ``2r + 1``), at
+        most the grid's larger side.
     smooth_sigma : float
         Standard deviation of that Gaussian, in pixels, finite and > 0.
     variance_floor : float
@@ -618,10 +634,12 @@ def fast_level_set(
     feats, init, ok = _check_level_set_input(features, initial, valid)
     check_positive("smooth_sigma (px)", smooth_sigma)  # 0 divided by zero and ran on
     check_positive("variance_floor", variance_floor, allow_zero=True)
-    if smooth_radius < 1 or n_data < 1 or n_smooth < 0 or max_iter < 1:
-        raise ValueError("smooth_radius and n_data must be >= 1, n_smooth >= 0, max_iter >= 1")
-    if speed_tile < 1:
-        raise ValueError(f"speed_tile must be >= 1 px, received {speed_tile!r}")
+    max_iter = check_count("max_iter", max_iter, 1)
+    n_data = check_count("n_data", n_data, 1)
+    n_smooth = check_count("n_smooth", n_smooth, 0)
+    # a window wider than the grid reads only padding beyond it
+    smooth_radius = check_count("smooth_radius (px)", smooth_radius, 1, most=max(init.shape))
+    speed_tile = check_count("speed_tile (px)", speed_tile, 1)
     held = None
     if held_inside is not None:
         held = np.asarray(held_inside, dtype=bool)
@@ -657,14 +675,14 @@ def fast_level_set(
 
     iterations = 0
     converged = False
-    seen: dict[bytes, int] | None = {}  # the state after each outer iteration: its index
+    watch: _CycleWatch | None = _CycleWatch()  # the states after each outer iteration
     outer = 0
     while iterations < max_iter and not converged:
-        if seen is not None:
-            skipped = _skip_cycle(seen, phi, outer, max_iter - iterations, n_data)
+        if watch is not None:
+            skipped = watch.skip(ls, outer, max_iter - iterations, n_data)
             if skipped:
                 iterations += skipped * n_data
-                seen = None  # the rest runs as it would have
+                watch = None  # the rest runs as it would have
                 if iterations >= max_iter:
                     break
         outer += 1

@@ -7,7 +7,7 @@ import pytest
 import vision.levelset as levelset
 from vision.levelset import fast_level_set
 
-_SKIP_CYCLE = levelset._skip_cycle  # the real one, before any test patches it
+_SKIP = levelset._CycleWatch.skip  # the real one, before any test patches it
 
 
 def _noisy_case(seed: int, shape=(48, 56)):
@@ -28,12 +28,12 @@ def _run(monkeypatch, skip: bool, **kwargs):
     many outer iterations were skipped."""
     skipped = []
 
-    def counted(*args):
-        n = _SKIP_CYCLE(*args) if skip else (_SKIP_CYCLE(*args) and 0)
+    def counted(self, *args):
+        n = _SKIP(self, *args) if skip else (_SKIP(self, *args) and 0)
         skipped.append(n)
         return n
 
-    monkeypatch.setattr(levelset, "_skip_cycle", counted)
+    monkeypatch.setattr(levelset._CycleWatch, "skip", counted)
     return fast_level_set(**kwargs), sum(skipped)
 
 
@@ -105,3 +105,48 @@ def test_a_converging_evolution_is_not_cut():
     res = fast_level_set(feats, init)
     assert res.converged and res.iterations < 100
     assert np.array_equal(res.inside, disc)
+
+
+def test_a_moving_curve_is_not_hashed(monkeypatch):
+    """A curve that keeps growing never repeats its lists' fingerprint, so no digest of
+    the grid is taken (the cost stays that of the lists, whatever the grid's size)."""
+    calls = []
+    real = levelset.hashlib.blake2b
+
+    class Counting:
+        @staticmethod
+        def blake2b(*args, **kwargs):
+            calls.append(1)
+            return real(*args, **kwargs)
+
+    monkeypatch.setattr(levelset, "hashlib", Counting)
+    n = 300
+    yy, xx = np.mgrid[0:n, 0:n]
+    r = np.hypot(xx - n / 2, yy - n / 2)
+    res = fast_level_set(
+        np.zeros((n, n, 1)), r < 10, speed=np.where(r < 0.45 * n, 1.0, -1.0), max_iter=400
+    )
+    assert res.converged and res.inside.sum() > 0.6 * n * n * 0.45**2 * np.pi
+    assert not calls
+    feats, speed, init = _noisy_case(0)  # and a cycling one is hashed, and skipped
+    res = fast_level_set(feats, init, speed=speed, max_iter=400)
+    assert calls and not res.converged and res.iterations == 400
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [
+        ("max_iter", float("inf")),
+        ("max_iter", 400.0),
+        ("max_iter", float("nan")),
+        ("n_data", 2.0),
+        ("n_smooth", 1.5),
+        ("smooth_radius", 1.5),
+        ("smooth_radius", 1000),
+        ("speed_tile", 8.0),
+    ],
+)
+def test_counts_must_be_integers_in_range(option, value):
+    feats, speed, init = _noisy_case(0)
+    with pytest.raises(ValueError, match=option):
+        fast_level_set(feats, init, speed=speed, **{option: value})
