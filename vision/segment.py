@@ -60,6 +60,7 @@ as ``cv2.findContours`` chains do: it is repaired (:func:`vision.repair.repair_c
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import cv2
@@ -266,7 +267,9 @@ def detect_contour(
     ------
     ValueError
         For a malformed image, a seed outside it or an option out of range; when no
-        object separates from its surroundings at the seed; and (single-Gaussian model)
+        object separates from its surroundings at the seed, or the region found reaches
+        all four borders of the image (it is the scene, with no surroundings to tell it
+        from); and (single-Gaussian model)
         when the region found does not hold the seed or the seed lies on a structure of
         the background's colour spanning :data:`SEED_STRUCTURE_SHARE` or more of it (a
         shape too thin for the coarse stage, whose surroundings were found instead).
@@ -609,8 +612,11 @@ def _check_coarse_size(size) -> tuple[int, int]:
     """``(n_rho, n_theta)`` as two integers, at least (2, 3)."""
     try:
         n_rho, n_theta = size
-        ok = all(float(v) == int(v) for v in (n_rho, n_theta))
-    except (TypeError, ValueError):
+        ok = not isinstance(size, (str, bytes)) and all(  # "64" would unpack to (6, 4)
+            isinstance(v, numbers.Real) and not isinstance(v, bool) and float(v) == int(v)
+            for v in (n_rho, n_theta)
+        )
+    except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok or int(n_rho) < 2 or int(n_theta) < 3:
         raise ValueError(
@@ -739,6 +745,27 @@ def reaches_border(contour_px: np.ndarray, shape: tuple[int, ...]) -> bool:
     return bool(lo[0] < 0.25 or lo[1] < 0.25 or hi[0] > w - 1.25 or hi[1] > h - 1.25)
 
 
+def _spans_frame(contour_px: np.ndarray, shape: tuple[int, ...]) -> bool:
+    """Whether a contour reaches all four borders of an image of ``shape`` (H, W, ...), in
+    the sense of :func:`reaches_border`: a region that fills the frame that far is the
+    scene, not an object (one cut by three borders still has surroundings on one side).
+
+    Parameters
+    ----------
+    contour_px : ndarray, shape (N, 2)
+        Non-empty contour, pixels ``(x, y)``.
+    shape : tuple of int
+        ``(H, W, ...)`` of the image.
+
+    Returns
+    -------
+    bool
+    """
+    h, w = shape[:2]
+    lo, hi = contour_px.min(axis=0), contour_px.max(axis=0)
+    return bool(lo[0] < 0.25 and lo[1] < 0.25 and hi[0] > w - 1.25 and hi[1] > h - 1.25)
+
+
 def _detect_from(
     column,
     img,
@@ -819,6 +846,12 @@ def _detect_from(
         if nested is not None:  # a region that passed, holding the object: the object
             mask, fine = nested
     contour, pixel = _contour_from_mask(feats, mask, box, fine, subpixel, img.shape)
+    if _spans_frame(contour, img.shape):
+        raise ValueError(
+            f"no object found at the seed ({seed[0]:g}, {seed[1]:g}): the region around it "
+            f"reaches all four borders of the image, so there are no surroundings to tell "
+            f"it from"
+        )
     return coarse, box, fine, contour, pixel
 
 
