@@ -15,6 +15,7 @@ from planner.geometry import (  # the k-d tree pass of nearest_on_contour, as it
     _nearest_candidates,
     check_contour,
     nearest_on_contour,
+    nearest_on_contour_brute,
     perimeter,
     subdivide,
 )
@@ -52,6 +53,21 @@ def _edge_lengths(contour: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.roll(contour, -1, axis=0) - contour, axis=1)
 
 
+#: Two vertices are one point when no coordinate differs by more than this fraction of
+#: the largest coordinate magnitude (at least 1): the duplicate criterion of
+#: :func:`planner.geometry.check_contour`, which drops such consecutive points.
+REPEATED_POINT = 1e-12
+
+
+def _longest_run(flags: np.ndarray) -> int:
+    """Longest run of consecutive true values in a cyclic sequence of booleans."""
+    if flags.all():
+        return int(flags.size)
+    f = np.roll(flags, -int(np.argmin(flags)))  # starts with a false value
+    falses = np.flatnonzero(~f)
+    return int((np.diff(np.append(falses, f.size)) - 1).max())
+
+
 class SplitPolygon:
     """A closed polygon for closest-point queries, answered as
     :func:`planner.geometry.nearest_on_contour` answers them, bit for bit, in less time.
@@ -64,41 +80,73 @@ class SplitPolygon:
     the mean edge (perimeter over vertex count) split evenly into pieces no longer than
     that (the same set of points, at most twice the vertices, so the proof holds there);
     that edge and its two neighbours are then measured with the every-edge formula, the
-    first of equal distances kept as it keeps the first. The answers are those of
-    ``nearest_on_contour`` unless two edges that share no vertex lie at distances equal
-    to round-off from a point.
+    first of equal distances kept as it keeps the first.
+
+    Repeated vertices (consecutive vertices one point, :data:`REPEATED_POINT`) make
+    edges of zero length, across which edges that share no vertex meet at one point and
+    tie: the window then reaches across the longest run of such edges on either side,
+    so that every edge through the point is measured. A polygon that touches itself at
+    a vertex (one point at two places along it, not consecutive) has its unproven points
+    measured against every edge, as ``nearest_on_contour`` measures them. The answers
+    are those of ``nearest_on_contour`` unless two edges that meet at no vertex lie at
+    distances equal to round-off from a point (a polygon whose vertex lies on another
+    edge; a point equally far from two separate edges).
 
     Parameters
     ----------
-    polygon : ndarray, shape (N, 2)
-        Closed polygon (not validated, as for ``nearest_on_contour``).
+    polygon : array_like, shape (N, 2)
+        Closed polygon (not validated, as for ``nearest_on_contour``). It is copied (read
+        only): writing into the caller's array afterwards does not change the answers.
     """
 
-    def __init__(self, polygon: np.ndarray) -> None:
-        self.polygon = np.asarray(polygon, dtype=np.float64)
-        self._fine: np.ndarray | None = None  # prepared on the first unproven point
+    def __init__(self, polygon: Any) -> None:
+        points = np.array(polygon, dtype=np.float64)  # a copy: what is prepared stays true
+        points.setflags(write=False)
+        self.polygon = points
+        self._window: np.ndarray | None = None  # edge offsets measured; None: every edge
+        self._prepared = False  # on the first unproven point
 
     def _prepare(self) -> None:
-        """The split polygon and its owners; the edges as the every-edge formula has them."""
+        """The window of edges, the split polygon and its owners, the edges as the
+        every-edge formula has them."""
+        self._prepared = True
         c = self.polygon
+        n = c.shape[0]
+        tol = REPEATED_POINT * max(1.0, float(np.abs(c).max()))
+        short = np.all(np.abs(np.roll(c, -1, axis=0) - c) <= tol, axis=1)
+        half = 1 + _longest_run(short)
+        if 2 * half + 1 >= n or self._touches_itself(short, tol):
+            return  # every edge
+        self._window = np.arange(-half, half + 1)
         lengths = _edge_lengths(c)
-        limit = float(lengths.sum()) / lengths.size
-        if 0.0 < limit < np.inf:
-            self._fine = subdivide(c, limit)
-            self._owner = np.repeat(np.arange(lengths.size), _pieces(lengths, limit))
-        else:  # every vertex the same point: nothing to split
-            self._fine, self._owner = c, np.arange(lengths.size)
+        limit = float(lengths.sum()) / lengths.size  # > 0: some edge is not short
+        self._fine = subdivide(c, limit)
+        self._owner = np.repeat(np.arange(lengths.size), _pieces(lengths, limit))
         self._ex, self._ey = np.roll(c[:, 0], -1) - c[:, 0], np.roll(c[:, 1], -1) - c[:, 1]
         ee = self._ex * self._ex + self._ey * self._ey
         self._inv = 1.0 / np.where(ee > 0, ee, 1.0)
 
+    def _touches_itself(self, short: np.ndarray, tol: float) -> bool:
+        """Whether two vertices not joined by a run of ``short`` edges are one point."""
+        from scipy.spatial import cKDTree  # as planner.geometry: loaded on first use
+
+        pairs = cKDTree(self.polygon).query_pairs(tol, p=np.inf, output_type="ndarray")
+        if pairs.size == 0:
+            return False
+        group = np.concatenate([[0], np.cumsum(~short[:-1])])  # one label per point run
+        if short[-1]:
+            group[group == group[-1]] = 0  # the closing edge joins the last run to the first
+        return bool(np.any(group[pairs[:, 0]] != group[pairs[:, 1]]))
+
     def _unproven(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Squared distance, edge and position for points the k-d tree bound leaves open."""
-        if self._fine is None:
+        if not self._prepared:
             self._prepare()
+        if self._window is None:
+            return nearest_on_contour_brute(pts, self.polygon)
         n = self.polygon.shape[0]
         near = self._owner[nearest_on_contour(pts, self._fine)[2]]
-        cand = np.sort((near[:, None] + np.arange(-1, 2)) % n, axis=1)  # in edge order
+        cand = np.sort((near[:, None] + self._window) % n, axis=1)  # in edge order
         ax, ay = self.polygon[cand, 0], self.polygon[cand, 1]
         ex, ey = self._ex[cand], self._ey[cand]
         px, py = pts[:, 0, None] - ax, pts[:, 1, None] - ay
@@ -149,7 +197,9 @@ class FixedContour:
     :func:`contour_error`, :func:`error_spacing` and
     :func:`planner.control.correspondence.closest_point_residuals` take one in place of
     the contour's array and give what they give for the array. Its points are a
-    read-only copy, so what is derived from them cannot go stale; :meth:`holds` says
+    read-only copy and what it serves again (the subdivisions' points and weights, the
+    split polygons' copies) is read only too, so what is derived from them cannot go
+    stale; :meth:`holds` says
     whether it still stands for a given array (the controller prepares a new one when
     its task's target changes).
 
@@ -221,10 +271,10 @@ class FixedContour:
         Returns
         -------
         points : ndarray, shape (M, 2), M >= N
-            The same array as ``subdivide(points, max_edge)``; computed again only when
-            the number of pieces of some edge changes.
+            The same array as ``subdivide(points, max_edge)``, read only; computed
+            again only when the number of pieces of some edge changes.
         weights : ndarray, shape (M,)
-            :func:`planner.convex.reshaping.arc_weights` of ``points``.
+            :func:`planner.convex.reshaping.arc_weights` of ``points``, read only.
         polygon : SplitPolygon
             Of ``points``, for closest points on them.
 
@@ -236,8 +286,11 @@ class FixedContour:
         key = _pieces(self._lengths, check_positive("max_edge", max_edge)).tobytes()
         found = self._subdivisions.get(key)
         if found is None:
-            fine = subdivide(self.points, max_edge)
-            found = (fine, arc_weights(fine), SplitPolygon(fine))
+            fine = subdivide(self.points, max_edge)  # the points themselves, unsplit
+            weights = arc_weights(fine)
+            for served in (fine, weights):  # served again: a caller's write would stay
+                served.setflags(write=False)
+            found = (fine, weights, SplitPolygon(fine))
             if len(self._subdivisions) >= self.KEPT:
                 self._subdivisions.pop(next(iter(self._subdivisions)))
             self._subdivisions[key] = found
