@@ -34,9 +34,9 @@ pair needs more friction than its cone holds, and slipping it moves against its 
 slip): the sponge slides to one farther away, which a pseudo-time relaxation follows
 (viscous steps, the set re-solved and the anchors return mapped at each) until the
 undamped problem is in equilibrium with a settled set (:meth:`SpongeSolver._relax`;
-counted in the log's ``relaxations``); so does a Newton solve that stalls there on a
-nearly singular tangent. A negative tangent along the Newton step (the sponge giving
-way, Hill's condition) is reported as before.
+counted in the log's ``relaxations``, how far it slid in its ``slides``); so does a
+Newton solve that stalls there on a nearly singular tangent. A negative tangent along
+the Newton step (the sponge giving way, Hill's condition) is reported as before.
 
 What does not change is built once: the mesh geometry and shape-function gradients,
 the sparsity pattern with its scatter map, the support, the contact penalties. The
@@ -58,7 +58,14 @@ from experiments.sim.material import Foam, P1Kernel
 from experiments.sim.mesh import SpongeMesh
 from planner.geometry import wrap_angle
 
-__all__ = ["PENALTY_PER_STIFFNESS", "SimulationError", "SolverOptions", "SpongeSolver"]
+__all__ = [
+    "PENALTY_PER_STIFFNESS",
+    "IncrementLog",
+    "SimulationError",
+    "Slide",
+    "SolverOptions",
+    "SpongeSolver",
+]
 
 
 #: Default normal contact penalty per unit of the sponge's in-plane stiffness
@@ -193,15 +200,48 @@ class SolverOptions:
         return PENALTY_PER_STIFFNESS * (foam.young * foam.thickness)
 
 
+@dataclass(frozen=True)
+class Slide:
+    """How far the sponge slid in one relaxed increment (see :meth:`SpongeSolver._relax`).
+
+    Attributes
+    ----------
+    move : int
+        The call of :meth:`SpongeSolver.advance` it happened in, counting from 1 (every
+        call counts, a zero move too: the workcell's hand moves, in order).
+    increment : int
+        The increment's index in the log (``IncrementLog.iterations``), from 0.
+    distance : float
+        Largest change of a node's displacement over the increment, mm.
+    node : int
+        The mesh node that moved ``distance``.
+    mean : float
+        Mean change of the nodes' displacements over the increment, mm.
+    """
+
+    move: int
+    increment: int
+    distance: float
+    node: int
+    mean: float
+
+
 @dataclass
 class IncrementLog:
     """Statistics of the solver: increments, Newton iterations, cuts, LU reuse, seconds.
 
-    ``seconds`` holds the wall time of each accepted increment (failed tries excluded).
-    ``relaxations`` counts the increments reached by :meth:`SpongeSolver._relax` (the
-    sponge slid to an equilibrium that Newton from the last one did not reach), and
-    ``relax_steps`` its settled pseudo-time steps; a relaxed increment's ``iterations``
-    count the Newton iterations of all its steps.
+    ``seconds`` holds the wall time of each accepted increment's successful try: the
+    tries that failed are excluded, both those cut to a smaller increment and, at a
+    relaxed increment, the Newton try at the smallest increment that preceded the
+    relaxation. ``iterations`` counts the Newton iterations of that try; at a relaxed
+    increment those of every Newton solve of the relaxation, damped or not, converged
+    or failed. ``relaxations`` counts the increments reached by
+    :meth:`SpongeSolver._relax` (the sponge slid to an equilibrium that Newton from the
+    last one did not reach), ``relax_steps`` the settled pseudo-time steps of those
+    relaxations (a relaxation that fails adds nothing), and ``slides`` records how far
+    each of them moved the sponge (:class:`Slide`, in order). ``moves`` counts the
+    calls of :meth:`SpongeSolver.advance`. ``accepted_violation`` is the largest
+    violation of an accepted increment's contact conditions (``cycle_tol``).
     """
 
     increments: int = 0
@@ -214,6 +254,8 @@ class IncrementLog:
     seconds: list[float] = field(default_factory=list)
     relaxations: int = 0
     relax_steps: int = 0
+    slides: list[Slide] = field(default_factory=list)
+    moves: int = 0
 
 
 class SpongeSolver:
@@ -275,6 +317,7 @@ class SpongeSolver:
         self.log = IncrementLog()
         self._lu = None
         self._violation = 0.0
+        self._newton_iterations = 0  # every Newton iteration tried, for _relax's count
         self._last = None
         none = np.zeros(shape, dtype=bool)
         self.contact = self._contact(self.u, self.centres, self.anchors, none, none, none * 0.0)
@@ -481,6 +524,7 @@ class SpongeSolver:
         if np.abs(r).max() <= opts.force_tol:
             return u, con, 0
         for it in range(1, opts.max_newton + 1):
+            self._newton_iterations += 1
             du = self._linear_solve(K, -r)
             u = self._line_search(u, du, r, centres, anchors, state, damp)
             r, K, con = self._residual(u, centres, anchors, state, True, damp)
@@ -580,8 +624,10 @@ class SpongeSolver:
                 best = (self._violation, u, con, kept)
             if cycling and widen >= 8.0 and best[0] <= self.options.cycle_tol:
                 # a grazing node that no state satisfies exactly: keep the visited state
-                # that violates its contact conditions least (recorded in the log)
-                self.log.accepted_violation = max(self.log.accepted_violation, best[0])
+                # that violates its contact conditions least (recorded in the log when
+                # it is an increment's equilibrium, not a damped step of _relax)
+                if damp is None:
+                    self.log.accepted_violation = max(self.log.accepted_violation, best[0])
                 return best[1], best[2], max(total, 1), best[3]
         raise SimulationError("the active set did not settle")
 
@@ -618,7 +664,9 @@ class SpongeSolver:
         Returns
         -------
         u, contact, iterations, anchors
-            As :meth:`_solve_increment`.
+            As :meth:`_solve_increment`; ``iterations`` counts every Newton iteration
+            of the relaxation (of the steps that failed and the undamped checks too).
+            The settled steps are added to the log's ``relax_steps``.
 
         Raises
         ------
@@ -632,26 +680,26 @@ class SpongeSolver:
         scale = 1.0
         u, anchors, con = self.u.copy(), self.anchors.copy(), self.contact
         state = (con.active, con.slip, con.direction)
-        total = tries = 0
+        first = self._newton_iterations  # the iterations of all steps, failed ones too
+        settled = tries = 0
         while tries < opts.max_relax:
             tries += 1
             damp = (scale * c0 * weight, u)
             try:
-                u_k, con_k, it, anchors_k = self._settle(u, centres, anchors.copy(), state, damp)
+                u_k, con_k, _, anchors_k = self._settle(u, centres, anchors.copy(), state, damp)
             except SimulationError:
                 scale *= 4.0
                 if scale > 1e6:
                     break
                 continue
-            total += it
-            self.log.relax_steps += 1
+            settled += 1
             state = (con_k.active, con_k.slip, con_k.direction)
             try:  # the step's set without the viscous term: an equilibrium already?
-                u_s, con_s, it = self._newton(u_k, centres, anchors_k, state)
-                total += it
+                u_s, con_s, _ = self._newton(u_k, centres, anchors_k, state)
                 check = anchors_k.copy()
                 if not self._update_set(con_s, check)[1]:
-                    return u_s, con_s, max(total, 1), check
+                    self.log.relax_steps += settled
+                    return u_s, con_s, max(self._newton_iterations - first, 1), check
             except SimulationError:
                 pass
             u, anchors = u_k, self._return_map(con_k, anchors_k)
@@ -695,6 +743,7 @@ class SpongeSolver:
         """
         target = np.asarray(centres, dtype=np.float64)
         opts = self.options
+        self.log.moves += 1
         start = self.centres.copy()
         total = float(np.linalg.norm(target - start, axis=1).max())
         if total == 0.0:
@@ -715,6 +764,7 @@ class SpongeSolver:
                     continue
                 if isinstance(err, _GivingWay):
                     raise self._no_equilibrium(err, step * total, done * total, total) from None
+                tic = time.perf_counter()  # the failed try is not the increment's time
                 try:
                     u, con, it, anchors = self._relax(centres_next)
                 except SimulationError as late:
@@ -723,6 +773,17 @@ class SpongeSolver:
                     ) from None
                 relaxed = True
                 self.log.relaxations += 1
+                moved = np.linalg.norm((u - self.u).reshape(-1, 2), axis=1)
+                node = int(np.argmax(moved))
+                self.log.slides.append(
+                    Slide(
+                        self.log.moves,
+                        self.log.increments,
+                        float(moved[node]),
+                        node,
+                        float(moved.mean()),
+                    )
+                )
             self._commit(u, con, centres_next, anchors)
             if relaxed:
                 self._last = None  # the slide is no predictor for the next increment
