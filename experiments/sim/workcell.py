@@ -21,7 +21,7 @@ from experiments.sim.camera import WorkcellCamera
 from experiments.sim.contact import tip_resultants
 from experiments.sim.material import Foam
 from experiments.sim.mesh import SpongeMesh, mesh_contour
-from experiments.sim.solver import SimulationError, SolverOptions, SpongeSolver
+from experiments.sim.solver import SimulationError, Slide, SolverOptions, SpongeSolver
 from hand import BarrettHand
 from planner import Grasp, Task
 from planner.contacts import check_grasp_on_object
@@ -37,6 +37,7 @@ __all__ = [
     "check_grasp_on_object",
     "check_seed",
     "fold_reason",
+    "slide_text",
     "start_centres",
 ]
 
@@ -89,7 +90,13 @@ class SimState:
         ``penetration`` deeper than :attr:`SolverOptions.max_penetration
         <experiments.sim.solver.SolverOptions.max_penetration>` (the contact penalty is
         too soft for the forces; the grasp is not lost, but the contour is off by that
-        much under the tip).
+        much under the tip), and, from the move where it happened on, a ``slide``
+        (the path to this state is not quasi-static there).
+    slide : float
+        Farthest a node has moved in one relaxed increment of the solver so far, mm (0
+        when none): where no equilibrium lies near the last one, the sponge slid to one
+        farther away (:class:`experiments.sim.solver.Slide`). A fold after it is named
+        with it in ``reason``.
     """
 
     contour: np.ndarray
@@ -106,6 +113,7 @@ class SimState:
     peak_strain: float
     penetration: float
     warning: str = ""
+    slide: float = 0.0
 
     def in_cone(self, mu: float) -> np.ndarray:
         """Whether each closed contact's resultant lies in the friction cone, (3,) bool."""
@@ -175,14 +183,15 @@ def _tips_line(state: SimState) -> str:
     return ", ".join(parts)
 
 
-def fold_reason(contour: np.ndarray, reference: np.ndarray) -> str:
+def fold_reason(contour: np.ndarray, reference: np.ndarray, after: str = "") -> str:
     """Why a deformed boundary is no longer simple, or "" when it is.
 
     Two edges that cross with a single edge or none between them are a local fold: an
-    element at the boundary turned over, which a finer mesh resolves. Edges farther
-    apart along the boundary are two parts of the object pressed onto each other (a
-    hook or a slot closing under a finger): self-contact, which the simulator does not
-    model, so the state past it has no meaning on any mesh.
+    element at the boundary turned over, which a finer mesh resolves unless a slide
+    brought it (``after``). Edges farther apart along the boundary are two parts of the
+    object pressed onto each other (a hook or a slot closing under a finger):
+    self-contact, which the simulator does not model, so the state past it has no
+    meaning on any mesh.
 
     Parameters
     ----------
@@ -190,6 +199,9 @@ def fold_reason(contour: np.ndarray, reference: np.ndarray) -> str:
         Deformed boundary, mm, in the mesh's boundary order.
     reference : ndarray, shape (b, 2)
         The same boundary nodes in the reference configuration, mm.
+    after : str, optional
+        What the boundary went through before, named in the reason: the workcell's
+        description of a relaxed slide (:func:`slide_text`). "" (the default): nothing.
 
     Returns
     -------
@@ -203,6 +215,11 @@ def fold_reason(contour: np.ndarray, reference: np.ndarray) -> str:
     b = contour.shape[0]
     apart = min((j - i) % b, (i - j) % b)
     if apart <= 2:
+        if after:
+            return (
+                f"the deformed boundary folds over itself at edges {i} and {j} after {after} "
+                "(a fold the slide brought: a finer mesh may fold the same)"
+            )
         return "the deformed boundary folds over itself (refine the mesh)"
     edge = np.linalg.norm(np.roll(reference, -1, axis=0) - reference, axis=1)
     lo, hi = sorted((i, j))
@@ -213,7 +230,42 @@ def fold_reason(contour: np.ndarray, reference: np.ndarray) -> str:
     return (
         f"two parts of the object touch at {where} mm ({along:.0f} mm apart along the "
         f"boundary, {gap:.1f} mm apart at rest): self-contact, which the simulator "
-        "does not model"
+        "does not model" + (f", after {after}" if after else "")
+    )
+
+
+def slide_text(slides: list[Slide], boundary: np.ndarray, increments: int) -> str:
+    """The farthest relaxed slide of a solver's log in words, or "" when there is none.
+
+    Parameters
+    ----------
+    slides : list of Slide
+        The solver log's ``slides``.
+    boundary : ndarray of int, shape (b,)
+        The mesh's boundary node indices, in order (a slide's node is named by its
+        place among them when it is on the boundary).
+    increments : int
+        The log's increments so far (to say how long ago the slide was).
+
+    Returns
+    -------
+    str
+        E.g. "the sponge slid 4.24 mm in one increment (boundary node 27, mean node move
+        1.10 mm, in move 3, 15 increments ago; relaxed: no equilibrium near the last
+        one)", with the number of other relaxed increments when there are more.
+    """
+    if not slides:
+        return ""
+    far = max(slides, key=lambda sl: sl.distance)
+    on = np.flatnonzero(boundary == far.node)
+    node = f"boundary node {int(on[0])}" if on.size else f"interior node {far.node}"
+    ago = increments - 1 - far.increment
+    when = f"in move {far.move}" + (f", {ago} increments ago" if ago > 0 else "")
+    others = len(slides) - 1
+    more = f"; {others} more relaxed increment{'s' * (others > 1)}" if others else ""
+    return (
+        f"the sponge slid {far.distance:.3g} mm in one increment ({node}, mean node move "
+        f"{far.mean:.3g} mm, {when}; relaxed: no equilibrium near the last one{more})"
     )
 
 
@@ -436,7 +488,9 @@ class Workcell:
         state = self._make_state(travel)
         closed = np.array([s != "open" for s in state.status])
         if not self._lost:
-            fold = fold_reason(state.contour, self.mesh.nodes[self.mesh.boundary])
+            log = self.solver.log
+            after = slide_text(log.slides, self.mesh.boundary, log.increments)
+            fold = fold_reason(state.contour, self.mesh.nodes[self.mesh.boundary], after)
             if fold:
                 self._lost, self._reason = True, fold
         if not self._lost:
@@ -456,13 +510,15 @@ class Workcell:
         dist = np.linalg.norm(x[:, None, :] - s.centres[None], axis=2)
         penetration = float(max(0.0, (s.radius - dist).max()))
         bound = self.options.max_penetration
-        warning = (
+        deep = (
             f"a fingertip penetrates the sponge by {penetration:.3g} mm, more than "
             f"max_penetration = {bound:g} mm: the contact penalty {s.penalty:.3g} N/mm^2 is "
             "too soft for these forces (give SolverOptions a larger penalty)"
             if penetration > bound
             else ""
         )
+        slid = slide_text(s.log.slides, self.mesh.boundary, s.log.increments)
+        warning = "; ".join(w for w in (deep, slid) if w)
         return SimState(
             contour=x.copy(),
             nodes=pos,
@@ -478,6 +534,7 @@ class Workcell:
             peak_strain=float(s.strains().max()),
             penetration=penetration,
             warning=warning,
+            slide=max((sl.distance for sl in s.log.slides), default=0.0),
         )
 
     @property
