@@ -17,9 +17,15 @@ from experiments.scenarios import canonical_tasks
 from planner import plan
 from planner.control import ShapeController, contour_error
 from planner.control.correspondence import closest_point_residuals
-from planner.control.error import FixedContour, SplitPolygon, error_spacing
+from planner.control.error import ERROR_SPACING, FixedContour, SplitPolygon
 from planner.convex.reshaping import arc_weights, default_stiffness
-from planner.geometry import nearest_on_contour, nearest_on_contour_brute, subdivide
+from planner.geometry import (
+    check_contour,
+    nearest_on_contour,
+    nearest_on_contour_brute,
+    perimeter,
+    subdivide,
+)
 from tests.planner.control.fakes import LinearHand
 
 
@@ -35,10 +41,23 @@ def _blob(rng, n, radius=40.0, gaps=0):
     return pts[keep]
 
 
+def _plain_error(a, b):
+    """The contour error as it was computed before the step cache: the geometry
+    functions on the validated, subdivided arrays (no FixedContour, no SplitPolygon)."""
+    ca, cb = check_contour(a, name="a"), check_contour(b, name="b")
+    h = ERROR_SPACING * max(perimeter(ca), perimeter(cb))
+
+    def mean_to(points, polygon):
+        w = arc_weights(points)
+        return float(np.dot(w, nearest_on_contour(points, polygon)[0]) / w.sum())
+
+    return 0.5 * (mean_to(subdivide(ca, h), cb) + mean_to(subdivide(cb, h), ca))
+
+
 def _plain_residuals(features, target):
     """The closest-point residuals from the geometry functions and plain arrays."""
     x, y = np.asarray(features, float), np.asarray(target, float)
-    y = subdivide(y, error_spacing(x, y))
+    y = subdivide(y, ERROR_SPACING * max(perimeter(x), perimeter(y)))
     m = x.shape[0]
     wx, wy = arc_weights(x), arc_weights(y)
     _, to_target, _, _ = nearest_on_contour(x, y)
@@ -113,6 +132,103 @@ def test_split_polygon_small_and_uniform_polygons():
         _assert_same_answers(SplitPolygon(polygon).nearest(q), nearest_on_contour(q, polygon))
 
 
+def test_split_polygon_with_a_repeated_vertex_reported():
+    """The review's case: the k-d tree pass on the split polygon finds the zero-length
+    edge (30, t = 0) of a repeated vertex; the every-edge search takes the edge before
+    it (29, t = 1), at the same distance."""
+    theta = np.sort(np.random.default_rng(1).uniform(0.0, 2.0 * np.pi, 60))
+    polygon = 40.0 * np.column_stack([np.cos(theta), np.sin(theta)])
+    polygon = np.insert(polygon, 30, polygon[30], axis=0)
+    queries = polygon[30] + np.random.default_rng(2).normal(0.0, 3.0, (400, 2))
+    want = nearest_on_contour(queries, polygon)
+    assert np.any((want[2] == 29) & (want[3] == 1.0))  # the tie the window missed
+    _assert_same_answers(SplitPolygon(polygon).nearest(queries), want)
+
+
+def _repeat_vertices(rng, polygon, count):
+    """``polygon`` with ``count`` of its vertices repeated 1 to 3 times in place (the
+    closing vertex among the candidates: a zero-length closing edge)."""
+    at = rng.choice(len(polygon), size=count, replace=False)
+    times = np.ones(len(polygon), dtype=np.intp)
+    times[at] += rng.integers(1, 4, size=count)
+    return np.repeat(polygon, times, axis=0), (np.cumsum(times) - times)[at]
+
+
+@pytest.mark.parametrize("seed", range(16))
+def test_split_polygon_with_repeated_vertices_answers_as_nearest_on_contour(seed):
+    rng = np.random.default_rng(500 + seed)
+    polygon = _blob(rng, int(rng.integers(40, 300)), gaps=int(rng.integers(0, 4)))
+    polygon, repeated = _repeat_vertices(rng, polygon, int(rng.integers(1, 8)))
+    if seed % 4 == 0:
+        polygon = np.vstack([polygon, polygon[:1]])  # the first point again, at the end
+        repeated = np.append(repeated, 0)
+    queries = np.vstack(
+        [
+            polygon[np.repeat(repeated, 60)] + rng.normal(0.0, 3.0, (60 * repeated.size, 2)),
+            polygon + rng.normal(0.0, 3.0, polygon.shape),
+            polygon[repeated],  # on the repeated vertices themselves
+            rng.uniform(-70.0, 70.0, (100, 2)),
+        ]
+    )
+    _assert_same_answers(
+        SplitPolygon(polygon).nearest(queries), nearest_on_contour(queries, polygon)
+    )
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_split_polygon_touching_itself_at_a_vertex_answers_as_nearest_on_contour(seed):
+    """Two thin spikes from one point, along x and along y (the point at two places
+    along the polygon, not consecutive): four edges that share no vertex index meet
+    there, and it is the closest point of the polygon for the points beside it,
+    between the spikes' backs (with the three-edge window alone, each of these differs)."""
+    rng = np.random.default_rng(900 + seed)
+
+    def spike():  # along +x from the origin, 20 mm, counter-clockwise
+        s = np.sort(rng.uniform(0.2, 19.8, int(rng.integers(4, 20))))
+        w = 0.15 * s * (20.0 - s) / 20.0
+        return np.vstack([np.column_stack([s, -w]), [[20.0, 0.0]], np.column_stack([s, w])[::-1]])
+
+    along_y = spike()[:, ::-1] * [-1.0, 1.0]
+    polygon = np.vstack([[[0.0, 0.0]], spike(), [[0.0, 0.0]], along_y])
+    queries = np.vstack([rng.normal(-2.0, 2.0, (400, 2)), rng.uniform(-5.0, 22.0, (100, 2))])
+    _assert_same_answers(
+        SplitPolygon(polygon).nearest(queries), nearest_on_contour(queries, polygon)
+    )
+
+
+def test_split_polygon_answers_for_the_polygon_it_was_given():
+    """A caller writing into its array afterwards changes nothing: before the first
+    query (the split polygon not built yet) or after it."""
+    rng = np.random.default_rng(21)
+    polygon = _blob(rng, 240, gaps=3)
+    queries = polygon + rng.normal(0.0, 3.0, polygon.shape)
+    want = nearest_on_contour(queries, polygon.copy())
+    for query_first in (False, True):
+        given = polygon.copy()
+        split = SplitPolygon(given)
+        if query_first:
+            _assert_same_answers(split.nearest(queries), want)
+        given *= 0.5
+        _assert_same_answers(split.nearest(queries), want)
+        with pytest.raises(ValueError):
+            split.polygon[0, 0] = 1.0
+
+
+def test_fixed_contour_serves_read_only_subdivisions():
+    rng = np.random.default_rng(23)
+    target = _blob(rng, 60, gaps=2)
+    fixed = FixedContour(target)
+    for h in (1.0, 1000.0):  # split, and every edge as it is (the points themselves)
+        points, weights, _ = fixed.subdivided(h)
+        for served in (points, weights):
+            with pytest.raises(ValueError):
+                served[:] = 0.0
+        again = fixed.subdivided(h)
+        assert again[0] is points
+        np.testing.assert_array_equal(again[0], subdivide(target, h))
+        np.testing.assert_array_equal(again[1], arc_weights(subdivide(target, h)))
+
+
 @pytest.mark.parametrize("seed", range(10))
 def test_fixed_target_gives_the_plain_error_and_residuals(seed):
     rng = np.random.default_rng(100 + seed)
@@ -125,7 +241,8 @@ def test_fixed_target_gives_the_plain_error_and_residuals(seed):
     for _ in range(3):  # the same prepared target serves several observations
         contour = _blob(rng, 360, gaps=int(rng.integers(0, 3)))
         features = _blob(rng, 180, gaps=int(rng.integers(0, 3)))
-        assert contour_error(contour, fixed) == contour_error(contour, target)
+        assert contour_error(contour, fixed) == _plain_error(contour, target)
+        assert contour_error(contour, target) == _plain_error(contour, target)
         _assert_residuals_equal(
             closest_point_residuals(features, fixed), _plain_residuals(features, target)
         )
@@ -184,7 +301,7 @@ def test_the_controller_prepares_a_new_target_when_its_task_changes():
     second = ctrl.fixed_target()
     assert second is not first and second.holds(ctrl.task.target)
     contour = hand.contour()
-    assert contour_error(contour, second) == contour_error(contour, ctrl.task.target)
+    assert contour_error(contour, second) == _plain_error(contour, ctrl.task.target)
     assert contour_error(contour, second) != contour_error(contour, first)
 
 
@@ -208,7 +325,7 @@ def test_the_loop_errors_and_steps_are_the_plain_computations(controller, monkey
     monkeypatch.setattr(module, "closest_point_residuals", spy)
     result = ShapeController(hand, hand.observer, task, grasp, controller=controller).run()
     assert result.steps >= 3 and len(checked) >= 3 and all(checked)
-    plain = [contour_error(c, task.target) for c in result.contours]
+    plain = [_plain_error(c, task.target) for c in result.contours]
     np.testing.assert_array_equal(result.errors, plain)
 
 
