@@ -6,12 +6,18 @@ fingertip F2 holds the sponge's top face through boundary nodes 41 and 42 only. 
 42 opened penetrates the tip by 0.49 mm, joined it sticks outside its cone, slipping it
 turns tensile: the active set cycled open / stick / slip at every increment down to
 1/16 mm and the move ended in "no equilibrium (the active set did not settle)".
+The relaxed increment is checked as committed (plain tolerances), its pseudo-steps'
+return-mapped anchors, and the slide it records (log, state, warning, fold reason).
 """
+
+from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
 
-from experiments.sim import SimulationError, SolverOptions, Workcell
+from experiments.sim import SimState, SimulationError, SolverOptions, Workcell, workcell
+from experiments.sim.solver import Slide
+from experiments.sim.workcell import fold_reason, slide_text
 from experiments.suites import scenario
 from planner import Grasp
 from tests.experiments.sim.helpers import box, solver
@@ -52,19 +58,21 @@ def _narrower_cell(**options) -> Workcell:
     return Workcell(task, grasp, mesh_size=6.0, seed=3793854596, options=SolverOptions(**options))
 
 
-def _assert_contact_conditions(sv) -> None:
-    """The solver's state is an equilibrium whose set meets its contact conditions.
+def _assert_contact_conditions(sv, at=None, widen: float = 8.0, slack=None) -> None:
+    """A solver state is an equilibrium whose set meets its contact conditions.
 
-    Recomputed from the state (displacement, tips, anchors, set), with the widest
-    tolerances the active set may use (``contact_tol`` and ``cone_tol`` doubled three
-    times) plus any violation the solver logged as accepted.
+    Recomputed from the state ``at`` (displacement, tips, anchors, contact; the
+    solver's own when None), with ``contact_tol`` and ``cone_tol`` times ``widen`` (by
+    default the widest tolerances the active set may use, doubled three times) plus
+    ``slack`` N (by default the violation the solver logged as accepted).
     """
     opts = sv.options
-    state = (sv.contact.active, sv.contact.slip, sv.contact.direction)
-    r, _, con = sv._residual(sv.u, sv.centres, sv.anchors, state, False)
+    u, centres, anchors, contact = (sv.u, sv.centres, sv.anchors, sv.contact) if at is None else at
+    state = (contact.active, contact.slip, contact.direction)
+    r, _, con = sv._residual(u, centres, anchors, state, False)
     assert np.abs(r).max() <= opts.force_tol
-    tol = 8.0 * opts.contact_tol + sv.log.accepted_violation
-    band = 8.0 * opts.cone_tol
+    tol = widen * opts.contact_tol + (sv.log.accepted_violation if slack is None else slack)
+    band = widen * opts.cone_tol
     active, slip = con.active, con.slip
     cap = sv.mu * np.maximum(con.normal, 0.0)
     trial = sv.k_tangent[:, None] * con.gap_t
@@ -79,17 +87,182 @@ def _assert_contact_conditions(sv) -> None:
     assert np.all((con.direction * trial)[slip] >= ((1.0 - band) * cap - tol)[slip])
 
 
-def test_a_cycling_set_relaxes_to_an_equilibrium_that_meets_its_contact_conditions():
+@dataclass
+class _Relaxed:
+    """The sweep's workcell after its two moves, and what its relaxation went through."""
+
+    cell: Workcell
+    first: SimState  # the state after the first move
+    second: SimState  # the state after the second
+    before: np.ndarray  # u (2n,) before the relaxed increment, mm
+    after: tuple  # (u, centres, anchors, contact) just after it was committed
+    increment: int  # its index in the log
+    end: tuple  # (u, centres, anchors, contact) at the end of the second move
+    violation: float  # the log's accepted_violation then, N
+    relax_steps: int  # the log's relax_steps then
+    steps: list = field(default_factory=list)  # (u, centres, anchors, set) of each damped step
+    starts: list = field(default_factory=list)  # u (2n,) at the start of each relaxation
+    solves: int = 0  # linear solves (one per Newton iteration) inside the relaxation
+
+
+@pytest.fixture(scope="module")
+def relaxed() -> _Relaxed:
+    """The two moves of :func:`_narrower_cell`, watched at the solver's private steps."""
     cell = _narrower_cell()
-    cell.hand.move(TRAVEL)
-    cell.hand.move(TRAVEL)  # without the relaxation: no equilibrium at 1.375 mm
     sv = cell.solver
-    assert not cell.state.lost, cell.state.reason
-    np.testing.assert_allclose(cell.hand.positions(), 4.0)
-    assert sv.log.relaxations >= 1 and sv.log.relax_steps >= sv.log.relaxations
-    _assert_contact_conditions(sv)
-    assert sv.area_ratios().min() > 0.0
-    assert cell.state.penetration < sv.options.max_penetration
+    seen: dict = {"steps": [], "starts": [], "solves": 0, "inside": False}
+    settle, relax, solve, commit = sv._settle, sv._relax, sv._linear_solve, sv._commit
+
+    def spy_settle(u, centres, anchors, state, damp=None):
+        if damp is not None:
+            seen["steps"].append((u.copy(), centres.copy(), anchors.copy(), state))
+        return settle(u, centres, anchors, state, damp)
+
+    def spy_relax(centres):
+        seen["starts"].append(sv.u.copy())
+        seen["inside"] = True
+        try:
+            return relax(centres)
+        finally:
+            seen["inside"] = False
+
+    def spy_solve(K, rhs):
+        seen["solves"] += seen["inside"]
+        return solve(K, rhs)
+
+    def spy_commit(u, con, centres, anchors):
+        before, count = sv.u.copy(), sv.log.relaxations
+        commit(u, con, centres, anchors)
+        if count > seen.get("count", 0):
+            seen["count"] = count
+            seen["before"], seen["increment"] = before, sv.log.increments
+            seen["after"] = (sv.u.copy(), sv.centres.copy(), sv.anchors.copy(), sv.contact)
+
+    sv._settle, sv._relax, sv._linear_solve, sv._commit = (
+        spy_settle,
+        spy_relax,
+        spy_solve,
+        spy_commit,
+    )
+    cell.hand.move(TRAVEL)
+    first = cell.state
+    cell.hand.move(TRAVEL)  # without the relaxation: no equilibrium at 1.375 mm
+    del sv._settle, sv._relax, sv._linear_solve, sv._commit
+    assert seen.get("count") == 1, "the case no longer relaxes exactly one increment"
+    return _Relaxed(
+        cell,
+        first,
+        cell.state,
+        seen["before"],
+        seen["after"],
+        seen["increment"],
+        (sv.u.copy(), sv.centres.copy(), sv.anchors.copy(), sv.contact),
+        sv.log.accepted_violation,
+        sv.log.relax_steps,
+        seen["steps"],
+        seen["starts"],
+        seen["solves"],
+    )
+
+
+def test_a_cycling_set_relaxes_to_an_equilibrium_that_meets_its_contact_conditions(relaxed):
+    sv = relaxed.cell.solver
+    assert not relaxed.second.lost, relaxed.second.reason
+    np.testing.assert_allclose(relaxed.second.travel, 4.0)
+    assert relaxed.relax_steps >= 1
+    # the relaxed state itself, as committed: accepted with the plain tolerances (no
+    # widened hysteresis, no accepted violation)
+    _assert_contact_conditions(sv, at=relaxed.after, widen=1.0, slack=0.0)
+    assert sv.area_ratios(relaxed.after[0]).min() > 0.0
+    # and the end of the move, after further ordinary increments
+    _assert_contact_conditions(sv, at=relaxed.end, slack=relaxed.violation)
+    assert relaxed.second.penetration < sv.options.max_penetration
+
+
+def test_each_pseudo_step_starts_from_return_mapped_anchors(relaxed):
+    # between pseudo-steps the slipping pairs' anchors are return mapped, as after an
+    # increment: every damped step starts with each slipping pair's stick force on
+    # its cone's edge, along its slip (steps after a settled one; the first step of a
+    # relaxation starts from the committed state, with the tips already moved)
+    sv = relaxed.cell.solver
+    later = [
+        step
+        for step in relaxed.steps
+        if not any(np.array_equal(step[0], start) for start in relaxed.starts)
+    ]
+    assert len(later) >= 3
+    slipping = 0
+    for u, centres, anchors, state in later:
+        con = sv._contact(u, centres, anchors, *state)
+        slip = con.slip
+        slipping += int(slip.sum())
+        trial = sv.k_tangent[:, None] * con.gap_t
+        cap = sv.mu * np.maximum(con.normal, 0.0)
+        np.testing.assert_allclose((con.direction * trial)[slip], cap[slip], rtol=0.0, atol=1e-9)
+    assert slipping >= len(later)  # the check saw slipping pairs at every step
+
+
+def test_a_relaxed_slide_is_logged_and_reported_in_the_state(relaxed):
+    sv, second = relaxed.cell.solver, relaxed.second
+    (slide,) = sv.log.slides
+    moved = np.linalg.norm((relaxed.after[0] - relaxed.before).reshape(-1, 2), axis=1)
+    assert slide.move == 2 and slide.increment == relaxed.increment
+    assert slide.distance == moved.max() and slide.node == int(np.argmax(moved))
+    assert slide.mean == pytest.approx(moved.mean(), rel=1e-12)
+    assert slide.distance > 2.0  # a slide of millimetres, not an increment's 1/16 mm
+    # the relaxation's iterations are all its Newton iterations (one linear solve each)
+    assert sv.log.iterations[slide.increment] == relaxed.solves
+    assert relaxed.first.slide == 0.0 and relaxed.first.warning == ""
+    assert second.slide == slide.distance
+    assert f"the sponge slid {slide.distance:.3g} mm in one increment" in second.warning
+    assert "in move 2" in second.warning
+    assert "relaxed: no equilibrium near the last one" in second.warning
+
+
+def test_a_fold_after_a_relaxed_slide_names_the_slide(relaxed, monkeypatch):
+    # the workcell's wiring: the next move's boundary is taken as folded at two
+    # neighbouring edges (the real case, sponge-narrower's convex grasp, takes 5 s to
+    # reach its fold); its reason names the slide, not only a finer mesh
+    cell = relaxed.cell
+    distance = cell.solver.log.slides[0].distance
+    monkeypatch.setattr(workcell, "first_self_intersection", lambda contour: (26, 28))
+    cell.hand.move(np.full(3, 0.5))
+    reason = cell.state.reason
+    assert cell.state.lost
+    assert reason.startswith("the deformed boundary folds over itself at edges 26 and 28")
+    assert f"after the sponge slid {distance:.3g} mm in one increment" in reason
+    assert "refine the mesh" not in reason
+
+
+def test_fold_reason_names_what_came_before():
+    angle = np.linspace(0.0, 2.0 * np.pi, 40, endpoint=False)
+    ring = 20.0 * np.column_stack([np.cos(angle), np.sin(angle)])
+    after = "the sponge slid 4.2 mm in one increment"
+    assert fold_reason(ring, ring, after) == ""
+    local = ring.copy()
+    local[[10, 11]] = local[[11, 10]]  # two neighbours swapped: a turned-over element
+    assert fold_reason(local, ring) == "the deformed boundary folds over itself (refine the mesh)"
+    reason = fold_reason(local, ring, after)
+    assert "folds over itself at edges" in reason and f"after {after}" in reason
+    assert "refine the mesh" not in reason
+    pressed = ring.copy()
+    pressed[0] = [-25.0, 0.0]  # a node pushed through the far side of the object
+    assert fold_reason(pressed, ring, after) == f"{fold_reason(pressed, ring)}, after {after}"
+
+
+def test_slide_text_names_the_farthest_slide_and_counts_the_others():
+    boundary = np.array([4, 7, 9])
+    slides = [Slide(1, 0, 0.5, 3, 0.1), Slide(3, 5, 2.25, 9, 0.4), Slide(3, 6, 1.0, 7, 0.2)]
+    assert slide_text([], boundary, 7) == ""
+    assert slide_text(slides, boundary, 8) == (
+        "the sponge slid 2.25 mm in one increment (boundary node 2, mean node move 0.4 mm, "
+        "in move 3, 2 increments ago; relaxed: no equilibrium near the last one; 2 more "
+        "relaxed increments)"
+    )
+    assert slide_text(slides[:1], boundary, 1) == (
+        "the sponge slid 0.5 mm in one increment (interior node 3, mean node move 0.1 mm, "
+        "in move 1; relaxed: no equilibrium near the last one)"
+    )
 
 
 def test_a_relaxation_out_of_steps_stops_at_the_last_equilibrium_and_says_so():
@@ -102,6 +275,9 @@ def test_a_relaxation_out_of_steps_stops_at_the_last_equilibrium_and_says_so():
         cell.hand.move(TRAVEL)
     sv = cell.solver
     assert "active set did not settle" in cell.state.reason
+    # the two pseudo-steps settled, but a failed relaxation counts nothing
+    assert sv.log.relaxations == sv.log.relax_steps == 0 and not sv.log.slides
+    assert not cell.state.slide and not cell.state.warning
     travel = np.einsum("kd,kd->k", sv.centres - cell.start, cell.push)
     assert 2.0 < travel.max() < 4.0  # the last increment reached, not the target
     _assert_contact_conditions(sv)
@@ -129,3 +305,22 @@ def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_m
     np.testing.assert_array_equal(stalled.contact.slip, plain.contact.slip)
     np.testing.assert_allclose(stalled.u, plain.u, rtol=0.0, atol=1e-5)
     _assert_contact_conditions(stalled)
+
+
+@pytest.mark.parametrize("damped", [False, True])
+def test_only_an_accepted_cycle_state_raises_the_logged_violation(damped):
+    # a set that comes back at every update (the update stubbed to report a change
+    # with a violation of 0.01 N) is settled by its least-violating state; that is
+    # an increment's equilibrium undamped, but only a pseudo-step inside _relax damped
+    sv = solver(box(40.0, 20.0), 4.0, 11.5, [[0.0, 100.0]])
+    state = (sv.contact.active, sv.contact.slip, sv.contact.direction)
+
+    def cycling(con, anchors, single=False, widen=1.0):
+        sv._violation = 0.01
+        return state, True
+
+    sv._update_set = cycling
+    damp = (np.ones_like(sv.u), sv.u.copy()) if damped else None
+    u, _, _, _ = sv._settle(sv.u.copy(), sv.centres, sv.anchors.copy(), state, damp)
+    np.testing.assert_array_equal(u, 0.0)  # nothing loads the sponge
+    assert sv.log.accepted_violation == (0.0 if damped else 0.01)
