@@ -740,30 +740,21 @@ def reaches_border(contour_px: np.ndarray, shape: tuple[int, ...]) -> bool:
     -------
     bool
     """
-    h, w = shape[:2]
-    lo, hi = contour_px.min(axis=0), contour_px.max(axis=0)
-    return bool(lo[0] < 0.25 or lo[1] < 0.25 or hi[0] > w - 1.25 or hi[1] > h - 1.25)
+    return any(_borders_reached(contour_px, shape))
 
 
 def _spans_frame(contour_px: np.ndarray, shape: tuple[int, ...]) -> bool:
-    """Whether a contour reaches all four borders of an image of ``shape`` (H, W, ...), in
-    the sense of :func:`reaches_border`: a region that fills the frame that far is the
-    scene, not an object (one cut by three borders still has surroundings on one side).
+    """Whether a contour reaches all four borders of the image (as in
+    :func:`reaches_border`): a region that fills the frame that far is the scene, not an
+    object (one cut by three borders still has surroundings on one side)."""
+    return all(_borders_reached(contour_px, shape))
 
-    Parameters
-    ----------
-    contour_px : ndarray, shape (N, 2)
-        Non-empty contour, pixels ``(x, y)``.
-    shape : tuple of int
-        ``(H, W, ...)`` of the image.
 
-    Returns
-    -------
-    bool
-    """
+def _borders_reached(contour_px: np.ndarray, shape: tuple[int, ...]) -> tuple[bool, ...]:
+    """Left, top, right, bottom: whether the contour comes within 0.25 px of each."""
     h, w = shape[:2]
     lo, hi = contour_px.min(axis=0), contour_px.max(axis=0)
-    return bool(lo[0] < 0.25 and lo[1] < 0.25 and hi[0] > w - 1.25 and hi[1] > h - 1.25)
+    return (bool(lo[0] < 0.25), bool(lo[1] < 0.25), bool(hi[0] > w - 1.25), bool(hi[1] > h - 1.25))
 
 
 def _detect_from(
