@@ -20,8 +20,9 @@ iteration of cycle one finds no point to switch (Shi and Karl's stopping rule), 
 last smoothing cycle, or after ``max_iter`` cycle-one iterations in all. An evolution that
 comes back to an earlier state never stops by the rule (the data and the smoothing take
 turns over a few boundary pixels); from its first repeat it is periodic, so the periods
-that would only repeat it again are skipped: the same result as ``max_iter`` iterations,
-at the cost of one period.
+that would only repeat it again are skipped: the same curve as ``max_iter`` iterations
+(and the same Gaussian models up to the round-off of the sums the skipped periods would
+have added and removed), found two periods after the cycle starts.
 
 Every switch of one cycle is applied to all list points at once (numpy), which is the
 parallel form of the sequential scan of the paper.
@@ -424,9 +425,9 @@ class _CycleWatch:
     States are compared in two steps, so that a curve that keeps moving costs only a look
     at its lists: a fingerprint of the lists (their lengths and index sums), and only for
     a state whose fingerprint was seen before, a 128-bit BLAKE2 digest of the whole of
-    ``phi`` (a match of digests is taken as equal states). A cycle is therefore found one
-    period after it starts (the first repeat of a fingerprint records the digest the
-    second repeat matches). Memory: a few dozen bytes per outer iteration.
+    ``phi`` (a match of digests is taken as equal states). A cycle is therefore found two
+    periods after it starts (its first repeat of a fingerprint records the digest that
+    the second repeat matches). Memory: a few dozen bytes per outer iteration.
     """
 
     def __init__(self) -> None:
