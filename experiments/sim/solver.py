@@ -57,6 +57,7 @@ from experiments.sim.contact import ContactResult, evaluate_contact
 from experiments.sim.material import Foam, P1Kernel
 from experiments.sim.mesh import SpongeMesh
 from planner.geometry import wrap_angle
+from planner.validation import check_count
 
 __all__ = [
     "PENALTY_PER_STIFFNESS",
@@ -178,8 +179,7 @@ class SolverOptions:
                 f"min_increment {self.min_increment} exceeds max_increment {self.max_increment}"
             )
         for name in ("max_newton", "max_updates", "max_relax"):
-            if int(getattr(self, name)) < 2:
-                raise ValueError(f"{name} must be at least 2, received {getattr(self, name)}")
+            check_count(name, getattr(self, name), 2)  # a ValueError naming the option
 
     def normal_penalty(self, foam: Foam) -> float:
         """The normal contact penalty in use for ``foam``, N/mm^2.

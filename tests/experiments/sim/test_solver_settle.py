@@ -283,9 +283,19 @@ def test_a_relaxation_out_of_steps_stops_at_the_last_equilibrium_and_says_so():
     _assert_contact_conditions(sv)
 
 
-def test_max_relax_below_two_is_refused():
-    with pytest.raises(ValueError, match="max_relax must be at least 2"):
-        SolverOptions(max_relax=1)
+@pytest.mark.parametrize("name", ["max_newton", "max_updates", "max_relax"])
+@pytest.mark.parametrize("value", [1, 0, -3, 2.7, 5.0, float("inf"), float("nan"), None, "5", True])
+def test_iteration_counts_must_be_integers_of_at_least_two(name, value):
+    # inf gave a raw OverflowError, None a TypeError, nan a ValueError of int(); "5"
+    # and 2.7 were accepted (and failed later, or ran 2 steps)
+    with pytest.raises(ValueError, match=rf"^{name} must be an integer >= 2, received "):
+        SolverOptions(**{name: value})
+
+
+@pytest.mark.parametrize("value", [2, 60, np.int64(7)])
+def test_iteration_counts_of_two_or_more_are_accepted(value):
+    opts = SolverOptions(max_newton=value, max_updates=value, max_relax=value)
+    assert opts.max_newton == opts.max_updates == opts.max_relax == value
 
 
 def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_more_steps():
