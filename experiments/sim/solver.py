@@ -35,8 +35,10 @@ slip): the sponge slides to one farther away, which a pseudo-time relaxation fol
 (viscous steps, the set re-solved and the anchors return mapped at each) until the
 undamped problem is in equilibrium with a settled set (:meth:`SpongeSolver._relax`;
 counted in the log's ``relaxations``, how far it slid in its ``slides``); so does a
-Newton solve that stalls there on a nearly singular tangent. A negative tangent along
-the Newton step (the sponge giving way, Hill's condition) is reported as before.
+Newton solve that stalls there on a nearly singular tangent (logged with its cause,
+and a slide only where a node moved farther than the tips: :attr:`Slide.slid`). A
+negative tangent along the Newton step (the sponge giving way, Hill's condition) is
+reported as before.
 
 What does not change is built once: the mesh geometry and shape-function gradients,
 the sparsity pattern with its scatter map, the support, the contact penalties. The
@@ -60,6 +62,7 @@ from planner.geometry import wrap_angle
 from planner.validation import check_count
 
 __all__ = [
+    "CAUSES",
     "PENALTY_PER_STIFFNESS",
     "IncrementLog",
     "SimulationError",
@@ -82,6 +85,10 @@ class SimulationError(RuntimeError):
 
 class _GivingWay(SimulationError):
     """The tangent is negative along the Newton step: the state is unstable (Hill)."""
+
+
+class _Cycling(SimulationError):
+    """The active set did not settle: it cycles (no equilibrium near the last one)."""
 
 
 @dataclass(frozen=True)
@@ -200,9 +207,25 @@ class SolverOptions:
         return PENALTY_PER_STIFFNESS * (foam.young * foam.thickness)
 
 
+#: Why :meth:`SpongeSolver._relax` ran (:attr:`Slide.cause`), in words.
+CAUSES = {
+    "cycling": "no equilibrium near the last one",
+    "stalled": "Newton stalled on a nearly singular tangent",
+}
+
+
 @dataclass(frozen=True)
 class Slide:
-    """How far the sponge slid in one relaxed increment (see :meth:`SpongeSolver._relax`).
+    """How far the sponge moved in one relaxed increment (see :meth:`SpongeSolver._relax`).
+
+    Every relaxed increment is logged; it is a slide (:attr:`slid`) only when its
+    farthest node moved farther than the tips did over the increment. A quasi-static
+    increment moves no node much farther than the tips that load it, so a relaxation
+    that lands near the last equilibrium (Newton stalled on a nearly singular tangent
+    where an equilibrium is near: the same state as plain Newton's, within its
+    tolerance) is no slide, while one that follows the sponge to an equilibrium
+    farther away (a corner rolling off a tip: millimetres in an increment of 1/16 mm)
+    is.
 
     Attributes
     ----------
@@ -217,6 +240,12 @@ class Slide:
         The mesh node that moved ``distance``.
     mean : float
         Mean change of the nodes' displacements over the increment, mm.
+    tips : float
+        Largest travel of a fingertip over the increment, mm.
+    cause : str
+        Why the increment was relaxed: "cycling" (the active set cycled at the
+        smallest increment: no equilibrium near the last one) or "stalled" (Newton
+        stalled there, on a nearly singular tangent).
     """
 
     move: int
@@ -224,6 +253,17 @@ class Slide:
     distance: float
     node: int
     mean: float
+    tips: float
+    cause: str
+
+    def __post_init__(self) -> None:
+        if self.cause not in CAUSES:
+            raise ValueError(f"cause must be one of {sorted(CAUSES)}, received {self.cause!r}")
+
+    @property
+    def slid(self) -> bool:
+        """Whether the sponge slid: a node moved farther than the tips in the increment."""
+        return self.distance > self.tips
 
 
 @dataclass
@@ -236,10 +276,12 @@ class IncrementLog:
     relaxation. ``iterations`` counts the Newton iterations of that try; at a relaxed
     increment those of every Newton solve of the relaxation, damped or not, converged
     or failed. ``relaxations`` counts the increments reached by
-    :meth:`SpongeSolver._relax` (the sponge slid to an equilibrium that Newton from the
-    last one did not reach), ``relax_steps`` the settled pseudo-time steps of those
-    relaxations (a relaxation that fails adds nothing), and ``slides`` records how far
-    each of them moved the sponge (:class:`Slide`, in order). ``moves`` counts the
+    :meth:`SpongeSolver._relax` (an equilibrium that Newton from the last one did not
+    reach: the sponge slid to it, or Newton stalled near it), ``relax_steps`` the
+    settled pseudo-time steps of those relaxations (a relaxation that fails adds
+    nothing), and ``slides`` records how far
+    each of them moved the sponge and why it ran (:class:`Slide`, in order; only those
+    whose :attr:`Slide.slid` is true slid). ``moves`` counts the
     calls of :meth:`SpongeSolver.advance`. ``accepted_violation`` is the largest
     violation of an accepted increment's contact conditions (``cycle_tol``).
     """
@@ -629,7 +671,7 @@ class SpongeSolver:
                 if damp is None:
                     self.log.accepted_violation = max(self.log.accepted_violation, best[0])
                 return best[1], best[2], max(total, 1), best[3]
-        raise SimulationError("the active set did not settle")
+        raise _Cycling("the active set did not settle")
 
     def _relax(self, centres: np.ndarray):
         """Equilibrium with the tips at ``centres`` by pseudo-time relaxation from the state.
@@ -782,6 +824,8 @@ class SpongeSolver:
                         float(moved[node]),
                         node,
                         float(moved.mean()),
+                        float(np.linalg.norm(centres_next - self.centres, axis=1).max()),
+                        "cycling" if isinstance(err, _Cycling) else "stalled",
                     )
                 )
             self._commit(u, con, centres_next, anchors)

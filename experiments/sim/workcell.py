@@ -13,6 +13,7 @@ and whether the grasp is lost.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -21,7 +22,7 @@ from experiments.sim.camera import WorkcellCamera
 from experiments.sim.contact import tip_resultants
 from experiments.sim.material import Foam
 from experiments.sim.mesh import SpongeMesh, mesh_contour
-from experiments.sim.solver import SimulationError, Slide, SolverOptions, SpongeSolver
+from experiments.sim.solver import CAUSES, SimulationError, Slide, SolverOptions, SpongeSolver
 from hand import BarrettHand
 from planner import Grasp, Task
 from planner.contacts import check_grasp_on_object
@@ -30,6 +31,7 @@ from planner.validation import check_count
 from vision.task import check_in_view
 
 __all__ = [
+    "FOLD_REACH",
     "SimState",
     "SimulatedHand",
     "Workcell",
@@ -49,6 +51,12 @@ FINGERS = ("F1", "F2", "F3")
 #: so that a 40-step loop takes minutes; a 0.3 mm mesh (112000 nodes) had not finished
 #: its first move after 85 s.
 MAX_MESH_NODES = 15_000
+
+#: A fold (or self-contact) is blamed on a slide when the slid node lies within this
+#: many boundary nodes, along the boundary, of an end node of a crossing edge: the
+#: elements a node that slid millimetres drags with it (its own and those of its next
+#: few neighbours). A fold farther along the boundary is the mesh's, whatever slid.
+FOLD_REACH = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,10 +101,12 @@ class SimState:
         much under the tip), and, from the move where it happened on, a ``slide``
         (the path to this state is not quasi-static there).
     slide : float
-        Farthest a node has moved in one relaxed increment of the solver so far, mm (0
-        when none): where no equilibrium lies near the last one, the sponge slid to one
-        farther away (:class:`experiments.sim.solver.Slide`). A fold after it is named
-        with it in ``reason``.
+        Farthest a node has moved in one relaxed increment of the solver where the
+        sponge slid so far, mm (0 when none): a node moved farther than the tips did
+        over the increment, to an equilibrium away from the last one
+        (:attr:`experiments.sim.solver.Slide.slid`; a relaxation that only got past
+        a stalled Newton solve near the last equilibrium is none). A fold near the
+        slid node after it is named with it in ``reason`` (:func:`fold_reason`).
     """
 
     contour: np.ndarray
@@ -183,15 +193,24 @@ def _tips_line(state: SimState) -> str:
     return ", ".join(parts)
 
 
-def fold_reason(contour: np.ndarray, reference: np.ndarray, after: str = "") -> str:
+def fold_reason(
+    contour: np.ndarray,
+    reference: np.ndarray,
+    slides: Sequence[Slide] = (),
+    boundary: np.ndarray | None = None,
+    increments: int = 0,
+) -> str:
     """Why a deformed boundary is no longer simple, or "" when it is.
 
     Two edges that cross with a single edge or none between them are a local fold: an
     element at the boundary turned over, which a finer mesh resolves unless a slide
-    brought it (``after``). Edges farther apart along the boundary are two parts of the
-    object pressed onto each other (a hook or a slot closing under a finger):
-    self-contact, which the simulator does not model, so the state past it has no
-    meaning on any mesh.
+    brought it. Edges farther apart along the boundary are two parts of the object
+    pressed onto each other (a hook or a slot closing under a finger): self-contact,
+    which the simulator does not model, so the state past it has no meaning on any
+    mesh. Either is blamed on a slide of ``slides`` (:attr:`Slide.slid
+    <experiments.sim.solver.Slide.slid>`) only when its node is a boundary node within
+    :data:`FOLD_REACH` boundary nodes of an end of a crossing edge; the reason then
+    names that slide (:func:`slide_text` of the slides near the fold).
 
     Parameters
     ----------
@@ -199,20 +218,45 @@ def fold_reason(contour: np.ndarray, reference: np.ndarray, after: str = "") -> 
         Deformed boundary, mm, in the mesh's boundary order.
     reference : ndarray, shape (b, 2)
         The same boundary nodes in the reference configuration, mm.
-    after : str, optional
-        What the boundary went through before, named in the reason: the workcell's
-        description of a relaxed slide (:func:`slide_text`). "" (the default): nothing.
+    slides : sequence of Slide, optional
+        The solver log's relaxed increments so far (none by default).
+    boundary : array_like of int, shape (b,), optional
+        The mesh's boundary node indices, in order; needed with ``slides``.
+    increments : int, optional
+        The log's increments so far (for :func:`slide_text`).
 
     Returns
     -------
     str
         The reason, or "" for a simple boundary.
+
+    Raises
+    ------
+    ValueError
+        When ``slides`` is given without a ``boundary`` of ``b`` node indices.
     """
+    if len(slides):
+        if boundary is None:
+            raise ValueError("fold_reason needs the boundary's node indices with slides")
+        boundary = _boundary_nodes(boundary)
+        if boundary.size != len(contour):
+            raise ValueError(
+                f"boundary has {boundary.size} nodes for a contour of {len(contour)} points"
+            )
     hit = first_self_intersection(contour)
     if hit is None:
         return ""
     i, j = hit
     b = contour.shape[0]
+    ends = np.array([i, i + 1, j, j + 1]) % b
+    near = []
+    for sl in slides:
+        place = _boundary_place(boundary, sl.node)
+        if sl.slid and place is not None:
+            gap = np.abs(ends - place)
+            if np.minimum(gap, b - gap).min() <= FOLD_REACH:
+                near.append(sl)
+    after = slide_text(near, boundary, increments) if near else ""
     apart = min((j - i) % b, (i - j) % b)
     if apart <= 2:
         if after:
@@ -234,14 +278,34 @@ def fold_reason(contour: np.ndarray, reference: np.ndarray, after: str = "") -> 
     )
 
 
-def slide_text(slides: list[Slide], boundary: np.ndarray, increments: int) -> str:
-    """The farthest relaxed slide of a solver's log in words, or "" when there is none.
+def _boundary_nodes(boundary) -> np.ndarray:
+    """The mesh's boundary node indices as a 1-D integer array (ValueError otherwise)."""
+    nodes = np.asarray(boundary)
+    if nodes.ndim != 1 or nodes.size == 0 or not np.issubdtype(nodes.dtype, np.integer):
+        raise ValueError(
+            f"boundary must be a non-empty 1-D sequence of node indices, received {boundary!r}"
+        )
+    return nodes
+
+
+def _boundary_place(boundary: np.ndarray, node: int) -> int | None:
+    """The place of mesh node ``node`` among the boundary's nodes, or None if interior."""
+    on = np.flatnonzero(boundary == node)
+    return int(on[0]) if on.size else None
+
+
+def slide_text(slides: Sequence[Slide], boundary, increments: int) -> str:
+    """The farthest slide of a solver's log in words, or "" when the sponge never slid.
+
+    Only the relaxed increments where the sponge slid count (:attr:`Slide.slid
+    <experiments.sim.solver.Slide.slid>`: a node moved farther than the tips); a
+    relaxation that landed near the last equilibrium (Newton stalled there) is none.
 
     Parameters
     ----------
-    slides : list of Slide
+    slides : sequence of Slide
         The solver log's ``slides``.
-    boundary : ndarray of int, shape (b,)
+    boundary : array_like of int, shape (b,)
         The mesh's boundary node indices, in order (a slide's node is named by its
         place among them when it is on the boundary).
     increments : int
@@ -250,22 +314,34 @@ def slide_text(slides: list[Slide], boundary: np.ndarray, increments: int) -> st
     Returns
     -------
     str
-        E.g. "the sponge slid 4.24 mm in one increment (boundary node 27, mean node move
-        1.10 mm, in move 3, 15 increments ago; relaxed: no equilibrium near the last
-        one)", with the number of other relaxed increments when there are more.
+        E.g. "the sponge slid 4.24 mm in one increment of 0.0625 mm (boundary node 27,
+        mean node move 1.1 mm, in move 3, 15 increments ago; relaxed: no equilibrium
+        near the last one)", with the number of other slides when there are more, and
+        "relaxed: Newton stalled on a nearly singular tangent" for a slide where Newton
+        stalled.
+
+    Raises
+    ------
+    ValueError
+        When ``boundary`` is not a non-empty 1-D sequence of integers, or
+        ``increments`` not a non-negative integer.
     """
-    if not slides:
+    boundary = _boundary_nodes(boundary)
+    increments = check_count("increments", increments, 0)
+    real = [sl for sl in slides if sl.slid]
+    if not real:
         return ""
-    far = max(slides, key=lambda sl: sl.distance)
-    on = np.flatnonzero(boundary == far.node)
-    node = f"boundary node {int(on[0])}" if on.size else f"interior node {far.node}"
+    far = max(real, key=lambda sl: sl.distance)
+    place = _boundary_place(boundary, far.node)
+    node = f"boundary node {place}" if place is not None else f"interior node {far.node}"
     ago = increments - 1 - far.increment
     when = f"in move {far.move}" + (f", {ago} increments ago" if ago > 0 else "")
-    others = len(slides) - 1
-    more = f"; {others} more relaxed increment{'s' * (others > 1)}" if others else ""
+    others = len(real) - 1
+    more = f"; {others} more slide{'s' * (others > 1)}" if others else ""
     return (
-        f"the sponge slid {far.distance:.3g} mm in one increment ({node}, mean node move "
-        f"{far.mean:.3g} mm, {when}; relaxed: no equilibrium near the last one{more})"
+        f"the sponge slid {far.distance:.3g} mm in one increment of {far.tips:.3g} mm "
+        f"({node}, mean node move {far.mean:.3g} mm, {when}; relaxed: {CAUSES[far.cause]}"
+        f"{more})"
     )
 
 
@@ -488,9 +564,10 @@ class Workcell:
         state = self._make_state(travel)
         closed = np.array([s != "open" for s in state.status])
         if not self._lost:
-            log = self.solver.log
-            after = slide_text(log.slides, self.mesh.boundary, log.increments)
-            fold = fold_reason(state.contour, self.mesh.nodes[self.mesh.boundary], after)
+            log, ring = self.solver.log, self.mesh.boundary
+            fold = fold_reason(
+                state.contour, self.mesh.nodes[ring], log.slides, ring, log.increments
+            )
             if fold:
                 self._lost, self._reason = True, fold
         if not self._lost:
@@ -534,7 +611,7 @@ class Workcell:
             peak_strain=float(s.strains().max()),
             penetration=penetration,
             warning=warning,
-            slide=max((sl.distance for sl in s.log.slides), default=0.0),
+            slide=max((sl.distance for sl in s.log.slides if sl.slid), default=0.0),
         )
 
     @property

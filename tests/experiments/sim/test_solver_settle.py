@@ -17,7 +17,7 @@ import pytest
 
 from experiments.sim import SimState, SimulationError, SolverOptions, Workcell, workcell
 from experiments.sim.solver import Slide
-from experiments.sim.workcell import fold_reason, slide_text
+from experiments.sim.workcell import FOLD_REACH, fold_reason, slide_text
 from experiments.suites import scenario
 from planner import Grasp
 from tests.experiments.sim.helpers import box, solver
@@ -210,59 +210,141 @@ def test_a_relaxed_slide_is_logged_and_reported_in_the_state(relaxed):
     assert slide.distance == moved.max() and slide.node == int(np.argmax(moved))
     assert slide.mean == pytest.approx(moved.mean(), rel=1e-12)
     assert slide.distance > 2.0  # a slide of millimetres, not an increment's 1/16 mm
+    assert slide.cause == "cycling" and slide.slid
+    # the tips' travel over the increment: the smallest increment, 1/16 mm
+    assert slide.tips == pytest.approx(sv.options.min_increment, rel=1e-9)
     # the relaxation's iterations are all its Newton iterations (one linear solve each)
     assert sv.log.iterations[slide.increment] == relaxed.solves
     assert relaxed.first.slide == 0.0 and relaxed.first.warning == ""
     assert second.slide == slide.distance
-    assert f"the sponge slid {slide.distance:.3g} mm in one increment" in second.warning
+    assert f"the sponge slid {slide.distance:.3g} mm in one increment of 0.0625 mm" in (
+        second.warning
+    )
     assert "in move 2" in second.warning
     assert "relaxed: no equilibrium near the last one" in second.warning
 
 
 def test_a_fold_after_a_relaxed_slide_names_the_slide(relaxed, monkeypatch):
-    # the workcell's wiring: the next move's boundary is taken as folded at two
-    # neighbouring edges (the real case, sponge-narrower's convex grasp, takes 5 s to
-    # reach its fold); its reason names the slide, not only a finer mesh
+    # the workcell's wiring: the next move's boundary is taken as folded at the two
+    # edges on either side of the slid node's neighbour (the real case,
+    # sponge-narrower's convex grasp, takes 5 s to reach its fold); its reason names
+    # the slide, not only a finer mesh
     cell = relaxed.cell
-    distance = cell.solver.log.slides[0].distance
-    monkeypatch.setattr(workcell, "first_self_intersection", lambda contour: (26, 28))
+    (slide,) = cell.solver.log.slides
+    place = int(np.flatnonzero(cell.mesh.boundary == slide.node)[0])
+    edges = (place, place + 2)  # nodes place .. place + 3 folded
+    monkeypatch.setattr(workcell, "first_self_intersection", lambda contour: edges)
     cell.hand.move(np.full(3, 0.5))
     reason = cell.state.reason
     assert cell.state.lost
-    assert reason.startswith("the deformed boundary folds over itself at edges 26 and 28")
-    assert f"after the sponge slid {distance:.3g} mm in one increment" in reason
+    assert reason.startswith(f"the deformed boundary folds over itself at edges {edges[0]} and")
+    assert f"after the sponge slid {slide.distance:.3g} mm in one increment" in reason
+    assert f"(boundary node {place}," in reason
     assert "refine the mesh" not in reason
 
 
-def test_fold_reason_names_what_came_before():
+def _ring() -> np.ndarray:
     angle = np.linspace(0.0, 2.0 * np.pi, 40, endpoint=False)
-    ring = 20.0 * np.column_stack([np.cos(angle), np.sin(angle)])
-    after = "the sponge slid 4.2 mm in one increment"
-    assert fold_reason(ring, ring, after) == ""
+    return 20.0 * np.column_stack([np.cos(angle), np.sin(angle)])
+
+
+RING_NODES = np.arange(40) * 3 + 5  # the ring's boundary: mesh nodes 5, 8, ..., 122
+
+
+def _slide(place, distance=4.2, tips=0.0625, cause="cycling", node=None) -> Slide:
+    """A relaxed increment moving boundary node ``place`` of the ring (or mesh ``node``)."""
+    node = int(RING_NODES[place]) if node is None else node
+    return Slide(3, 5, distance, node, 1.1, tips, cause)
+
+
+def test_fold_reason_names_a_slide_near_the_fold_only():
+    ring = _ring()
+    refine = "the deformed boundary folds over itself (refine the mesh)"
+    assert fold_reason(ring, ring, [_slide(10)], RING_NODES, 8) == ""
     local = ring.copy()
-    local[[10, 11]] = local[[11, 10]]  # two neighbours swapped: a turned-over element
-    assert fold_reason(local, ring) == "the deformed boundary folds over itself (refine the mesh)"
-    reason = fold_reason(local, ring, after)
-    assert "folds over itself at edges" in reason and f"after {after}" in reason
-    assert "refine the mesh" not in reason
+    local[[10, 11]] = local[[11, 10]]  # two neighbours swapped: edges 9 and 11 cross
+    assert fold_reason(local, ring) == refine
+    for place in (6, 10, 12, 15, 12 + FOLD_REACH):  # within FOLD_REACH of nodes 9..12
+        reason = fold_reason(local, ring, [_slide(30), _slide(place, 2.0)], RING_NODES, 8)
+        after = slide_text([_slide(place, 2.0)], RING_NODES, 8)
+        assert reason == (
+            f"the deformed boundary folds over itself at edges 9 and 11 after {after} "
+            "(a fold the slide brought: a finer mesh may fold the same)"
+        )
+    for far in (9 - FOLD_REACH - 1, 12 + FOLD_REACH + 1, 30):
+        assert fold_reason(local, ring, [_slide(far)], RING_NODES, 8) == refine
+    # a relaxation that did not slide (a stalled Newton solve: no node moved farther
+    # than the tips) and a slid interior node are never blamed, however near
+    stalled = _slide(10, distance=0.998, tips=1.0, cause="stalled")
+    assert fold_reason(local, ring, [stalled], RING_NODES, 8) == refine
+    assert fold_reason(local, ring, [_slide(0, node=4)], RING_NODES, 8) == refine
+    # self-contact (edges 0 and 19): named after a slide near either edge only
     pressed = ring.copy()
     pressed[0] = [-25.0, 0.0]  # a node pushed through the far side of the object
-    assert fold_reason(pressed, ring, after) == f"{fold_reason(pressed, ring)}, after {after}"
+    plain = fold_reason(pressed, ring)
+    assert plain.endswith("self-contact, which the simulator does not model")
+    for place in (38, 2, 17, 22):
+        after = slide_text([_slide(place)], RING_NODES, 8)
+        assert (
+            fold_reason(pressed, ring, [_slide(place)], RING_NODES, 8) == f"{plain}, after {after}"
+        )
+    assert fold_reason(pressed, ring, [_slide(10), stalled], RING_NODES, 8) == plain
+    with pytest.raises(ValueError, match="needs the boundary"):
+        fold_reason(local, ring, [_slide(10)])
+    with pytest.raises(ValueError, match="39 nodes for a contour of 40"):
+        fold_reason(local, ring, [_slide(10)], RING_NODES[:-1], 8)
 
 
 def test_slide_text_names_the_farthest_slide_and_counts_the_others():
     boundary = np.array([4, 7, 9])
-    slides = [Slide(1, 0, 0.5, 3, 0.1), Slide(3, 5, 2.25, 9, 0.4), Slide(3, 6, 1.0, 7, 0.2)]
+    slides = [
+        Slide(1, 0, 0.5, 3, 0.1, 0.25, "cycling"),
+        Slide(3, 5, 2.25, 9, 0.4, 0.0625, "cycling"),
+        Slide(3, 6, 1.0, 7, 0.2, 0.125, "stalled"),
+        Slide(4, 7, 3.0, 4, 0.9, 3.5, "stalled"),  # farthest, but no farther than the tips
+    ]
     assert slide_text([], boundary, 7) == ""
-    assert slide_text(slides, boundary, 8) == (
-        "the sponge slid 2.25 mm in one increment (boundary node 2, mean node move 0.4 mm, "
-        "in move 3, 2 increments ago; relaxed: no equilibrium near the last one; 2 more "
-        "relaxed increments)"
+    assert slide_text(slides, boundary, 9) == (
+        "the sponge slid 2.25 mm in one increment of 0.0625 mm (boundary node 2, mean node "
+        "move 0.4 mm, in move 3, 3 increments ago; relaxed: no equilibrium near the last "
+        "one; 2 more slides)"
     )
     assert slide_text(slides[:1], boundary, 1) == (
-        "the sponge slid 0.5 mm in one increment (interior node 3, mean node move 0.1 mm, "
-        "in move 1; relaxed: no equilibrium near the last one)"
+        "the sponge slid 0.5 mm in one increment of 0.25 mm (interior node 3, mean node "
+        "move 0.1 mm, in move 1; relaxed: no equilibrium near the last one)"
     )
+    assert slide_text(slides[2:], boundary, 8) == (
+        "the sponge slid 1 mm in one increment of 0.125 mm (boundary node 1, mean node "
+        "move 0.2 mm, in move 3, 1 increments ago; relaxed: Newton stalled on a nearly "
+        "singular tangent)"
+    )
+    assert slide_text(slides[3:], boundary, 8) == ""
+
+
+@pytest.mark.parametrize("boundary", [[10, 27, 30], (10, 27, 30), np.array([10, 27, 30])])
+def test_slide_text_reads_any_sequence_of_boundary_nodes(boundary):
+    # a list gave "interior node 27" (a list == int is False), the array "boundary node 1"
+    text = slide_text([Slide(3, 5, 4.2, 27, 1.1, 0.0625, "cycling")], boundary, 20)
+    assert text.startswith("the sponge slid 4.2 mm in one increment of 0.0625 mm (boundary node 1,")
+
+
+@pytest.mark.parametrize(
+    "boundary", [[], [[10, 27, 30]], [10.0, 27.0], ["10", "27"], 27, None, [True, False]]
+)
+def test_slide_text_refuses_what_is_no_list_of_node_indices(boundary):
+    with pytest.raises(ValueError, match="boundary must be a non-empty 1-D sequence"):
+        slide_text([Slide(3, 5, 4.2, 27, 1.1, 0.0625, "cycling")], boundary, 20)
+
+
+@pytest.mark.parametrize("increments", [-1, 2.5, "3", None])
+def test_slide_text_refuses_a_bad_increment_count(increments):
+    with pytest.raises(ValueError, match="increments must be an integer >= 0"):
+        slide_text([], [1, 2], increments)
+
+
+def test_a_slide_knows_only_the_two_causes():
+    with pytest.raises(ValueError, match="cause must be one of"):
+        Slide(3, 5, 4.2, 27, 1.1, 0.0625, "slid")
 
 
 def test_a_relaxation_out_of_steps_stops_at_the_last_equilibrium_and_says_so():
@@ -315,6 +397,37 @@ def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_m
     np.testing.assert_array_equal(stalled.contact.slip, plain.contact.slip)
     np.testing.assert_allclose(stalled.u, plain.u, rtol=0.0, atol=1e-5)
     _assert_contact_conditions(stalled)
+    # logged with its cause, but no slide: no node moved farther than the tips (1 mm),
+    # so nothing is reported and no later fold is blamed on it
+    assert [sl.cause for sl in stalled.log.slides] == ["stalled", "stalled"]
+    assert [sl.tips for sl in stalled.log.slides] == pytest.approx([1.0, 1.0], rel=1e-12)
+    assert not any(sl.slid for sl in stalled.log.slides)
+    ring = stalled.mesh.boundary
+    assert slide_text(stalled.log.slides, ring, stalled.log.increments) == ""
+    place = int(np.flatnonzero(ring == stalled.log.slides[-1].node)[0])
+    with pytest.MonkeyPatch.context() as patch:  # a fold right at its farthest node
+        patch.setattr(workcell, "first_self_intersection", lambda contour: (place, place + 1))
+        reason = fold_reason(
+            stalled.positions[ring], stalled.mesh.nodes[ring], stalled.log.slides, ring, 2
+        )
+    assert reason == "the deformed boundary folds over itself (refine the mesh)"
+
+
+def test_a_stalled_newton_relaxation_in_the_workcell_is_no_slide(monkeypatch):
+    # the sponge-narrower cell with two Newton iterations and 1 mm increments only:
+    # its first 1 mm increment stalls and is relaxed (boundary node 27 moves 0.58 mm
+    # while the tips move 1 mm); the state carries no slide, and a fold at edges 26
+    # and 28 (taken as found) keeps the mesh's wording
+    monkeypatch.setattr(workcell, "first_self_intersection", lambda contour: (26, 28))
+    cell = _narrower_cell(max_newton=2, min_increment=1.0)
+    cell.hand.move(np.full(3, 1.0))
+    (relax,) = cell.solver.log.slides
+    assert relax.cause == "stalled" and not relax.slid
+    assert relax.node == cell.mesh.boundary[27]  # near the fold: only its cause clears it
+    state = cell.state
+    assert state.slide == 0.0 and state.warning == ""
+    assert state.lost
+    assert state.reason == "the deformed boundary folds over itself (refine the mesh)"
 
 
 @pytest.mark.parametrize("damped", [False, True])
