@@ -335,7 +335,7 @@ def slide_text(slides: Sequence[Slide], boundary, increments: int) -> str:
     place = _boundary_place(boundary, far.node)
     node = f"boundary node {place}" if place is not None else f"interior node {far.node}"
     ago = increments - 1 - far.increment
-    when = f"in move {far.move}" + (f", {ago} increments ago" if ago > 0 else "")
+    when = f"in move {far.move}" + (f", {ago} increment{'s' * (ago > 1)} ago" if ago else "")
     others = len(real) - 1
     more = f"; {others} more slide{'s' * (others > 1)}" if others else ""
     return (

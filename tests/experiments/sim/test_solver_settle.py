@@ -315,7 +315,7 @@ def test_slide_text_names_the_farthest_slide_and_counts_the_others():
     )
     assert slide_text(slides[2:], boundary, 8) == (
         "the sponge slid 1 mm in one increment of 0.125 mm (boundary node 1, mean node "
-        "move 0.2 mm, in move 3, 1 increments ago; relaxed: Newton stalled on a nearly "
+        "move 0.2 mm, in move 3, 1 increment ago; relaxed: Newton stalled on a nearly "
         "singular tangent)"
     )
     assert slide_text(slides[3:], boundary, 8) == ""
