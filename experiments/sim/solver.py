@@ -244,8 +244,9 @@ class Slide:
         Largest travel of a fingertip over the increment, mm.
     cause : str
         Why the increment was relaxed: "cycling" (the active set cycled at the
-        smallest increment: no equilibrium near the last one) or "stalled" (Newton
-        stalled there, on a nearly singular tangent).
+        smallest increment: no equilibrium near the last one) or "stalled" (Newton or
+        its line search failed there without a negative tangent: a nearly singular
+        one).
     """
 
     move: int
@@ -279,11 +280,11 @@ class IncrementLog:
     :meth:`SpongeSolver._relax` (an equilibrium that Newton from the last one did not
     reach: the sponge slid to it, or Newton stalled near it), ``relax_steps`` the
     settled pseudo-time steps of those relaxations (a relaxation that fails adds
-    nothing), and ``slides`` records how far
-    each of them moved the sponge and why it ran (:class:`Slide`, in order; only those
-    whose :attr:`Slide.slid` is true slid). ``moves`` counts the
-    calls of :meth:`SpongeSolver.advance`. ``accepted_violation`` is the largest
-    violation of an accepted increment's contact conditions (``cycle_tol``).
+    nothing), and ``slides`` records how far each of them moved the sponge and why it
+    ran (:class:`Slide`, in order; only those whose :attr:`Slide.slid` is true slid).
+    ``moves`` counts the calls of :meth:`SpongeSolver.advance`. ``accepted_violation``
+    is the largest violation of an accepted increment's contact conditions
+    (``cycle_tol``).
     """
 
     increments: int = 0
