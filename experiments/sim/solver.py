@@ -36,7 +36,8 @@ slip): the sponge slides to one farther away, which a pseudo-time relaxation fol
 undamped problem is in equilibrium with a settled set (:meth:`SpongeSolver._relax`;
 counted in the log's ``relaxations``, how far it slid in its ``slides``); so does a
 Newton solve that stalls there on a nearly singular tangent (logged with its cause,
-and a slide only where a node moved farther than the tips: :attr:`Slide.slid`). A
+and a slide only where a boundary node moved farther than the tips beyond the
+boundary's rigid motion: :attr:`Slide.slid`). A
 negative tangent along the Newton step (the sponge giving way, Hill's condition) is
 reported as before.
 
@@ -69,6 +70,7 @@ __all__ = [
     "Slide",
     "SolverOptions",
     "SpongeSolver",
+    "nonrigid_moves",
 ]
 
 
@@ -186,7 +188,9 @@ class SolverOptions:
                 f"min_increment {self.min_increment} exceeds max_increment {self.max_increment}"
             )
         for name in ("max_newton", "max_updates", "max_relax"):
-            check_count(name, getattr(self, name), 2)  # a ValueError naming the option
+            # a ValueError naming the option; the count is stored as a Python int (a
+            # numpy uint8 255 would overflow to 0 in ``max_newton + 1``)
+            object.__setattr__(self, name, check_count(name, getattr(self, name), 2))
 
     def normal_penalty(self, foam: Foam) -> float:
         """The normal contact penalty in use for ``foam``, N/mm^2.
@@ -214,18 +218,75 @@ CAUSES = {
 }
 
 
+def nonrigid_moves(points: np.ndarray, change: np.ndarray) -> np.ndarray:
+    """How far each point moves beyond the best-fit rigid motion of them all, mm.
+
+    The rigid motion (a rotation about the centroid and a translation) that carries
+    ``points`` closest to ``points + change`` in the least-squares sense is removed
+    (the 2-D Procrustes / Kabsch fit); what is left of each point's move is its
+    non-rigid part. A body that turns and translates moves its points farther than
+    the load that turns it (the nodes far from the pivot), yet none of them beyond the
+    rigid motion.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+        The points before the move, mm.
+    change : ndarray, shape (n, 2)
+        Their moves, mm.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Length of each point's move less the fitted rigid motion's, mm (zeros for fewer
+        than two points).
+
+    Raises
+    ------
+    ValueError
+        When the arrays are not both (n, 2) with finite entries.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    d = np.asarray(change, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2 or d.shape != p.shape:
+        raise ValueError(f"points and change must both be (n, 2), received {p.shape} and {d.shape}")
+    if not (np.isfinite(p).all() and np.isfinite(d).all()):
+        raise ValueError("points and change must be finite")
+    if p.shape[0] < 2:
+        return np.zeros(p.shape[0])
+    q = p + d
+    a, b = p - p.mean(axis=0), q - q.mean(axis=0)
+    # the rotation angle maximising sum b_i . R a_i (2-D Kabsch: a closed form)
+    angle = math.atan2(float(np.sum(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])), float(np.sum(a * b)))
+    c, s = math.cos(angle), math.sin(angle)
+    fitted = a @ np.array([[c, s], [-s, c]])
+    return np.linalg.norm(b - fitted, axis=1)
+
+
+def _length(name: str, value) -> float:
+    """``value`` as a finite float >= 0, else a ValueError naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+        raise ValueError(f"{name} must be a finite non-negative number, received {value!r}")
+    number = float(value)
+    if not (math.isfinite(number) and number >= 0.0):
+        raise ValueError(f"{name} must be a finite non-negative number, received {value!r}")
+    return number
+
+
 @dataclass(frozen=True)
 class Slide:
     """How far the sponge moved in one relaxed increment (see :meth:`SpongeSolver._relax`).
 
-    Every relaxed increment is logged; it is a slide (:attr:`slid`) only when its
-    farthest node moved farther than the tips did over the increment. A quasi-static
-    increment moves no node much farther than the tips that load it, so a relaxation
-    that lands near the last equilibrium (Newton stalled on a nearly singular tangent
-    where an equilibrium is near: the same state as plain Newton's, within its
-    tolerance) is no slide, while one that follows the sponge to an equilibrium
-    farther away (a corner rolling off a tip: millimetres in an increment of 1/16 mm)
-    is.
+    Every relaxed increment is logged; it is a slide (:attr:`slid`) only when a boundary
+    node moved farther than the tips did over the increment beyond the best-fit rigid
+    motion of the boundary (``shift``, :func:`nonrigid_moves`). A quasi-static
+    increment deforms the sponge by no more than the tips' travel that loads it (its
+    nodes may move farther when it turns: nodes far from the pivot, but rigidly), so
+    a relaxation that lands near the last equilibrium (Newton stalled on a nearly
+    singular tangent where an equilibrium is near: the same state as plain Newton's,
+    within its tolerance) is no slide, while one that follows the sponge to an
+    equilibrium farther away (a corner rolling off a tip: millimetres in an increment
+    of 1/16 mm) is.
 
     Attributes
     ----------
@@ -236,8 +297,11 @@ class Slide:
         The increment's index in the log (``IncrementLog.iterations``), from 0.
     distance : float
         Largest change of a node's displacement over the increment, mm.
+    shift : float
+        Largest change of a boundary node's displacement over the increment beyond
+        the best-fit rigid motion of the boundary nodes, mm (:func:`nonrigid_moves`).
     node : int
-        The mesh node that moved ``distance``.
+        The mesh node (a boundary node) that moved ``shift``.
     mean : float
         Mean change of the nodes' displacements over the increment, mm.
     tips : float
@@ -247,24 +311,37 @@ class Slide:
         smallest increment: no equilibrium near the last one) or "stalled" (Newton or
         its line search failed there without a negative tangent: a nearly singular
         one).
+
+    Raises
+    ------
+    ValueError
+        When ``move`` is not a positive integer, ``increment`` or ``node`` not a
+        non-negative one, ``distance``, ``shift``, ``mean`` or ``tips`` not a finite
+        non-negative number, or ``cause`` not one of :data:`CAUSES`.
     """
 
     move: int
     increment: int
     distance: float
+    shift: float
     node: int
     mean: float
     tips: float
     cause: str
 
     def __post_init__(self) -> None:
-        if self.cause not in CAUSES:
+        for name, least in (("move", 1), ("increment", 0), ("node", 0)):
+            object.__setattr__(self, name, check_count(name, getattr(self, name), least))
+        for name in ("distance", "shift", "mean", "tips"):
+            object.__setattr__(self, name, _length(name, getattr(self, name)))
+        if not isinstance(self.cause, str) or self.cause not in CAUSES:
             raise ValueError(f"cause must be one of {sorted(CAUSES)}, received {self.cause!r}")
 
     @property
     def slid(self) -> bool:
-        """Whether the sponge slid: a node moved farther than the tips in the increment."""
-        return self.distance > self.tips
+        """Whether the sponge slid: a boundary node moved farther than the tips beyond
+        the boundary's rigid motion (``shift > tips``)."""
+        return self.shift > self.tips
 
 
 @dataclass
@@ -816,14 +893,18 @@ class SpongeSolver:
                     ) from None
                 relaxed = True
                 self.log.relaxations += 1
-                moved = np.linalg.norm((u - self.u).reshape(-1, 2), axis=1)
-                node = int(np.argmax(moved))
+                change = (u - self.u).reshape(-1, 2)
+                moved = np.linalg.norm(change, axis=1)
+                bnd = self.mesh.boundary
+                shift = nonrigid_moves(self.positions[bnd], change[bnd])
+                far = int(np.argmax(shift))
                 self.log.slides.append(
                     Slide(
                         self.log.moves,
                         self.log.increments,
-                        float(moved[node]),
-                        node,
+                        float(moved.max()),
+                        float(shift[far]),
+                        int(bnd[far]),
                         float(moved.mean()),
                         float(np.linalg.norm(centres_next - self.centres, axis=1).max()),
                         "cycling" if isinstance(err, _Cycling) else "stalled",

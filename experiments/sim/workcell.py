@@ -102,8 +102,9 @@ class SimState:
         (the path to this state is not quasi-static there).
     slide : float
         Farthest a node has moved in one relaxed increment of the solver where the
-        sponge slid so far, mm (0 when none): a node moved farther than the tips did
-        over the increment, to an equilibrium away from the last one
+        sponge slid so far, mm (0 when none): a boundary node moved farther than the
+        tips did over the increment beyond the boundary's rigid motion, to an
+        equilibrium away from the last one
         (:attr:`experiments.sim.solver.Slide.slid`; a relaxation that only got past
         a stalled Newton solve near the last equilibrium is none). A fold near the
         slid node after it is named with it in ``reason`` (:func:`fold_reason`).
@@ -198,7 +199,7 @@ def fold_reason(
     reference: np.ndarray,
     slides: Sequence[Slide] = (),
     boundary: np.ndarray | None = None,
-    increments: int = 0,
+    increments: int | None = None,
 ) -> str:
     """Why a deformed boundary is no longer simple, or "" when it is.
 
@@ -223,7 +224,8 @@ def fold_reason(
     boundary : array_like of int, shape (b,), optional
         The mesh's boundary node indices, in order; needed with ``slides``.
     increments : int, optional
-        The log's increments so far (for :func:`slide_text`).
+        The log's increments so far (for :func:`slide_text`); needed with ``slides``,
+        and no fewer than one past every slide's ``increment``.
 
     Returns
     -------
@@ -233,16 +235,22 @@ def fold_reason(
     Raises
     ------
     ValueError
-        When ``slides`` is given without a ``boundary`` of ``b`` node indices.
+        When ``slides`` is not a sequence of :class:`~experiments.sim.solver.Slide`, is
+        given without a ``boundary`` or ``increments``, or a slide lies past
+        ``increments``; when ``boundary`` (given) is not ``b`` node indices, or
+        ``increments`` (given) not a non-negative integer.
     """
-    if len(slides):
-        if boundary is None:
-            raise ValueError("fold_reason needs the boundary's node indices with slides")
+    slides = _slides(slides)
+    if boundary is not None:
         boundary = _boundary_nodes(boundary)
         if boundary.size != len(contour):
             raise ValueError(
                 f"boundary has {boundary.size} nodes for a contour of {len(contour)} points"
             )
+    if slides and boundary is None:
+        raise ValueError("fold_reason needs the boundary's node indices with slides")
+    if slides or increments is not None:
+        _check_increments(slides, increments)
     hit = first_self_intersection(contour)
     if hit is None:
         return ""
@@ -288,6 +296,28 @@ def _boundary_nodes(boundary) -> np.ndarray:
     return nodes
 
 
+def _slides(slides) -> list[Slide]:
+    """``slides`` as a list of :class:`Slide` (ValueError for anything else)."""
+    if not isinstance(slides, Sequence) or isinstance(slides, str):
+        raise ValueError(f"slides must be a sequence of Slide, received {slides!r}")
+    if not all(isinstance(sl, Slide) for sl in slides):
+        raise ValueError(f"slides must be a sequence of Slide, received {list(slides)!r}")
+    return list(slides)
+
+
+def _check_increments(slides: list[Slide], increments) -> int:
+    """The log's ``increments`` as an int, checked against the slides' increments."""
+    if increments is None and slides:
+        raise ValueError("the log's increments are needed with slides")
+    increments = check_count("increments", increments, 0)
+    late = [sl.increment for sl in slides if sl.increment >= increments]
+    if late:
+        raise ValueError(
+            f"a slide at increment {max(late)} lies past the log's {increments} increments"
+        )
+    return increments
+
+
 def _boundary_place(boundary: np.ndarray, node: int) -> int | None:
     """The place of mesh node ``node`` among the boundary's nodes, or None if interior."""
     on = np.flatnonzero(boundary == node)
@@ -298,8 +328,10 @@ def slide_text(slides: Sequence[Slide], boundary, increments: int) -> str:
     """The farthest slide of a solver's log in words, or "" when the sponge never slid.
 
     Only the relaxed increments where the sponge slid count (:attr:`Slide.slid
-    <experiments.sim.solver.Slide.slid>`: a node moved farther than the tips); a
-    relaxation that landed near the last equilibrium (Newton stalled there) is none.
+    <experiments.sim.solver.Slide.slid>`: a boundary node moved farther than the tips
+    beyond the boundary's rigid motion); a relaxation that landed near the last
+    equilibrium (Newton stalled there, or the sponge only turned) is none. The farthest
+    is the one with the largest such move (``shift``).
 
     Parameters
     ----------
@@ -309,39 +341,44 @@ def slide_text(slides: Sequence[Slide], boundary, increments: int) -> str:
         The mesh's boundary node indices, in order (a slide's node is named by its
         place among them when it is on the boundary).
     increments : int
-        The log's increments so far (to say how long ago the slide was).
+        The log's increments so far (to say how long ago the slide was), no fewer than
+        one past every slide's ``increment``.
 
     Returns
     -------
     str
-        E.g. "the sponge slid 4.24 mm in one increment of 0.0625 mm (boundary node 27,
-        mean node move 1.1 mm, in move 3, 15 increments ago; relaxed: no equilibrium
-        near the last one)", with the number of other slides when there are more, and
-        "relaxed: Newton stalled on a nearly singular tangent" for a slide where Newton
-        stalled.
+        E.g. "the sponge slid: boundary node 27 moved 2.33 mm beyond the boundary's
+        rigid motion in one increment of 0.0625 mm (farthest node move 4.24 mm, mean
+        1.1 mm; in move 3, 15 increments ago; relaxed: no equilibrium near the last
+        one)", with the number of other slides when there are more, and "relaxed:
+        Newton stalled on a nearly singular tangent" for a slide where Newton stalled;
+        no "ago" for a slide in the last increment.
 
     Raises
     ------
     ValueError
-        When ``boundary`` is not a non-empty 1-D sequence of integers, or
-        ``increments`` not a non-negative integer.
+        When ``slides`` is not a sequence of :class:`~experiments.sim.solver.Slide`,
+        ``boundary`` not a non-empty 1-D sequence of integers, ``increments`` not a
+        non-negative integer, or a slide lies past ``increments``.
     """
+    slides = _slides(slides)
     boundary = _boundary_nodes(boundary)
-    increments = check_count("increments", increments, 0)
+    increments = _check_increments(slides, increments)
     real = [sl for sl in slides if sl.slid]
     if not real:
         return ""
-    far = max(real, key=lambda sl: sl.distance)
+    far = max(real, key=lambda sl: sl.shift)
     place = _boundary_place(boundary, far.node)
     node = f"boundary node {place}" if place is not None else f"interior node {far.node}"
     ago = increments - 1 - far.increment
-    when = f"in move {far.move}" + (f", {ago} increment{'s' * (ago > 1)} ago" if ago else "")
+    when = f"in move {far.move}" + (f", {ago} increment{'s' * (ago > 1)} ago" if ago > 0 else "")
     others = len(real) - 1
     more = f"; {others} more slide{'s' * (others > 1)}" if others else ""
     return (
-        f"the sponge slid {far.distance:.3g} mm in one increment of {far.tips:.3g} mm "
-        f"({node}, mean node move {far.mean:.3g} mm, {when}; relaxed: {CAUSES[far.cause]}"
-        f"{more})"
+        f"the sponge slid: {node} moved {far.shift:.3g} mm beyond the boundary's rigid "
+        f"motion in one increment of {far.tips:.3g} mm (farthest node move "
+        f"{far.distance:.3g} mm, mean {far.mean:.3g} mm; {when}; relaxed: "
+        f"{CAUSES[far.cause]}{more})"
     )
 
 

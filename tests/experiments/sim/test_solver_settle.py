@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from experiments.sim import SimState, SimulationError, SolverOptions, Workcell, workcell
-from experiments.sim.solver import Slide
+from experiments.sim.solver import Slide, nonrigid_moves
 from experiments.sim.workcell import FOLD_REACH, fold_reason, slide_text
 from experiments.suites import scenario
 from planner import Grasp
@@ -205,11 +205,15 @@ def test_each_pseudo_step_starts_from_return_mapped_anchors(relaxed):
 def test_a_relaxed_slide_is_logged_and_reported_in_the_state(relaxed):
     sv, second = relaxed.cell.solver, relaxed.second
     (slide,) = sv.log.slides
-    moved = np.linalg.norm((relaxed.after[0] - relaxed.before).reshape(-1, 2), axis=1)
+    change = (relaxed.after[0] - relaxed.before).reshape(-1, 2)
+    moved = np.linalg.norm(change, axis=1)
+    ring = sv.mesh.boundary
+    shift = nonrigid_moves(sv.mesh.nodes[ring] + relaxed.before.reshape(-1, 2)[ring], change[ring])
     assert slide.move == 2 and slide.increment == relaxed.increment
-    assert slide.distance == moved.max() and slide.node == int(np.argmax(moved))
-    assert slide.mean == pytest.approx(moved.mean(), rel=1e-12)
-    assert slide.distance > 2.0  # a slide of millimetres, not an increment's 1/16 mm
+    assert slide.distance == moved.max() and slide.mean == pytest.approx(moved.mean(), rel=1e-12)
+    assert slide.shift == shift.max() and slide.node == ring[np.argmax(shift)]
+    # a slide of millimetres beyond the rigid motion, not an increment's 1/16 mm
+    assert slide.shift > 1.0 and slide.shift <= slide.distance + moved.mean()
     assert slide.cause == "cycling" and slide.slid
     # the tips' travel over the increment: the smallest increment, 1/16 mm
     assert slide.tips == pytest.approx(sv.options.min_increment, rel=1e-9)
@@ -217,10 +221,12 @@ def test_a_relaxed_slide_is_logged_and_reported_in_the_state(relaxed):
     assert sv.log.iterations[slide.increment] == relaxed.solves
     assert relaxed.first.slide == 0.0 and relaxed.first.warning == ""
     assert second.slide == slide.distance
-    assert f"the sponge slid {slide.distance:.3g} mm in one increment of 0.0625 mm" in (
-        second.warning
+    place = int(np.flatnonzero(ring == slide.node)[0])
+    assert second.warning.startswith(
+        f"the sponge slid: boundary node {place} moved {slide.shift:.3g} mm beyond the "
+        f"boundary's rigid motion in one increment of 0.0625 mm (farthest node move "
+        f"{slide.distance:.3g} mm, mean {slide.mean:.3g} mm; in move 2"
     )
-    assert "in move 2" in second.warning
     assert "relaxed: no equilibrium near the last one" in second.warning
 
 
@@ -238,8 +244,10 @@ def test_a_fold_after_a_relaxed_slide_names_the_slide(relaxed, monkeypatch):
     reason = cell.state.reason
     assert cell.state.lost
     assert reason.startswith(f"the deformed boundary folds over itself at edges {edges[0]} and")
-    assert f"after the sponge slid {slide.distance:.3g} mm in one increment" in reason
-    assert f"(boundary node {place}," in reason
+    assert (
+        f"after the sponge slid: boundary node {place} moved {slide.shift:.3g} mm beyond "
+        "the boundary's rigid motion in one increment of 0.0625 mm (farthest node move"
+    ) in reason
     assert "refine the mesh" not in reason
 
 
@@ -252,9 +260,10 @@ RING_NODES = np.arange(40) * 3 + 5  # the ring's boundary: mesh nodes 5, 8, ...,
 
 
 def _slide(place, distance=4.2, tips=0.0625, cause="cycling", node=None) -> Slide:
-    """A relaxed increment moving boundary node ``place`` of the ring (or mesh ``node``)."""
+    """A relaxed increment moving boundary node ``place`` of the ring (or mesh ``node``)
+    by ``distance`` beyond the boundary's rigid motion."""
     node = int(RING_NODES[place]) if node is None else node
-    return Slide(3, 5, distance, node, 1.1, tips, cause)
+    return Slide(3, 5, distance, distance, node, 1.1, tips, cause)
 
 
 def test_fold_reason_names_a_slide_near_the_fold_only():
@@ -291,41 +300,87 @@ def test_fold_reason_names_a_slide_near_the_fold_only():
     assert fold_reason(pressed, ring, [_slide(10), stalled], RING_NODES, 8) == plain
     with pytest.raises(ValueError, match="needs the boundary"):
         fold_reason(local, ring, [_slide(10)])
+
+
+@pytest.mark.parametrize("folded", [False, True])
+def test_fold_reason_checks_its_boundary_and_increments_up_front(folded):
+    # checked only when a slide lay near a fold: a simple boundary, or a slide far
+    # from the fold, passed any boundary and increments
+    ring = _ring()
+    contour = ring.copy()
+    if folded:
+        contour[[10, 11]] = contour[[11, 10]]
+    far = [_slide(30)]
     with pytest.raises(ValueError, match="39 nodes for a contour of 40"):
-        fold_reason(local, ring, [_slide(10)], RING_NODES[:-1], 8)
+        fold_reason(contour, ring, far, RING_NODES[:-1], 8)
+    with pytest.raises(ValueError, match="39 nodes for a contour of 40"):
+        fold_reason(contour, ring, (), RING_NODES[:-1], 8)
+    with pytest.raises(ValueError, match="boundary must be a non-empty 1-D sequence"):
+        fold_reason(contour, ring, far, [1.5] * 40, 8)
+    with pytest.raises(ValueError, match="increments are needed with slides"):
+        fold_reason(contour, ring, far, RING_NODES)
+    with pytest.raises(ValueError, match="increments must be an integer >= 0"):
+        fold_reason(contour, ring, far, RING_NODES, -1)
+    with pytest.raises(ValueError, match="a slide at increment 5 lies past the log's 5"):
+        fold_reason(contour, ring, far, RING_NODES, 5)
+    with pytest.raises(ValueError, match="slides must be a sequence of Slide"):
+        fold_reason(contour, ring, [object()], RING_NODES, 8)
 
 
 def test_slide_text_names_the_farthest_slide_and_counts_the_others():
     boundary = np.array([4, 7, 9])
     slides = [
-        Slide(1, 0, 0.5, 3, 0.1, 0.25, "cycling"),
-        Slide(3, 5, 2.25, 9, 0.4, 0.0625, "cycling"),
-        Slide(3, 6, 1.0, 7, 0.2, 0.125, "stalled"),
-        Slide(4, 7, 3.0, 4, 0.9, 3.5, "stalled"),  # farthest, but no farther than the tips
+        Slide(1, 0, 0.5, 0.5, 3, 0.1, 0.25, "cycling"),
+        Slide(3, 5, 2.25, 2.0, 9, 0.4, 0.0625, "cycling"),
+        Slide(3, 6, 2.5, 1.0, 7, 0.2, 0.125, "stalled"),  # moved farther, less beyond rigid
+        Slide(4, 7, 3.0, 3.0, 4, 0.9, 3.5, "stalled"),  # farthest, but no farther than the tips
+        Slide(4, 8, 5.0, 0.5, 4, 0.9, 1.0, "stalled"),  # a turn: far, but rigidly
     ]
     assert slide_text([], boundary, 7) == ""
     assert slide_text(slides, boundary, 9) == (
-        "the sponge slid 2.25 mm in one increment of 0.0625 mm (boundary node 2, mean node "
-        "move 0.4 mm, in move 3, 3 increments ago; relaxed: no equilibrium near the last "
-        "one; 2 more slides)"
+        "the sponge slid: boundary node 2 moved 2 mm beyond the boundary's rigid motion in "
+        "one increment of 0.0625 mm (farthest node move 2.25 mm, mean 0.4 mm; in move 3, "
+        "3 increments ago; relaxed: no equilibrium near the last one; 2 more slides)"
     )
     assert slide_text(slides[:1], boundary, 1) == (
-        "the sponge slid 0.5 mm in one increment of 0.25 mm (interior node 3, mean node "
-        "move 0.1 mm, in move 1; relaxed: no equilibrium near the last one)"
+        "the sponge slid: interior node 3 moved 0.5 mm beyond the boundary's rigid motion "
+        "in one increment of 0.25 mm (farthest node move 0.5 mm, mean 0.1 mm; in move 1; "
+        "relaxed: no equilibrium near the last one)"
     )
-    assert slide_text(slides[2:], boundary, 8) == (
-        "the sponge slid 1 mm in one increment of 0.125 mm (boundary node 1, mean node "
-        "move 0.2 mm, in move 3, 1 increment ago; relaxed: Newton stalled on a nearly "
-        "singular tangent)"
+    assert slide_text(slides[2:4], boundary, 8) == (
+        "the sponge slid: boundary node 1 moved 1 mm beyond the boundary's rigid motion in "
+        "one increment of 0.125 mm (farthest node move 2.5 mm, mean 0.2 mm; in move 3, "
+        "1 increment ago; relaxed: Newton stalled on a nearly singular tangent)"
     )
-    assert slide_text(slides[3:], boundary, 8) == ""
+    assert slide_text(slides[3:], boundary, 9) == ""
+
+
+def test_slide_text_refuses_a_slide_past_the_log():
+    # a slide at increment 5 of a log of 0 increments read "-6 increment ago"
+    slide = Slide(3, 5, 4.2, 4.2, 10, 1.1, 0.0625, "cycling")
+    for increments in (0, 5):
+        with pytest.raises(ValueError, match="a slide at increment 5 lies past the log's"):
+            slide_text([slide], [10, 27], increments)
+    assert "ago" not in slide_text([slide], [10, 27], 6)  # the last increment
+    assert "in move 3, 1 increment ago;" in slide_text([slide], [10, 27], 7)
+
+
+@pytest.mark.parametrize(
+    "slides", [[object()], None, "slides", (sl for sl in ()), [_slide(1), None], 3]
+)
+def test_slide_text_and_fold_reason_refuse_what_is_no_sequence_of_slides(slides):
+    ring = _ring()
+    with pytest.raises(ValueError, match="slides must be a sequence of Slide"):
+        slide_text(slides, RING_NODES, 8)
+    with pytest.raises(ValueError, match="slides must be a sequence of Slide"):
+        fold_reason(ring, ring, slides, RING_NODES, 8)
 
 
 @pytest.mark.parametrize("boundary", [[10, 27, 30], (10, 27, 30), np.array([10, 27, 30])])
 def test_slide_text_reads_any_sequence_of_boundary_nodes(boundary):
     # a list gave "interior node 27" (a list == int is False), the array "boundary node 1"
-    text = slide_text([Slide(3, 5, 4.2, 27, 1.1, 0.0625, "cycling")], boundary, 20)
-    assert text.startswith("the sponge slid 4.2 mm in one increment of 0.0625 mm (boundary node 1,")
+    text = slide_text([Slide(3, 5, 4.3, 4.2, 27, 1.1, 0.0625, "cycling")], boundary, 20)
+    assert text.startswith("the sponge slid: boundary node 1 moved 4.2 mm beyond the boundary's")
 
 
 @pytest.mark.parametrize(
@@ -333,7 +388,7 @@ def test_slide_text_reads_any_sequence_of_boundary_nodes(boundary):
 )
 def test_slide_text_refuses_what_is_no_list_of_node_indices(boundary):
     with pytest.raises(ValueError, match="boundary must be a non-empty 1-D sequence"):
-        slide_text([Slide(3, 5, 4.2, 27, 1.1, 0.0625, "cycling")], boundary, 20)
+        slide_text([Slide(3, 5, 4.3, 4.2, 27, 1.1, 0.0625, "cycling")], boundary, 20)
 
 
 @pytest.mark.parametrize("increments", [-1, 2.5, "3", None])
@@ -342,9 +397,66 @@ def test_slide_text_refuses_a_bad_increment_count(increments):
         slide_text([], [1, 2], increments)
 
 
-def test_a_slide_knows_only_the_two_causes():
+@pytest.mark.parametrize("cause", ["slid", ["cycling"], None, 3])
+def test_a_slide_knows_only_the_two_causes(cause):
+    # a list raised a raw TypeError (unhashable)
     with pytest.raises(ValueError, match="cause must be one of"):
-        Slide(3, 5, 4.2, 27, 1.1, 0.0625, "slid")
+        Slide(3, 5, 4.3, 4.2, 27, 1.1, 0.0625, cause)
+
+
+GOOD = dict(move=3, increment=5, distance=4.3, shift=4.2, node=27, mean=1.1, tips=0.0625)
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "message"),
+    [
+        *[
+            (name, value, "must be a finite non-negative number")
+            for name in ("distance", "shift", "mean", "tips")
+            for value in (float("nan"), float("inf"), -0.5, "1.0", None, True)
+        ],
+        *[
+            (name, value, "must be an integer >=")
+            for name in ("move", "increment", "node")
+            for value in (2.5, "3", None, -1, True)
+        ],
+        ("move", 0, "must be an integer >= 1"),
+    ],
+)
+def test_a_slide_refuses_bad_numbers(name, value, message):
+    with pytest.raises(ValueError, match=f"^{name} {message}"):
+        Slide(**{**GOOD, name: value}, cause="cycling")
+
+
+def test_a_slide_stores_plain_numbers():
+    slide = Slide(np.int64(3), np.int64(5), np.float32(4.5), 4, np.int32(27), 1, 0.25, "stalled")
+    assert (slide.move, slide.increment, slide.node) == (3, 5, 27)
+    assert all(type(v) is int for v in (slide.move, slide.increment, slide.node))
+    assert all(type(v) is float for v in (slide.distance, slide.shift, slide.mean, slide.tips))
+    assert slide.slid and not Slide(**{**GOOD, "shift": 0.0625}, cause="cycling").slid
+
+
+def test_nonrigid_moves_removes_a_rigid_motion_and_keeps_a_stretch():
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        points = rng.normal(scale=20.0, size=(30, 2))
+        angle, shift = rng.uniform(-1.0, 1.0), rng.normal(scale=5.0, size=2)
+        c, s = np.cos(angle), np.sin(angle)
+        turned = points @ np.array([[c, s], [-s, c]]) + shift
+        assert nonrigid_moves(points, turned - points).max() < 1e-9
+        # turned far (points move up to tens of mm), one point pulled 0.5 mm further
+        pulled = turned.copy()
+        pulled[4] += [0.3, 0.4]
+        left = nonrigid_moves(points, pulled - points)
+        assert 0.4 < left[4] <= 0.5 + 1e-9 and np.argmax(left) == 4
+    # a square stretched by 1 mm at each corner: no rotation fits better than none
+    square = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]) * 10.0
+    np.testing.assert_allclose(nonrigid_moves(square, square / 10.0), 1.0, rtol=1e-12)
+    assert nonrigid_moves([[1.0, 2.0]], [[3.0, 4.0]]).tolist() == [0.0]
+    with pytest.raises(ValueError, match="must both be"):
+        nonrigid_moves(square, square[:3])
+    with pytest.raises(ValueError, match="finite"):
+        nonrigid_moves(square, square * np.nan)
 
 
 def test_a_relaxation_out_of_steps_stops_at_the_last_equilibrium_and_says_so():
@@ -378,6 +490,13 @@ def test_iteration_counts_must_be_integers_of_at_least_two(name, value):
 def test_iteration_counts_of_two_or_more_are_accepted(value):
     opts = SolverOptions(max_newton=value, max_updates=value, max_relax=value)
     assert opts.max_newton == opts.max_updates == opts.max_relax == value
+    assert all(type(v) is int for v in (opts.max_newton, opts.max_updates, opts.max_relax))
+
+
+def test_an_unsigned_iteration_count_is_stored_as_an_int():
+    # np.uint8(255) was kept: range(1, max_newton + 1) overflowed to no iteration at all
+    opts = SolverOptions(max_newton=np.uint8(255))
+    assert type(opts.max_newton) is int and opts.max_newton + 1 == 256
 
 
 def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_more_steps():
@@ -397,8 +516,8 @@ def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_m
     np.testing.assert_array_equal(stalled.contact.slip, plain.contact.slip)
     np.testing.assert_allclose(stalled.u, plain.u, rtol=0.0, atol=1e-5)
     _assert_contact_conditions(stalled)
-    # logged with its cause, but no slide: no node moved farther than the tips (1 mm),
-    # so nothing is reported and no later fold is blamed on it
+    # logged with its cause, but no slide: no boundary node moved farther than the tips
+    # (1 mm) beyond a rigid motion, so nothing is reported and no later fold is blamed
     assert [sl.cause for sl in stalled.log.slides] == ["stalled", "stalled"]
     assert [sl.tips for sl in stalled.log.slides] == pytest.approx([1.0, 1.0], rel=1e-12)
     assert not any(sl.slid for sl in stalled.log.slides)
@@ -413,17 +532,64 @@ def test_a_stalled_newton_solve_relaxes_to_the_equilibrium_newton_reaches_with_m
     assert reason == "the deformed boundary folds over itself (refine the mesh)"
 
 
+def test_a_stalled_newton_solve_that_turns_the_sponge_is_no_slide():
+    # two tips turning a 40 x 20 mm box (a couple: one pushes up at the bottom left,
+    # the other down at the top right, 2 mm each): with two Newton iterations per set
+    # and 1 mm increments only, both increments stall and are relaxed to the state
+    # plain Newton reaches; the nodes far from the pivot move farther than the tips
+    # (1.23 and 1.41 mm against 1 mm), which was reported as a slide, but rigidly
+    radius = 11.5
+    start = np.array([[-18.0, -10.0 - radius - 0.01], [18.0, 10.0 + radius + 0.01]])
+    move = start + np.array([[0.0, 2.0], [0.0, -2.0]])
+    stalled = solver(box(40.0, 20.0), 4.0, radius, start, max_newton=2, min_increment=1.0)
+    stalled.advance(move)
+    plain = solver(box(40.0, 20.0), 4.0, radius, start, min_increment=1.0, max_increment=1.0)
+    plain.advance(move)
+    assert plain.log.relaxations == 0 and plain.log.increments == 2
+    assert stalled.log.relaxations == stalled.log.increments == 2
+    np.testing.assert_array_equal(stalled.contact.active, plain.contact.active)
+    np.testing.assert_array_equal(stalled.contact.slip, plain.contact.slip)
+    np.testing.assert_allclose(stalled.u, plain.u, rtol=0.0, atol=1e-4)
+    slides = stalled.log.slides
+    assert [sl.cause for sl in slides] == ["stalled", "stalled"]
+    assert all(sl.distance > sl.tips for sl in slides)  # farther than the tips ...
+    assert not any(sl.slid for sl in slides)  # ... but as the box turns
+    # the figure is the boundary's move beyond its best rigid fit, recomputed here
+    ring = stalled.mesh.boundary
+    again = solver(box(40.0, 20.0), 4.0, radius, start, max_newton=2, min_increment=1.0)
+    again.advance(start + 0.5 * (move - start))
+    before, u = again.positions[ring], again.u.reshape(-1, 2)[ring]
+    again.advance(move)
+    change = again.u.reshape(-1, 2)[ring] - u
+    np.testing.assert_allclose(stalled.u, again.u, rtol=0.0, atol=1e-12)
+    assert again.log.slides[-1].shift == nonrigid_moves(before, change).max() == slides[-1].shift
+    assert np.linalg.norm(change, axis=1).max() > 10.0 * slides[-1].shift
+    assert slide_text(slides, ring, stalled.log.increments) == ""
+
+
 def test_a_stalled_newton_relaxation_in_the_workcell_is_no_slide(monkeypatch):
     # the sponge-narrower cell with two Newton iterations and 1 mm increments only:
     # its first 1 mm increment stalls and is relaxed (boundary node 27 moves 0.58 mm
-    # while the tips move 1 mm); the state carries no slide, and a fold at edges 26
-    # and 28 (taken as found) keeps the mesh's wording
+    # while the tips move 1 mm, and no boundary node more than 0.54 mm beyond the
+    # boundary's rigid motion); the state carries no slide, and a fold at edges 26
+    # and 28 (taken as found), or right at the node that moved most beyond the rigid
+    # motion, keeps the mesh's wording
     monkeypatch.setattr(workcell, "first_self_intersection", lambda contour: (26, 28))
     cell = _narrower_cell(max_newton=2, min_increment=1.0)
     cell.hand.move(np.full(3, 1.0))
     (relax,) = cell.solver.log.slides
-    assert relax.cause == "stalled" and not relax.slid
-    assert relax.node == cell.mesh.boundary[27]  # near the fold: only its cause clears it
+    ring = cell.mesh.boundary
+    assert relax.cause == "stalled" and not relax.slid and 0.0 < relax.shift < relax.tips
+    moved = np.linalg.norm(cell.solver.u.reshape(-1, 2), axis=1)  # from rest: one increment
+    assert relax.distance == pytest.approx(moved.max(), rel=1e-12)
+    assert moved[ring[27]] == relax.distance  # near the fold at 26 / 28
+    place = int(np.flatnonzero(ring == relax.node)[0])
+    monkeypatch.setattr(workcell, "first_self_intersection", lambda contour: (place - 1, place + 1))
+    log = cell.solver.log
+    assert (
+        fold_reason(cell.state.contour, cell.mesh.nodes[ring], log.slides, ring, log.increments)
+        == "the deformed boundary folds over itself (refine the mesh)"
+    )
     state = cell.state
     assert state.slide == 0.0 and state.warning == ""
     assert state.lost
