@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
+from experiments.compare import derived_seed
+from experiments.control import run_control
 from experiments.sim import SimState, SimulationError, SolverOptions, Workcell, workcell
 from experiments.sim.solver import Slide, nonrigid_moves
 from experiments.sim.workcell import FOLD_REACH, fold_reason, slide_text
@@ -613,3 +615,27 @@ def test_only_an_accepted_cycle_state_raises_the_logged_violation(damped):
     u, _, _, _ = sv._settle(sv.u.copy(), sv.centres, sv.anchors.copy(), state, damp)
     np.testing.assert_array_equal(u, 0.0)  # nothing loads the sponge
     assert sv.log.accepted_violation == (0.0 if damped else 0.01)
+
+
+def test_the_corner_that_rolls_off_a_tip_in_the_convex_grasp_is_a_slide_blamed_for_the_fold():
+    # the real case: sponge-narrower under the convex planner's grasp (6 mm mesh),
+    # whose boundary node 27 rolls off a tip, 4.24 mm in an increment of 1/16 mm
+    # (2.33 mm of it beyond the boundary's rigid motion); the fold it brings at edges
+    # 26 and 28 is named after it, not "refine the mesh"
+    run = run_control(
+        scenario("default", "sponge-narrower").task(),
+        method="convex",
+        seed=derived_seed(0, "sponge-narrower", "workcell"),
+        mesh_size=6.0,
+        steps=30,
+    )
+    assert run.result.stop == "grasp-lost" and run.result.steps == 14
+    reason = run.result.reason
+    assert (
+        "the deformed boundary folds over itself at edges 26 and 28 after the sponge slid: "
+        "boundary node 27 moved 2.33 mm beyond the boundary's rigid motion in one increment "
+        "of 0.0625 mm (farthest node move 4.24 mm, mean 1.1 mm; in move 6, 14 increments "
+        "ago; relaxed: Newton stalled on a nearly singular tangent) (a fold the slide "
+        "brought: a finer mesh may fold the same)"
+    ) in reason
+    assert "refine the mesh" not in reason
