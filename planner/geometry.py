@@ -19,6 +19,7 @@ import numpy as np
 from planner.validation import PlannerError, as_real_array
 
 __all__ = [
+    "DUPLICATE_TOLERANCE",
     "MAX_COORDINATE",
     "TWO_PI",
     "anchor_index",
@@ -32,10 +33,13 @@ __all__ = [
     "check_contour",
     "check_magnitude",
     "contains",
+    "duplicate_tolerance",
+    "edge_terms",
     "first_self_intersection",
     "fit_line",
     "inward_normals",
     "nearest_on_contour",
+    "nearest_of_edges",
     "nearest_on_contour_brute",
     "perimeter",
     "polar_from_cartesian",
@@ -47,6 +51,7 @@ __all__ = [
     "signed_area",
     "signed_distance",
     "subdivide",
+    "subdivision_pieces",
     "tangents",
     "wrap_angle",
 ]
@@ -107,6 +112,27 @@ def rotate(points: np.ndarray, angle: float, centre: Any = None) -> np.ndarray:
 #: and at 5e11 mm the object's area read zero, long before anything overflows (near 1e154
 #: mm). Larger values are refused in one line.
 MAX_COORDINATE = 1e8
+
+#: Two consecutive points of a contour are one point when no coordinate differs by more
+#: than this fraction of the contour's largest coordinate magnitude (at least 1):
+#: :func:`check_contour` drops such repeats (:func:`duplicate_tolerance`).
+DUPLICATE_TOLERANCE = 1e-12
+
+
+def duplicate_tolerance(points: np.ndarray) -> float:
+    """The largest coordinate difference of two points of ``points`` that are one point:
+    :data:`DUPLICATE_TOLERANCE` times the largest coordinate magnitude, at least 1.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 2)
+        Finite coordinates.
+
+    Returns
+    -------
+    float
+    """
+    return DUPLICATE_TOLERANCE * max(1.0, float(np.abs(points).max()))
 
 
 def check_magnitude(
@@ -197,7 +223,7 @@ def check_contour(contour: Any, *, name: str = "contour") -> np.ndarray:
     check_magnitude(name, arr)
     if arr.shape[0] > 1:
         step = np.diff(np.vstack([arr, arr[:1]]), axis=0)
-        keep = np.any(np.abs(step) > 1e-12 * max(1.0, float(np.abs(arr).max())), axis=1)
+        keep = np.any(np.abs(step) > duplicate_tolerance(arr), axis=1)
         arr = arr[keep] if keep.any() else arr[:1]
     if arr.shape[0] < 3:
         raise PlannerError(f"{name} needs at least 3 distinct points, received {arr.shape[0]}")
@@ -402,12 +428,30 @@ def subdivide(contour: np.ndarray, max_edge: float) -> np.ndarray:
         raise PlannerError(f"max_edge must be a positive finite number, received {max_edge!r}")
     c = np.asarray(contour, dtype=np.float64)
     edge = np.roll(c, -1, axis=0) - c
-    pieces = np.maximum(1, np.ceil(np.linalg.norm(edge, axis=1) / max_edge)).astype(np.intp)
+    pieces = subdivision_pieces(np.linalg.norm(edge, axis=1), max_edge)
     if np.all(pieces == 1):
         return c
     owner = np.repeat(np.arange(len(c)), pieces)
     step = np.arange(owner.size) - np.repeat(np.cumsum(pieces) - pieces, pieces)
     return c[owner] + (step / pieces[owner])[:, None] * edge[owner]
+
+
+def subdivision_pieces(lengths: np.ndarray, max_edge: float) -> np.ndarray:
+    """Pieces :func:`subdivide` splits edges of these lengths into: ``ceil(l / max_edge)``,
+    at least 1.
+
+    Parameters
+    ----------
+    lengths : ndarray, shape (N,)
+        Edge lengths.
+    max_edge : float
+        Longest edge wanted (> 0; not checked here, :func:`subdivide` checks it).
+
+    Returns
+    -------
+    ndarray of int, shape (N,)
+    """
+    return np.maximum(1, np.ceil(lengths / max_edge)).astype(np.intp)
 
 
 def anchor_index(contour: np.ndarray, centre: Any = (0.0, 0.0)) -> int:
@@ -682,11 +726,7 @@ def nearest_on_contour_brute(
     t : ndarray, shape (M,)
         Position of the nearest point along the edge, in [0, 1].
     """
-    ax, ay = contour[:, 0], contour[:, 1]
-    ex = np.roll(ax, -1) - ax
-    ey = np.roll(ay, -1) - ay
-    ee = ex * ex + ey * ey
-    inv = 1.0 / np.where(ee > 0, ee, 1.0)
+    ax, ay, ex, ey, inv = edge_terms(contour)
     m, n = pts.shape[0], ax.size
     dist2 = np.empty(m)
     edge = np.empty(m, dtype=np.int64)
@@ -694,18 +734,70 @@ def nearest_on_contour_brute(
     rows = max(1, _CHUNK // max(n, 1))
     for lo in range(0, m, rows):
         hi = min(m, lo + rows)
-        px = pts[lo:hi, 0, None] - ax
-        py = pts[lo:hi, 1, None] - ay
-        t = np.clip((px * ex + py * ey) * inv, 0.0, 1.0)
-        dx = px - t * ex
-        dy = py - t * ey
-        d2 = dx * dx + dy * dy
-        j = np.argmin(d2, axis=1)
-        r = np.arange(hi - lo)
-        dist2[lo:hi] = d2[r, j]
-        edge[lo:hi] = j
-        tpar[lo:hi] = t[r, j]
+        dist2[lo:hi], edge[lo:hi], tpar[lo:hi] = nearest_of_edges(
+            pts[lo:hi], ax, ay, ex, ey, inv
+        )
     return dist2, edge, tpar
+
+
+def edge_terms(contour: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The edges of a closed contour as :func:`nearest_of_edges` takes them.
+
+    Parameters
+    ----------
+    contour : ndarray, shape (N, 2)
+        Closed contour.
+
+    Returns
+    -------
+    ax, ay, ex, ey, inv : ndarray, shape (N,)
+        Each edge's start, its vector (edge ``i`` from vertex ``i`` to ``i + 1``) and the
+        inverse of its squared length (1 for an edge of length 0).
+    """
+    ax, ay = contour[:, 0], contour[:, 1]
+    ex = np.roll(ax, -1) - ax
+    ey = np.roll(ay, -1) - ay
+    ee = ex * ex + ey * ey
+    return ax, ay, ex, ey, 1.0 / np.where(ee > 0, ee, 1.0)
+
+
+def nearest_of_edges(
+    pts: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    ex: np.ndarray,
+    ey: np.ndarray,
+    inv: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Nearest of a set of edges for each point: the every-edge formula of
+    :func:`nearest_on_contour_brute` (the first of equal distances kept).
+
+    Parameters
+    ----------
+    pts : ndarray, shape (M, 2)
+        Query points.
+    ax, ay, ex, ey, inv : ndarray, shape (E,) or (M, E)
+        Each edge's start, its vector and the inverse of its squared length (1 for an
+        edge of length 0): the same edges for every point, or a row of edges per point.
+
+    Returns
+    -------
+    dist2 : ndarray, shape (M,)
+        Squared distance to the nearest of the edges.
+    column : ndarray of int, shape (M,)
+        Its column among the edges given.
+    t : ndarray, shape (M,)
+        Position of the nearest point along it, in [0, 1].
+    """
+    px = pts[:, 0, None] - ax
+    py = pts[:, 1, None] - ay
+    t = np.clip((px * ex + py * ey) * inv, 0.0, 1.0)
+    dx = px - t * ex
+    dy = py - t * ey
+    d2 = dx * dx + dy * dy
+    j = np.argmin(d2, axis=1)
+    r = np.arange(pts.shape[0])
+    return d2[r, j], j, t[r, j]
 
 
 def _nearest_candidates(pts: np.ndarray, contour: np.ndarray, k: int):

@@ -14,10 +14,14 @@ from planner.convex.reshaping import arc_weights
 from planner.geometry import (  # the k-d tree pass of nearest_on_contour, as it is
     _nearest_candidates,
     check_contour,
+    duplicate_tolerance,
+    edge_terms,
+    nearest_of_edges,
     nearest_on_contour,
     nearest_on_contour_brute,
     perimeter,
     subdivide,
+    subdivision_pieces,
 )
 from planner.validation import check_positive
 
@@ -43,20 +47,9 @@ def error_spacing(a: np.ndarray | FixedContour, b: np.ndarray | FixedContour) ->
     return ERROR_SPACING * max(length(a), length(b))
 
 
-def _pieces(lengths: np.ndarray, max_edge: float) -> np.ndarray:
-    """Pieces of each edge in :func:`planner.geometry.subdivide` (``ceil(l / max_edge)``)."""
-    return np.maximum(1, np.ceil(lengths / max_edge)).astype(np.intp)
-
-
 def _edge_lengths(contour: np.ndarray) -> np.ndarray:
     """Length of every edge of a closed contour, the closing edge last (as ``subdivide``)."""
     return np.linalg.norm(np.roll(contour, -1, axis=0) - contour, axis=1)
-
-
-#: Two vertices are one point when no coordinate differs by more than this fraction of
-#: the largest coordinate magnitude (at least 1): the duplicate criterion of
-#: :func:`planner.geometry.check_contour`, which drops such consecutive points.
-REPEATED_POINT = 1e-12
 
 
 def _longest_run(flags: np.ndarray) -> int:
@@ -82,11 +75,13 @@ class SplitPolygon:
     that edge and its two neighbours are then measured with the every-edge formula, the
     first of equal distances kept as it keeps the first.
 
-    Repeated vertices (consecutive vertices one point, :data:`REPEATED_POINT`) make
-    edges of zero length, across which edges that share no vertex meet at one point and
-    tie: the window then reaches across the longest run of such edges on either side,
-    so that every edge through the point is measured. A polygon that touches itself at
-    a vertex (one point at two places along it, not consecutive) has its unproven points
+    Repeated vertices (consecutive vertices one point, by the rule
+    :func:`planner.geometry.check_contour` drops them by,
+    :func:`~planner.geometry.duplicate_tolerance`) make edges of zero length, across
+    which edges that share no vertex meet at one point and tie: the window then reaches
+    across the longest run of such edges on either side, so that every edge through the
+    point is measured. A polygon that touches itself at a vertex (one point at two
+    places along it, not consecutive) has its unproven points
     measured against every edge, as ``nearest_on_contour`` measures them. The answers
     are those of ``nearest_on_contour`` unless two edges that meet at no vertex lie at
     distances equal to round-off from a point (a polygon whose vertex lies on another
@@ -112,7 +107,7 @@ class SplitPolygon:
         self._prepared = True
         c = self.polygon
         n = c.shape[0]
-        tol = REPEATED_POINT * max(1.0, float(np.abs(c).max()))
+        tol = duplicate_tolerance(c)
         short = np.all(np.abs(np.roll(c, -1, axis=0) - c) <= tol, axis=1)
         half = 1 + _longest_run(short)
         if 2 * half + 1 >= n or self._touches_itself(short, tol):
@@ -121,10 +116,8 @@ class SplitPolygon:
         lengths = _edge_lengths(c)
         limit = float(lengths.sum()) / lengths.size  # > 0: some edge is not short
         self._fine = subdivide(c, limit)
-        self._owner = np.repeat(np.arange(lengths.size), _pieces(lengths, limit))
-        self._ex, self._ey = np.roll(c[:, 0], -1) - c[:, 0], np.roll(c[:, 1], -1) - c[:, 1]
-        ee = self._ex * self._ex + self._ey * self._ey
-        self._inv = 1.0 / np.where(ee > 0, ee, 1.0)
+        self._owner = np.repeat(np.arange(lengths.size), subdivision_pieces(lengths, limit))
+        self._edges = edge_terms(c)
 
     def _touches_itself(self, short: np.ndarray, tol: float) -> bool:
         """Whether two vertices not joined by a run of ``short`` edges are one point."""
@@ -147,15 +140,8 @@ class SplitPolygon:
         n = self.polygon.shape[0]
         near = self._owner[nearest_on_contour(pts, self._fine)[2]]
         cand = np.sort((near[:, None] + self._window) % n, axis=1)  # in edge order
-        ax, ay = self.polygon[cand, 0], self.polygon[cand, 1]
-        ex, ey = self._ex[cand], self._ey[cand]
-        px, py = pts[:, 0, None] - ax, pts[:, 1, None] - ay
-        t = np.clip((px * ex + py * ey) * self._inv[cand], 0.0, 1.0)
-        dx, dy = px - t * ex, py - t * ey
-        d2 = dx * dx + dy * dy
-        j = np.argmin(d2, axis=1)
-        r = np.arange(pts.shape[0])
-        return d2[r, j], cand[r, j], t[r, j]
+        d2, j, t = nearest_of_edges(pts, *(terms[cand] for terms in self._edges))
+        return d2, cand[np.arange(pts.shape[0]), j], t
 
     def nearest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Closest point of the polygon to each query point (as ``nearest_on_contour``).
@@ -283,7 +269,7 @@ class FixedContour:
         ValueError
             When ``max_edge`` is not a positive finite number.
         """
-        key = _pieces(self._lengths, check_positive("max_edge", max_edge)).tobytes()
+        key = subdivision_pieces(self._lengths, check_positive("max_edge", max_edge)).tobytes()
         found = self._subdivisions.get(key)
         if found is None:
             fine = subdivide(self.points, max_edge)  # the points themselves, unsplit
