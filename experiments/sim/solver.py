@@ -892,24 +892,7 @@ class SpongeSolver:
                         f"{err}; {late}", step * total, done * total, total
                     ) from None
                 relaxed = True
-                self.log.relaxations += 1
-                change = (u - self.u).reshape(-1, 2)
-                moved = np.linalg.norm(change, axis=1)
-                bnd = self.mesh.boundary
-                shift = nonrigid_moves(self.positions[bnd], change[bnd])
-                far = int(np.argmax(shift))
-                self.log.slides.append(
-                    Slide(
-                        self.log.moves,
-                        self.log.increments,
-                        float(moved.max()),
-                        float(shift[far]),
-                        int(bnd[far]),
-                        float(moved.mean()),
-                        float(np.linalg.norm(centres_next - self.centres, axis=1).max()),
-                        "cycling" if isinstance(err, _Cycling) else "stalled",
-                    )
-                )
+                self._log_slide(u, centres_next, err)
             self._commit(u, con, centres_next, anchors)
             if relaxed:
                 self._last = None  # the slide is no predictor for the next increment
@@ -919,6 +902,28 @@ class SpongeSolver:
             self.log.travel += step * total
             done += step
             step = min(2.0 * step, opts.max_increment / total)
+
+    def _log_slide(self, u: np.ndarray, centres: np.ndarray, err: SimulationError) -> None:
+        """Log a relaxed increment to ``u`` with the tips at ``centres`` (before it is
+        committed), relaxed after ``err``: a :class:`Slide`."""
+        self.log.relaxations += 1
+        change = (u - self.u).reshape(-1, 2)
+        moved = np.linalg.norm(change, axis=1)
+        bnd = self.mesh.boundary
+        shift = nonrigid_moves(self.positions[bnd], change[bnd])
+        far = int(np.argmax(shift))
+        self.log.slides.append(
+            Slide(
+                self.log.moves,
+                self.log.increments,
+                float(moved.max()),
+                float(shift[far]),
+                int(bnd[far]),
+                float(moved.mean()),
+                float(np.linalg.norm(centres - self.centres, axis=1).max()),
+                "cycling" if isinstance(err, _Cycling) else "stalled",
+            )
+        )
 
     @staticmethod
     def _no_equilibrium(err, step: float, done: float, total: float) -> SimulationError:

@@ -250,7 +250,7 @@ def fold_reason(
     if slides and boundary is None:
         raise ValueError("fold_reason needs the boundary's node indices with slides")
     if slides or increments is not None:
-        _check_increments(slides, increments)
+        increments = _check_increments(slides, increments)
     hit = first_self_intersection(contour)
     if hit is None:
         return ""
@@ -264,7 +264,7 @@ def fold_reason(
             gap = np.abs(ends - place)
             if np.minimum(gap, b - gap).min() <= FOLD_REACH:
                 near.append(sl)
-    after = slide_text(near, boundary, increments) if near else ""
+    after = _slide_words(near, boundary, increments) if near else ""
     apart = min((j - i) % b, (i - j) % b)
     if apart <= 2:
         if after:
@@ -364,6 +364,12 @@ def slide_text(slides: Sequence[Slide], boundary, increments: int) -> str:
     slides = _slides(slides)
     boundary = _boundary_nodes(boundary)
     increments = _check_increments(slides, increments)
+    return _slide_words(slides, boundary, increments)
+
+
+def _slide_words(slides: list[Slide], boundary: np.ndarray, increments: int) -> str:
+    """:func:`slide_text` of arguments it has checked (:func:`fold_reason` checks them
+    once for both)."""
     real = [sl for sl in slides if sl.slid]
     if not real:
         return ""
