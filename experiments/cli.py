@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from experiments.bounds import MAX_SAMPLES, MAX_SEED
 from hand import BarrettHand
 
 __all__ = [
@@ -103,7 +104,7 @@ def _bounded(kind: type, low: float, high: float):
     return parse
 
 
-_SEED = _bounded(int, 0, 2**32 - 1)
+_SEED = _bounded(int, 0, MAX_SEED)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -279,7 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--scheduler", default=None, help="Dask scheduler ADDRESS (default: an in-process cluster)"
     )
     compare.add_argument(
-        "--samples", type=_bounded(int, 1, 10_000), default=None, help="grasps of best-sampled"
+        "--samples", type=_bounded(int, 1, MAX_SAMPLES), default=None, help="grasps of best-sampled"
     )
     compare.add_argument("--seed", type=_SEED, default=0)
     compare.add_argument("--out", default="shapegrasp-out/compare", help="folder for the outputs")

@@ -61,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments.bounds import MAX_SAMPLES, MAX_SEED  # run_compare's (the command line's)
 from experiments.compare_executors import EXECUTORS, Executor, make_executor
 from experiments.suites import SUITES, Scenario, scenario, suite
 from hand import BarrettHand
@@ -717,11 +718,6 @@ def _run_units(executor: Executor, fn, items: list, progress: _Progress, keys: l
         keep(i, value)
         progress.done(keys[i])
     return out
-
-
-#: Bounds of :func:`run_compare`'s ``seed`` and ``samples`` (the command line's).
-MAX_SEED = 2**32 - 1
-MAX_SAMPLES = 10_000
 
 
 def run_compare(
